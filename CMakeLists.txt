@@ -1,0 +1,28 @@
+# swarmgrid: a lock-free concurrent runtime that generates collision-free paths for swarms of UAVs online.
+# This file is the table of contents of the system; each folder is one part (see docs/design.md).
+cmake_minimum_required(VERSION 3.25)
+project(swarmgrid VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Sanitizers)     # SWARMGRID_SANITIZER = none | thread | address-undefined
+include(Warnings)       # swarmgrid::warnings, linked PRIVATE by every target
+include(Dependencies)   # oneTBB, Eigen3, concurrentqueue, GoogleTest, Google Benchmark (Debian packages)
+
+enable_testing()
+include(SwarmgridTesting)  # swarmgrid_add_gtest(): labels, sanitizer launcher, workload knob
+
+# The parts, in dependency order (each depends only on those above it).
+add_subdirectory(lockgrid)   # the location lock table: one atomic word per cell, CAS acquire / release
+
+# Proof and speed.
+add_subdirectory(tests)      # GoogleTest unit tests                               (label: unit)
+add_subdirectory(stress)     # std::thread contention suites, run under TSan/ASan   (label: stress)
+add_subdirectory(models)     # spin (Promela) and Relacy models of the protocol     (label: model)
+add_subdirectory(bench)      # Google Benchmark executables                          (not tests)

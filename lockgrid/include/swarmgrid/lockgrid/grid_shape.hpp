@@ -1,0 +1,67 @@
+#pragma once
+// The flying zone as a flat array of cells: X x Y x Z, 6-connected (paper Section 2, DESIGN.md "Flying zone").
+//
+// A cell is addressed either by its coordinates (Cell) or by its flat index (CellIndex,
+// x + X * (y + Y * z)), which is what the lock table stores. Conversions from coordinates check the range
+// and throw std::out_of_range naming the cell and the zone; the index-based hot paths check with one compare.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace swarmgrid::lockgrid {
+
+using CellIndex = std::uint32_t;
+
+struct Cell {
+  std::int32_t x = 0;
+  std::int32_t y = 0;
+  std::int32_t z = 0;
+  friend constexpr bool operator==(const Cell&, const Cell&) = default;
+};
+
+std::string to_string(const Cell& cell);
+
+// The six face-neighbour directions, in a fixed order: +x, -x, +y, -y, +z, -z.
+inline constexpr std::array<Cell, 6> kFaceSteps{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
+
+class GridShape {
+ public:
+  // Throws std::invalid_argument if a side is zero or the cell count does not fit a CellIndex.
+  GridShape(std::uint32_t x, std::uint32_t y, std::uint32_t z);
+
+  std::uint32_t x() const noexcept { return x_; }
+  std::uint32_t y() const noexcept { return y_; }
+  std::uint32_t z() const noexcept { return z_; }
+  std::uint64_t cell_count() const noexcept { return std::uint64_t{x_} * y_ * z_; }
+
+  bool contains(const Cell& c) const noexcept {
+    return c.x >= 0 && c.y >= 0 && c.z >= 0 && static_cast<std::uint32_t>(c.x) < x_ &&
+           static_cast<std::uint32_t>(c.y) < y_ && static_cast<std::uint32_t>(c.z) < z_;
+  }
+  bool contains(CellIndex i) const noexcept { return i < cell_count(); }
+
+  // Throws std::out_of_range("cell (x,y,z) is outside the zone XxYxZ").
+  CellIndex index_of(const Cell& c) const;
+  // Throws std::out_of_range if i >= cell_count().
+  Cell cell_of(CellIndex i) const;
+
+  // The neighbour of c one step along `step` (one of kFaceSteps), or nothing at the zone's boundary.
+  std::optional<Cell> neighbour(const Cell& c, const Cell& step) const noexcept {
+    const Cell n{c.x + step.x, c.y + step.y, c.z + step.z};
+    if (!contains(n)) return std::nullopt;
+    return n;
+  }
+
+  std::string to_string() const;
+  friend bool operator==(const GridShape&, const GridShape&) = default;
+
+ private:
+  std::uint32_t x_;
+  std::uint32_t y_;
+  std::uint32_t z_;
+};
+
+}  // namespace swarmgrid::lockgrid

@@ -1,0 +1,8 @@
+# Unit tests (label: unit). tests/support holds the helpers every test and stress suite shares.
+add_library(swarmgrid_testsupport INTERFACE)
+add_library(swarmgrid::testsupport ALIAS swarmgrid_testsupport)
+target_include_directories(swarmgrid_testsupport INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+swarmgrid_add_gtest(lockgrid_test LABEL unit
+  SOURCES lockgrid_test.cpp
+  LIBS swarmgrid::lockgrid swarmgrid::testsupport)
