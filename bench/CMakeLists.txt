@@ -1,1 +1,3 @@
-# placeholder
+# Google Benchmark executables (not tests: timings live here and in docs/, never in assertions).
+add_executable(bench_lockgrid bench_lockgrid.cpp)
+target_link_libraries(bench_lockgrid PRIVATE swarmgrid::lockgrid benchmark::benchmark swarmgrid::warnings)

@@ -2,3 +2,22 @@
 swarmgrid_add_gtest(lockgrid_stress LABEL stress SERIAL
   SOURCES lockgrid_stress.cpp
   LIBS swarmgrid::lockgrid swarmgrid::testsupport Threads::Threads)
+
+# Canaries: in a sanitizer build, a deliberate bug must be reported, or the sanitizer run proves nothing.
+if(NOT SWARMGRID_SANITIZER STREQUAL "none")
+  add_executable(sanitizer_canary sanitizer_canary.cpp)
+  target_link_libraries(sanitizer_canary PRIVATE Threads::Threads)
+  if(SWARMGRID_SANITIZER STREQUAL "thread")
+    set(canaries "race|WARNING: ThreadSanitizer: data race")
+  else()
+    set(canaries "overflow|ERROR: AddressSanitizer: heap-buffer-overflow"
+                 "shift|runtime error: shift exponent")
+  endif()
+  foreach(canary IN LISTS canaries)
+    string(REPLACE "|" ";" parts "${canary}")
+    list(GET parts 0 what)
+    list(GET parts 1 expected)
+    add_test(NAME stress.sanitizer_canary.${what} COMMAND ${SWARMGRID_TEST_LAUNCHER} $<TARGET_FILE:sanitizer_canary> ${what})
+    set_tests_properties(stress.sanitizer_canary.${what} PROPERTIES LABELS stress PASS_REGULAR_EXPRESSION "${expected}")
+  endforeach()
+endif()

@@ -143,20 +143,21 @@ class BasicLockGrid {
 
  private:
   Word& at(CellIndex cell) {
-    if (cell >= cells_.size()) throw_out_of_range(cell);
-    return cells_[cell];
+    if (cell >= cell_count_) [[unlikely]] throw_out_of_range(cell);
+    return cells_.data()[cell];
   }
   const Word& at(CellIndex cell) const {
-    if (cell >= cells_.size()) throw_out_of_range(cell);
-    return cells_[cell];
+    if (cell >= cell_count_) [[unlikely]] throw_out_of_range(cell);
+    return cells_.data()[cell];
   }
-  [[noreturn]] void throw_out_of_range(CellIndex cell) const {
+  [[noreturn]] __attribute__((cold, noinline)) void throw_out_of_range(CellIndex cell) const {
     throw std::out_of_range("lock table: cell index " + std::to_string(cell) + " is outside the zone " +
                             shape_.to_string() + " (" + std::to_string(shape_.cell_count()) + " cells)");
   }
 
   GridShape shape_;
   std::vector<Word> cells_;  // flat, x fastest: x + X * (y + Y * z)
+  CellIndex cell_count_ = static_cast<CellIndex>(cells_.size());
 };
 
 using LockGrid = BasicLockGrid<>;

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Builds and runs every test: the release build (unit, stress, model), then the ThreadSanitizer build and
+# the AddressSanitizer + UndefinedBehaviorSanitizer build (unit, stress; sanitizer canaries included).
+# Any failing test or any sanitizer report (each sanitizer halts with a non-zero exit) fails the script.
+# Usage: scripts/test.sh [preset ...]   (default: release tsan asan)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+presets=("$@")
+[ ${#presets[@]} -gt 0 ] || presets=(release tsan asan)
+for preset in "${presets[@]}"; do
+  echo "=== $preset: configure, build, test"
+  cmake --preset "$preset" > /dev/null
+  cmake --build --preset "$preset"
+  ctest --preset "$preset"
+done
+echo "=== all tests passed: ${presets[*]}"
