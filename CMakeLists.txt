@@ -20,6 +20,7 @@ include(SwarmgridTesting)  # swarmgrid_add_gtest(): labels, sanitizer launcher, 
 
 # The parts, in dependency order (each depends only on those above it).
 add_subdirectory(lockgrid)   # the location lock table: one atomic word per cell, CAS acquire / release
+add_subdirectory(cep)        # complex event processing: MPSC ingest, windows, EPL queries, prediction sinks
 
 # Proof and speed.
 add_subdirectory(tests)      # GoogleTest unit tests                               (label: unit)

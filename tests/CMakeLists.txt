@@ -6,3 +6,7 @@ target_include_directories(swarmgrid_testsupport INTERFACE ${CMAKE_CURRENT_SOURC
 swarmgrid_add_gtest(lockgrid_test LABEL unit
   SOURCES lockgrid_test.cpp
   LIBS swarmgrid::lockgrid swarmgrid::testsupport)
+
+swarmgrid_add_gtest(cep_test LABEL unit
+  SOURCES cep_epl_test.cpp cep_stage_test.cpp
+  LIBS swarmgrid::cep swarmgrid::testsupport)

@@ -1,0 +1,20 @@
+# swarmgrid::cep: the complex event processing stage (MPSC ingest, time windows, EPL queries compiled to
+# spatial joins, prediction sinks). Knows no agent and no World.
+foreach(listing 1 2 3)
+  set(epl ${CMAKE_CURRENT_SOURCE_DIR}/queries/paper_listing${listing}.epl)
+  file(READ ${epl} PAPER_QUERY_${listing})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${epl})
+endforeach()
+configure_file(src/paper_queries.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_queries.hpp @ONLY)
+
+add_library(swarmgrid_cep
+  src/epl.cpp
+  src/event_queue.cpp
+  src/events.cpp
+  src/reference.cpp
+  src/stage.cpp)
+add_library(swarmgrid::cep ALIAS swarmgrid_cep)
+target_include_directories(swarmgrid_cep
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(swarmgrid_cep PUBLIC moodycamel::concurrentqueue Threads::Threads PRIVATE swarmgrid::warnings)

@@ -1,0 +1,154 @@
+#pragma once
+// CepStage: the complex event processing stage (paper Section 3.1) — ingest, windows, compiled queries,
+// matches to sinks. Single-threaded by design: many producers feed it through the MPSC EventQueue, one
+// consumer (the thread calling process_tick) runs it. Matches go to each query's sink once per tick.
+//
+// A TICK (process_tick(t)), in this order:
+//   1. drain: every event queued so far (the queue is FIFO per producer only; no global order is assumed).
+//   2. admit, by rule, each counted (StageCounters):
+//        - late:          stamped with a tick already processed (< t): dropped; its window state is gone;
+//        - early:         stamped with a later tick (> t): held back until that tick (bounded by the queue's
+//                         capacity; beyond it, dropped and counted as early_dropped);
+//        - out_of_range:  a coordinate outside the zone: dropped;
+//        - duplicate:     a second DroneLocEvent or MObsEvent of the same entity in the same tick, or a second
+//                         SObsEvent of the same static obstacle ever (a static obstacle is reported once):
+//                         the first one drained is kept (for one producer, the first pushed).
+//   3. order: the admitted events by (stream: SObsEvent, MObsEvent, DroneLocEvent; cell index; name id).
+//      The set of matches a tick emits does not depend on this order (a pair is emitted when its later event
+//      arrives, whichever that is); the order makes the emission sequence deterministic and walks the zone
+//      cell by cell, which keeps the spatial probes in cache.
+//   4. expire: a win:time(d) window drops the events that arrived at t0 with t0 + d <= t (d in ticks,
+//      duration / tick length, rounded up), before any event of tick t is matched.
+//   5. arrive, one event at a time: it enters every window over its stream, then every query over its stream
+//      matches it against the other window's current contents, in each orientation the event can take; a
+//      self-join emits both orientations, as Esper does, and a pair of an event with itself at most once
+//      (the where clause, e.g. A.droneName != B.droneName, is what removes it).
+//   6. emit: each query's sink is called with the tick's matches (even when there are none).
+//
+// QUERIES: a two-stream query whose where clause bounds the two events' x, y and z differences with range
+// tests (x in [B.x - 2 : B.x + 2], or equalities A.x = B.x) compiles to a SPATIAL join: both windows keep a
+// per-cell index, the compiler enumerates the cell offsets that satisfy every coordinate-only condition
+// (e.g. the paper's `A.x = B.x or A.y = B.y or A.z = B.z` keeps 61 of the 125 offsets in a 5x5x5 box), and
+// an arriving event probes exactly those cells. The remaining conditions (A.droneName != B.droneName) are
+// checked per candidate. Every other shape (one stream, no where clause, a condition on absolute values
+// only, an unbounded box) runs on the GENERAL path: a nested loop over the other window. plan() says which.
+//
+// MEMORY: a win:time window over live entities holds at most (entities) x (window length in ticks) events;
+// the SObsEvent window holds one event per detected static obstacle (duplicates are refused), whatever its
+// length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
+// compaction). Each spatial window also keeps one 8-byte cell head per zone cell.
+//
+// THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
+// multi-producer side and may be used from any thread concurrently with process_tick.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "swarmgrid/cep/epl.hpp"
+#include "swarmgrid/cep/event_queue.hpp"
+#include "swarmgrid/cep/events.hpp"
+
+namespace swarmgrid::cep {
+
+struct Zone {
+  std::int32_t x = 1, y = 1, z = 1;
+  bool contains(std::int32_t px, std::int32_t py, std::int32_t pz) const noexcept {
+    return px >= 0 && py >= 0 && pz >= 0 && px < x && py < y && pz < z;
+  }
+  std::uint64_t cells() const noexcept {
+    return static_cast<std::uint64_t>(x) * static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(z);
+  }
+};
+
+struct StageConfig {
+  Zone zone;
+  std::int64_t tick_ms = 50;           // the paper's time interval
+  std::size_t queue_capacity = 1u << 22;
+};
+
+struct StageCounters {
+  std::uint64_t drained = 0;
+  std::uint64_t admitted = 0;
+  std::uint64_t late = 0;
+  std::uint64_t early = 0;          // held back for a later tick
+  std::uint64_t early_dropped = 0;
+  std::uint64_t out_of_range = 0;
+  std::uint64_t duplicates = 0;
+  std::uint64_t matches = 0;        // over all queries
+};
+
+// One match: one event per stream item of the query (b is null for a one-stream query). The pointers are
+// valid during the sink call only.
+struct Match {
+  const Event* a = nullptr;
+  const Event* b = nullptr;
+};
+
+class MatchBatch {
+ public:
+  MatchBatch(const Query& q, Tick tick, std::span<const Match> matches) : query_(&q), tick_(tick), matches_(matches) {}
+  Tick tick() const noexcept { return tick_; }
+  std::span<const Match> matches() const noexcept { return matches_; }
+  std::size_t size() const noexcept { return matches_.size(); }
+  const Query& query() const noexcept { return *query_; }
+  // The value of select item `column` (in select-list order) for match m.
+  std::int64_t value(const Match& m, std::size_t column) const noexcept;
+  // Index of the select item named `name` (its `as` alias); throws std::out_of_range naming it if none.
+  std::size_t column(std::string_view name) const;
+
+ private:
+  const Query* query_;
+  Tick tick_;
+  std::span<const Match> matches_;
+};
+
+using Sink = std::function<void(const MatchBatch&)>;
+using QueryId = std::uint32_t;
+
+enum class PlanKind : std::uint8_t { spatial, general };
+
+struct QueryPlan {
+  PlanKind kind = PlanKind::general;
+  std::size_t offsets = 0;          // spatial: cells probed per arriving event and orientation
+  std::string description;          // one line for humans
+};
+
+class CepStage {
+ public:
+  explicit CepStage(const StageConfig& config);
+  ~CepStage();
+  CepStage(const CepStage&) = delete;
+  CepStage& operator=(const CepStage&) = delete;
+
+  // Compiles q and registers sink for its matches. Throws EplError (pointing into q's text) for a query the
+  // stage cannot run: more than two streams, a window shorter than one tick.
+  QueryId add_query(Query q, Sink sink);
+  const QueryPlan& plan(QueryId id) const;
+  const Query& query(QueryId id) const;
+
+  // The multi-producer ingest.
+  EventQueue& queue() noexcept;
+
+  // Runs tick t (see the file comment). Ticks must increase by one per call after the first.
+  void process_tick(Tick t);
+  // Runs tick t on these events instead of the queue's (the same admission, order and matching).
+  void process_tick(Tick t, std::span<const Event> events);
+
+  const StageCounters& counters() const noexcept;
+  // Events held by all windows now (what the MEMORY paragraph bounds).
+  std::size_t window_events() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The paper's three queries (Listings 1-3, without the stray comma before `from`), as shipped in
+// cep/queries/*.epl; the text is compiled into the library so that a program needs no data files.
+std::string_view paper_query_text(int listing);  // 1, 2 or 3
+
+}  // namespace swarmgrid::cep

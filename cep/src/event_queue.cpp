@@ -1,0 +1,63 @@
+#include "swarmgrid/cep/event_queue.hpp"
+
+#include <algorithm>
+
+namespace swarmgrid::cep {
+
+EventQueue::EventQueue(std::size_t capacity)
+    : capacity_(capacity), queue_(std::min<std::size_t>(capacity, 1u << 16)), consumer_token_(queue_) {}
+
+std::size_t EventQueue::reserve(std::size_t n) noexcept {
+  const auto want = static_cast<std::int64_t>(n);
+  const auto cap = static_cast<std::int64_t>(capacity_);
+  // Relaxed: the counter is only an admission bound; the events themselves are published by the queue's own
+  // release/acquire pairs (enqueue / dequeue), which the counter neither needs nor provides.
+  const std::int64_t before = queued_.fetch_add(want, std::memory_order_relaxed);
+  const std::int64_t admitted = std::clamp<std::int64_t>(cap - before, 0, want);
+  if (admitted < want) {
+    queued_.fetch_sub(want - admitted, std::memory_order_relaxed);  // relaxed: as above, give back the excess
+    dropped_full_.fetch_add(static_cast<std::uint64_t>(want - admitted), std::memory_order_relaxed);  // a tally
+  }
+  if (admitted > 0) pushed_.fetch_add(static_cast<std::uint64_t>(admitted), std::memory_order_relaxed);  // a tally
+  return static_cast<std::size_t>(admitted);
+}
+
+bool EventQueue::Producer::push(const Event& e) {
+  if (queue_->reserve(1) == 0) return false;
+  // enqueue allocates a block when the producer's current one is full; it fails only if allocation fails.
+  if (!queue_->queue_.enqueue(token_, e)) throw std::bad_alloc();
+  return true;
+}
+
+std::size_t EventQueue::Producer::push_bulk(const Event* events, std::size_t n) {
+  const std::size_t admitted = queue_->reserve(n);
+  if (admitted > 0 && !queue_->queue_.enqueue_bulk(token_, events, admitted)) throw std::bad_alloc();
+  return admitted;
+}
+
+std::size_t EventQueue::drain(std::vector<Event>& out) {
+  std::size_t total = 0;
+  constexpr std::size_t kChunk = 4096;
+  for (;;) {
+    const std::size_t at = out.size();
+    out.resize(at + kChunk);
+    const std::size_t got = queue_.try_dequeue_bulk(consumer_token_, out.begin() + static_cast<std::ptrdiff_t>(at), kChunk);
+    out.resize(at + got);
+    total += got;
+    if (got == 0) break;
+  }
+  if (total > 0) {
+    // Relaxed: returns admission slots (see reserve); the drained events were synchronized by the dequeue.
+    queued_.fetch_sub(static_cast<std::int64_t>(total), std::memory_order_relaxed);
+    drained_.fetch_add(total, std::memory_order_relaxed);  // relaxed: a tally
+  }
+  return total;
+}
+
+EventQueue::Counters EventQueue::counters() const noexcept {
+  // Relaxed: tallies; exact once the threads that update them have been joined or otherwise synchronized.
+  return {pushed_.load(std::memory_order_relaxed), dropped_full_.load(std::memory_order_relaxed),
+          drained_.load(std::memory_order_relaxed)};
+}
+
+}  // namespace swarmgrid::cep

@@ -1,0 +1,247 @@
+// Golden cases for the CEP stage: small streams with the expected matches written out by hand, one for
+// each edge of the semantics (window boundary and expiry, both orientations of a self-join, late,
+// duplicate and out-of-range events, every bracket form of `in`, unique windows, the paper's queries on a
+// few drones), each checked on the stage and on the reference evaluator.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <tuple>
+#include <vector>
+
+#include "swarmgrid/cep/reference.hpp"
+#include "swarmgrid/cep/stage.hpp"
+
+namespace swarmgrid::cep {
+namespace {
+
+// A match as (first name, first tick, second name, second tick).
+using Pair = std::tuple<NameId, Tick, NameId, Tick>;
+
+Event drone(NameId n, Tick t, int x, int y, int z) { return Event::of(DroneLocEvent{n, x, y, z, 50 * t}, t); }
+Event sobs(NameId n, Tick t, int x, int y, int z) { return Event::of(SObsEvent{n, x, y, z}, t); }
+Event mobs(NameId n, Tick t, int x, int y, int z) { return Event::of(MObsEvent{n, x, y, z, 50 * t}, t); }
+
+// Runs a query on the stage and on the reference, tick by tick, and checks both against `expected`
+// (per tick, as sorted lists).
+class Golden {
+ public:
+  explicit Golden(const std::string& epl, Zone zone = {10, 10, 10})
+      : config_{zone, 50, 1024}, stage_(config_), reference_(config_, parse_epl(epl)) {
+    id_ = stage_.add_query(parse_epl(epl), [this](const MatchBatch& b) {
+      got_.clear();
+      for (const Match& m : b.matches()) got_.emplace_back(m.a->name, m.a->tick, m.b ? m.b->name : 0, m.b ? m.b->tick : 0);
+    });
+  }
+
+  void tick(Tick t, std::vector<Event> events, std::vector<Pair> expected) {
+    SCOPED_TRACE("tick " + std::to_string(t));
+    auto& producer = producer_for_test();
+    for (const Event& e : events) ASSERT_TRUE(producer.push(e));
+    stage_.process_tick(t);
+    std::sort(got_.begin(), got_.end());
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(got_, expected) << "stage";
+    std::vector<Pair> ref;
+    for (const ReferenceMatch& m : reference_.process_tick(t, events)) {
+      ref.emplace_back(m.a.name, m.a.tick, m.has_b ? m.b.name : 0, m.has_b ? m.b.tick : 0);
+    }
+    std::sort(ref.begin(), ref.end());
+    EXPECT_EQ(ref, expected) << "reference";
+  }
+
+  CepStage& stage() { return stage_; }
+  QueryId id() const { return id_; }
+
+ private:
+  EventQueue::Producer& producer_for_test() {
+    if (!producer_) producer_.emplace(stage_.queue().make_producer());
+    return *producer_;
+  }
+  StageConfig config_;
+  CepStage stage_;
+  ReferenceEvaluator reference_;
+  QueryId id_ = 0;
+  std::vector<Pair> got_;
+  std::optional<EventQueue::Producer> producer_;
+};
+
+// Two ticks of window (100 ms at 50 ms a tick); neighbours along x.
+constexpr const char* kNeighboursAlongX =
+    "select A.droneName as a, B.droneName as b from DroneLocEvent.win:time(100 msec) A, "
+    "DroneLocEvent.win:time(100 msec) B where A.droneName != B.droneName and A.x in [B.x-1:B.x+1] "
+    "and A.y = B.y and A.z = B.z";
+
+TEST(CepGolden, SelfJoinEmitsBothOrientationsOnce) {
+  Golden g(kNeighboursAlongX);
+  g.tick(0, {drone(0, 0, 4, 4, 4), drone(1, 0, 5, 4, 4), drone(2, 0, 7, 4, 4)},
+         {{0, 0, 1, 0}, {1, 0, 0, 0}});
+}
+
+TEST(CepGolden, WindowHoldsAnEventUntilItsDurationAndExpiresItBeforeThatTicksArrivals) {
+  Golden g(kNeighboursAlongX);
+  g.tick(0, {drone(0, 0, 0, 0, 0)}, {});
+  // Drone 0's tick-0 event is still in the window at tick 1 (0 + 2 > 1).
+  g.tick(1, {drone(1, 1, 1, 0, 0)}, {{0, 0, 1, 1}, {1, 1, 0, 0}});
+  // At tick 2 it has expired (0 + 2 <= 2) before drone 2 arrives next to where it was; drone 1's tick-1
+  // event is still there.
+  g.tick(2, {drone(2, 2, 0, 0, 0)}, {{2, 2, 1, 1}, {1, 1, 2, 2}});
+  // Nothing at tick 3: drone 1's event expired at 3, drone 2's still in but alone.
+  g.tick(3, {drone(3, 3, 9, 9, 9)}, {});
+}
+
+TEST(CepGolden, AnEventNeverPairsWithItselfOrItsOwnHistoryWhenNamesMustDiffer) {
+  Golden g(kNeighboursAlongX);
+  g.tick(0, {drone(0, 0, 3, 3, 3)}, {});
+  g.tick(1, {drone(0, 1, 4, 3, 3)}, {});  // next to its own previous position: same name, no match
+}
+
+TEST(CepGolden, SelfJoinWithoutANameConditionPairsAnEventWithItselfOnce) {
+  Golden g("select A.x from DroneLocEvent.win:time(1 sec) A, DroneLocEvent.win:time(1 sec) B "
+           "where A.x = B.x and A.y = B.y and A.z = B.z");
+  g.tick(0, {drone(0, 0, 1, 1, 1)}, {{0, 0, 0, 0}});
+  g.tick(1, {drone(1, 1, 1, 1, 1)}, {{1, 1, 0, 0}, {0, 0, 1, 1}, {1, 1, 1, 1}});
+}
+
+TEST(CepGolden, LateEventsAreCountedAndNeverMatched) {
+  Golden g(kNeighboursAlongX);
+  g.tick(0, {drone(0, 0, 0, 0, 0)}, {});
+  g.tick(1, {drone(1, 0, 1, 0, 0)}, {});  // stamped tick 0, arriving at tick 1: late
+  EXPECT_EQ(g.stage().counters().late, 1u);
+}
+
+TEST(CepGolden, EarlyEventsWaitForTheirTick) {
+  Golden g(kNeighboursAlongX);
+  g.tick(0, {drone(0, 0, 0, 0, 0), drone(1, 1, 1, 0, 0)}, {});  // drone 1's event is stamped tick 1
+  g.tick(1, {}, {{0, 0, 1, 1}, {1, 1, 0, 0}});
+  EXPECT_EQ(g.stage().counters().early, 1u);
+}
+
+TEST(CepGolden, DuplicatesAreCountedAndTheFirstIsKept) {
+  Golden g(kNeighboursAlongX);
+  g.tick(0, {drone(0, 0, 0, 0, 0), drone(0, 0, 8, 8, 8), drone(1, 0, 1, 0, 0)}, {{0, 0, 1, 0}, {1, 0, 0, 0}});
+  EXPECT_EQ(g.stage().counters().duplicates, 1u);
+}
+
+TEST(CepGolden, AStaticObstacleIsReportedOnce) {
+  Golden g(paper_query_text(2).data());
+  g.tick(0, {sobs(7, 0, 2, 2, 2)}, {});
+  g.tick(1, {sobs(7, 1, 2, 2, 2), drone(0, 1, 2, 2, 3)}, {{0, 1, 7, 0}});
+  EXPECT_EQ(g.stage().counters().duplicates, 1u);
+  EXPECT_EQ(g.stage().window_events(), 2u);  // one static obstacle, one drone location
+}
+
+TEST(CepGolden, OutOfRangeCoordinatesAreCountedAndDropped) {
+  Golden g(kNeighboursAlongX, Zone{4, 4, 4});
+  g.tick(0, {drone(0, 0, 3, 0, 0), drone(1, 0, 4, 0, 0), drone(2, 0, -1, 0, 0)}, {});
+  EXPECT_EQ(g.stage().counters().out_of_range, 2u);
+}
+
+TEST(CepGolden, EveryBracketFormOfInMatchesAsEsperDefinesIt) {
+  // Drone 0 at x = 0 and drone 1 at x = 1 (same y, z); each orientation has A.x - B.x = -1 or +1.
+  struct Case {
+    const char* range;
+    std::vector<Pair> expected;
+  };
+  const std::vector<Case> cases = {
+      {"[B.x-1:B.x+1]", {{0, 0, 1, 0}, {1, 0, 0, 0}}},
+      {"(B.x-1:B.x+1)", {}},
+      {"[B.x-1:B.x+1)", {{0, 0, 1, 0}}},  // A.x - B.x in [-1, 1): only A = 0, B = 1
+      {"(B.x-1:B.x+1]", {{1, 0, 0, 0}}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.range);
+    Golden g(std::string("select A.x from DroneLocEvent.win:time(1 sec) A, DroneLocEvent.win:time(1 sec) B "
+                         "where A.droneName != B.droneName and A.x in ") +
+             c.range + " and A.y = B.y and A.z = B.z");
+    EXPECT_EQ(g.stage().plan(g.id()).kind, PlanKind::spatial);
+    g.tick(0, {drone(0, 0, 0, 5, 5), drone(1, 0, 1, 5, 5)}, c.expected);
+  }
+}
+
+TEST(CepGolden, PaperQuery1OnAFewDrones) {
+  Golden g(paper_query_text(1).data());
+  EXPECT_EQ(g.stage().plan(g.id()).kind, PlanKind::spatial);
+  EXPECT_EQ(g.stage().plan(g.id()).offsets, 61u);  // 125 offsets of the 5x5x5 box minus 4x4x4 off every axis plane
+  // Differences (second - first): 0-1 (2,0,0) close; 0-2 (1,1,1) in the box but on no common plane;
+  // 0-3 (2,0,-2) close (same y); 0-4 (3,0,0) out of range; 1-2 (-1,1,1) no common plane; 1-3 (0,0,-2)
+  // close; 1-4 (1,0,0) close; 2-3 (1,-1,-3) out of range; 2-4 (2,-1,-1) no common plane; 3-4 (1,0,2) close.
+  g.tick(0, {drone(0, 0, 4, 4, 4), drone(1, 0, 6, 4, 4), drone(2, 0, 5, 5, 5), drone(3, 0, 6, 4, 2), drone(4, 0, 7, 4, 4)},
+         {{0, 0, 1, 0}, {1, 0, 0, 0}, {0, 0, 3, 0}, {3, 0, 0, 0}, {1, 0, 3, 0}, {3, 0, 1, 0}, {1, 0, 4, 0}, {4, 0, 1, 0},
+          {3, 0, 4, 0}, {4, 0, 3, 0}});
+}
+
+TEST(CepGolden, PaperQuery2FindsDronesNextToADetectedStaticObstacleForAnHour) {
+  Golden g(paper_query_text(2).data());
+  EXPECT_EQ(g.stage().plan(g.id()).offsets, 19u);  // 27 minus the 8 corners
+  g.tick(0, {sobs(9, 0, 2, 2, 2)}, {});
+  g.tick(5, {drone(0, 5, 2, 2, 3), drone(1, 5, 3, 3, 2), drone(2, 5, 3, 3, 3), drone(3, 5, 2, 2, 4)},
+         {{0, 5, 9, 0}, {1, 5, 9, 0}});
+  g.tick(6, {}, {});
+  g.tick(100, {drone(4, 100, 1, 2, 2)}, {{4, 100, 9, 0}});  // the obstacle is still known 5 s later
+}
+
+TEST(CepGolden, PaperQuery3FollowsAMovingObstacleForOneSecond) {
+  Golden g(paper_query_text(3).data());
+  g.tick(0, {mobs(3, 0, 5, 5, 5)}, {});
+  g.tick(10, {drone(0, 10, 5, 5, 7)}, {{0, 10, 3, 0}});
+  g.tick(20, {drone(1, 20, 5, 5, 7)}, {});  // the bird's tick-0 report expired at tick 20
+}
+
+TEST(CepGolden, UniqueWindowKeepsOnlyTheLatestEventPerKey) {
+  Golden g("select A.droneName as a, O.obstacleName as o from DroneLocEvent.std:unique(droneName) A, "
+           "MObsEvent.std:unique(obstacleName) O where A.x = O.x and A.y = O.y and A.z in [O.z-1:O.z+1]");
+  EXPECT_EQ(g.stage().plan(g.id()).kind, PlanKind::spatial);
+  g.tick(0, {mobs(0, 0, 0, 0, 0)}, {});
+  g.tick(1, {mobs(0, 1, 5, 5, 5)}, {});
+  g.tick(2, {drone(0, 2, 0, 0, 1)}, {});             // next to where the bird was: replaced, no match
+  g.tick(3, {drone(1, 3, 5, 5, 4)}, {{1, 3, 0, 1}});
+  g.tick(90, {mobs(0, 90, 5, 5, 5)}, {{1, 3, 0, 90}});  // a unique window has no time limit
+  EXPECT_EQ(g.stage().window_events(), 3u);             // drone 0, drone 1, bird 0 (latest)
+}
+
+TEST(CepGolden, OneStreamQueriesFilterEachEvent) {
+  Golden g("select A.droneName as a from DroneLocEvent.win:time(1 sec) A where A.z >= 8 or A.x = 0");
+  EXPECT_EQ(g.stage().plan(g.id()).kind, PlanKind::general);
+  g.tick(0, {drone(0, 0, 0, 1, 1), drone(1, 0, 1, 1, 9), drone(2, 0, 1, 1, 1)}, {{0, 0, 0, 0}, {1, 0, 0, 0}});
+}
+
+TEST(CepGolden, AQueryOutsideTheSpatialShapeRunsOnTheGeneralPath) {
+  Golden g("select A.x from DroneLocEvent.win:time(1 sec) A, SObsEvent.win:time(1 hour) O "
+           "where A.x = O.x and A.y = 3");
+  EXPECT_EQ(g.stage().plan(g.id()).kind, PlanKind::general);
+  g.tick(0, {sobs(0, 0, 2, 0, 0), drone(0, 0, 2, 3, 9), drone(1, 0, 2, 4, 9)}, {{0, 0, 0, 0}});
+}
+
+TEST(CepGolden, SelectItemsAreEvaluatedByColumnName) {
+  StageConfig config{{10, 10, 10}, 50, 64};
+  CepStage stage(config);
+  std::vector<std::int64_t> row;
+  stage.add_query(parse_epl(paper_query_text(1)), [&](const MatchBatch& b) {
+    for (const Match& m : b.matches()) {
+      if (b.value(m, b.column("aName")) == 1) {
+        for (std::size_t c = 0; c < 8; ++c) row.push_back(b.value(m, c));
+      }
+    }
+    EXPECT_THROW((void)b.column("nope"), std::out_of_range);
+  });
+  const Event events[] = {drone(0, 0, 1, 2, 3), drone(1, 0, 1, 2, 4)};
+  stage.process_tick(0, events);
+  EXPECT_EQ(row, (std::vector<std::int64_t>{1, 1, 2, 4, 0, 1, 2, 3}));
+}
+
+TEST(CepStage, UnsupportedQueriesAreRefusedWithAPosition) {
+  CepStage stage(StageConfig{{4, 4, 4}, 50, 64});
+  try {
+    stage.add_query(parse_epl("select A.x from DroneLocEvent.win:time(1 sec) A, SObsEvent.win:time(1 sec) B, "
+                              "MObsEvent.win:time(1 sec) C"),
+                    {});
+    FAIL();
+  } catch (const EplError& e) {
+    EXPECT_EQ(e.pos().column, 79u) << e.what();  // the third stream, MObsEvent
+  }
+  EXPECT_THROW(stage.add_query(parse_epl("select A.x from DroneLocEvent.win:time(10 msec) A"), {}), EplError);
+}
+
+}  // namespace
+}  // namespace swarmgrid::cep
