@@ -1,0 +1,135 @@
+// Differential test: on random seeded streams the fast stage (spatial joins, shared indexed windows) and
+// the brute-force reference evaluator emit the same matches, tick by tick, for every query below: the
+// paper's three, variations on their shape (unique windows, every bracket form, offsets written with '+'),
+// and queries that run on the general path. The streams include duplicates, late, early and out-of-range
+// events, so that the admission rules are compared too.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#include "swarmgrid/cep/reference.hpp"
+#include "swarmgrid/cep/stage.hpp"
+#include "swarmgrid/testing/seed.hpp"
+
+namespace swarmgrid::cep {
+namespace {
+
+using Key = std::tuple<int, NameId, Tick, int, int, int>;
+using MatchKey = std::pair<Key, Key>;
+
+Key key_of(const Event& e) { return {static_cast<int>(e.type), e.name, e.tick, e.x, e.y, e.z}; }
+
+const char* const kQueries[] = {
+    nullptr,  // the paper's listings 1-3 are added from paper_query_text
+    "select A.droneName from DroneLocEvent.std:unique(droneName) A, DroneLocEvent.win:time(300 msec) B "
+    "where A.droneName != B.droneName and A.x in [B.x-1:B.x+1] and A.y in [B.y-1:B.y+1] and A.z in [B.z-1:B.z+1]",
+    "select A.droneName from DroneLocEvent.win:time(400 msec) A, MObsEvent.std:unique(obstacleName) O "
+    "where A.x in (O.x-2:O.x+2] and A.y in [O.y-1:O.y+1) and A.z = O.z and not (A.x = O.x and A.y = O.y)",
+    "select A.droneName from DroneLocEvent.win:time(1 sec) A, DroneLocEvent.win:time(1 sec) B "
+    "where A.x + 1 in [B.x : B.x + 3] and A.y = B.y - 1 and A.z in [B.z - 1 : B.z] and A.droneName != B.droneName",
+    "select A.droneName from DroneLocEvent.win:time(500 msec) A, SObsEvent.win:time(1 hour) O "
+    "where A.x = O.x and A.y < O.y",  // general path: y and z unbounded
+    "select A.droneName from DroneLocEvent.win:time(200 msec) A, MObsEvent.win:time(200 msec) O "
+    "where (A.x = O.x and A.y = O.y) or A.z = 0",  // general path: a disjunction at the top
+    "select A.droneName from DroneLocEvent.win:time(1 sec) A where A.x in [2:5) and A.z != 1",
+    "select A.x from SObsEvent.win:time(1 hour) A, MObsEvent.win:time(150 msec) B "
+    "where A.x in [B.x-1:B.x+1] and A.y in [B.y-1:B.y+1] and A.z in [B.z-1:B.z+1]",
+};
+
+struct World {
+  Zone zone{8, 8, 4};
+  std::vector<std::array<int, 3>> drones, birds, statics;
+};
+
+std::vector<Event> random_tick(World& w, Tick t, std::mt19937_64& rng) {
+  std::vector<Event> out;
+  auto step = [&](std::array<int, 3>& p) {
+    const int axis = static_cast<int>(rng() % 3);
+    const int dir = rng() % 2 ? 1 : -1;
+    const int limit = axis == 0 ? w.zone.x : axis == 1 ? w.zone.y : w.zone.z;
+    p[static_cast<std::size_t>(axis)] = std::clamp(p[static_cast<std::size_t>(axis)] + dir, 0, limit - 1);
+  };
+  for (std::size_t d = 0; d < w.drones.size(); ++d) {
+    if (rng() % 3 != 0) step(w.drones[d]);
+    auto& p = w.drones[d];
+    out.push_back(Event::of(DroneLocEvent{static_cast<NameId>(d), p[0], p[1], p[2], 50 * t}, t));
+  }
+  for (std::size_t b = 0; b < w.birds.size(); ++b) {
+    if (rng() % 5 == 0) step(w.birds[b]);
+    auto& p = w.birds[b];
+    if (rng() % 4 != 0) out.push_back(Event::of(MObsEvent{static_cast<NameId>(b), p[0], p[1], p[2], 50 * t}, t));
+  }
+  // Static obstacles are reported when first seen; some twice (duplicates), once much later.
+  for (std::size_t s = 0; s < w.statics.size(); ++s) {
+    if (rng() % 15 == 0) {
+      auto& p = w.statics[s];
+      out.push_back(Event::of(SObsEvent{static_cast<NameId>(s), p[0], p[1], p[2]}, t));
+    }
+  }
+  // Noise: a duplicate drone report, a late one, an early one, an out-of-range one.
+  if (!out.empty() && rng() % 2 == 0) {
+    Event dup = out[rng() % out.size()];
+    dup.x = static_cast<std::int32_t>(rng() % static_cast<unsigned>(w.zone.x));
+    out.push_back(dup);
+  }
+  if (t > 0 && rng() % 3 == 0) out.push_back(Event::of(DroneLocEvent{0, 1, 1, 1, 0}, t - 1));
+  if (rng() % 4 == 0) out.push_back(Event::of(DroneLocEvent{static_cast<NameId>(w.drones.size()), 3, 3, 1, 0}, t + 1 + static_cast<Tick>(rng() % 3)));
+  if (rng() % 4 == 0) out.push_back(Event::of(MObsEvent{99, w.zone.x, 0, 0, 0}, t));
+  std::shuffle(out.begin(), out.end(), rng);  // the queue gives no global order
+  return out;
+}
+
+void run_differential(const std::string& epl, std::uint64_t seed) {
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  SCOPED_TRACE(epl);
+  std::mt19937_64 rng(seed);
+  World w;
+  for (int d = 0; d < 14; ++d) w.drones.push_back({int(rng() % 8), int(rng() % 8), int(rng() % 4)});
+  for (int b = 0; b < 5; ++b) w.birds.push_back({int(rng() % 8), int(rng() % 8), int(rng() % 4)});
+  for (int s = 0; s < 10; ++s) w.statics.push_back({int(rng() % 8), int(rng() % 8), int(rng() % 4)});
+  const StageConfig config{w.zone, 50, 4096};
+  CepStage stage(config);
+  ReferenceEvaluator reference(config, parse_epl(epl));
+  std::vector<MatchKey> fast;
+  stage.add_query(parse_epl(epl), [&](const MatchBatch& b) {
+    fast.clear();
+    for (const Match& m : b.matches()) fast.emplace_back(key_of(*m.a), m.b ? key_of(*m.b) : Key{});
+  });
+  std::size_t total = 0;
+  for (Tick t = 0; t < 80; ++t) {
+    const std::vector<Event> events = random_tick(w, t, rng);
+    stage.process_tick(t, events);
+    std::vector<MatchKey> slow;
+    for (const ReferenceMatch& m : reference.process_tick(t, events)) {
+      slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
+    }
+    std::sort(fast.begin(), fast.end());
+    std::sort(slow.begin(), slow.end());
+    ASSERT_EQ(fast.size(), slow.size()) << "tick " << t;
+    ASSERT_EQ(fast, slow) << "tick " << t;
+    total += fast.size();
+  }
+  EXPECT_GT(total, 0u) << "the stream produced no match at all: the comparison would prove nothing";
+  EXPECT_GT(stage.counters().duplicates, 0u);
+  EXPECT_GT(stage.counters().late, 0u);
+  EXPECT_GT(stage.counters().out_of_range, 0u);
+}
+
+TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
+  const auto base = swarmgrid::testing::test_seed();
+  std::vector<std::string> queries;
+  for (int listing = 1; listing <= 3; ++listing) queries.emplace_back(paper_query_text(listing));
+  for (const char* q : kQueries) {
+    if (q) queries.emplace_back(q);
+  }
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    for (std::uint64_t run = 0; run < 3; ++run) run_differential(queries[i], base + 1000 * i + run);
+  }
+}
+
+}  // namespace
+}  // namespace swarmgrid::cep
