@@ -11,6 +11,7 @@ add_library(swarmgrid_cep
   src/epl.cpp
   src/event_queue.cpp
   src/events.cpp
+  src/prediction.cpp
   src/reference.cpp
   src/stage.cpp)
 add_library(swarmgrid::cep ALIAS swarmgrid_cep)

@@ -1,0 +1,111 @@
+#pragma once
+// PredictionSinks: the event sinks of the paper's three queries, applying Algorithm 1's collision
+// prediction rules, and the hazards they publish for the agents.
+//
+// Each tick the stage runs the paper's Listings 1-3; the sinks turn the matches into, per drone, the cells
+// it must not choose as its desired next location, with the reason:
+//   Rule 1 (drone-drone, Listing 1): for a drone d_i near d_j, the current location l_j of d_j and its
+//          desired next location l_n (from the IntentSource: the next cell d_j holds in the lock table or
+//          has announced). d_i's desired next l_m collides if l_m = l_j or l_m = l_n.
+//          (The rule's third case, l_n = l_i, is d_j's hazard and appears in d_j's list.)
+//   Rule 2 (drone-static, Listing 2): the static obstacle's cell (every face neighbour of a drone is within
+//          Listing 2's range, so an obstacle next to a drone is always among its hazards; the agents' side
+//          also marks it in the lock table as a permanent holder).
+//   Rule 3 (drone-moving, Listing 3): the moving obstacle's current cell l_j and, safety first, every cell
+//          it can reach in one move (its six face neighbours), since it may step before the drone does.
+// The latest location of each entity is used (the windows also hold older reports, which Esper matches
+// too; a hazard is about where an entity is now, so older reports of the same entity are ignored).
+//
+// PUBLICATION: the sinks fill a new HazardSnapshot during the stage's tick; publish() makes it current with
+// one atomic store of a shared pointer (release), and current() loads it (acquire), so any number of agent
+// threads read the last published snapshot concurrently, without locks on the read side, while the stage
+// builds the next one. A snapshot never changes once published.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "swarmgrid/cep/events.hpp"
+#include "swarmgrid/cep/stage.hpp"
+
+namespace swarmgrid::cep {
+
+struct CellXYZ {
+  std::int32_t x = 0, y = 0, z = 0;
+  friend bool operator==(const CellXYZ&, const CellXYZ&) = default;
+};
+
+enum class HazardKind : std::uint8_t { drone_current, drone_next, static_obstacle, moving_obstacle, moving_reach };
+
+struct Hazard {
+  CellXYZ cell;
+  HazardKind kind = HazardKind::drone_current;
+  NameId entity = 0;  // the other drone or the obstacle
+  friend bool operator==(const Hazard&, const Hazard&) = default;
+};
+
+class HazardSnapshot {
+ public:
+  Tick tick() const noexcept { return tick_; }
+  // The hazards of drone d (empty if none), sorted by cell.
+  std::span<const Hazard> for_drone(NameId d) const noexcept;
+  // True if drone d must not choose `cell` as its desired next location.
+  bool avoid(NameId d, const CellXYZ& cell) const noexcept;
+  std::size_t size() const noexcept { return hazards_.size(); }
+
+ private:
+  friend class PredictionSinks;
+  Tick tick_ = 0;
+  std::vector<std::uint32_t> begin_;  // per drone id: index of its first hazard; size = drones + 1
+  std::vector<Hazard> hazards_;
+};
+
+// Where each drone wants to go next (rule 1's l_n). Implemented by the agents' side; called on the stage's
+// thread during the sinks, after the agents have announced or locked their next cells.
+class IntentSource {
+ public:
+  virtual ~IntentSource() = default;
+  virtual std::optional<CellXYZ> desired_next(NameId drone) const = 0;
+};
+
+class PredictionSinks {
+ public:
+  // Registers the paper's three queries on `stage` with this object's sinks. `intents` may be null (rule 1
+  // then uses current locations only). Both must outlive this object.
+  PredictionSinks(CepStage& stage, const IntentSource* intents);
+
+  // Makes the snapshot built by the last process_tick current (call once after each process_tick).
+  void publish();
+  // The last published snapshot (never null; empty before the first publish). Thread-safe.
+  std::shared_ptr<const HazardSnapshot> current() const noexcept {
+    // Acquire: pairs with publish()'s release store, so the snapshot's contents are visible.
+    return current_.load(std::memory_order_acquire);
+  }
+
+  // Drone-entity pairs predicted per rule in the last tick (for metrics and tests).
+  struct Counts {
+    std::uint64_t drone_pairs = 0, static_pairs = 0, moving_pairs = 0;
+  };
+  Counts last_counts() const noexcept { return counts_; }
+
+ private:
+  struct Pending {
+    NameId drone;
+    Hazard hazard;
+    Tick reported;  // the tick of the entity's report: the latest one per (drone, kind, entity) is kept
+  };
+  void on_drones(const MatchBatch& b);
+  void on_static(const MatchBatch& b);
+  void on_moving(const MatchBatch& b);
+
+  const IntentSource* intents_;
+  std::vector<Pending> pending_;
+  Tick tick_ = 0;
+  Counts counts_;
+  std::atomic<std::shared_ptr<const HazardSnapshot>> current_;
+};
+
+}  // namespace swarmgrid::cep

@@ -1,0 +1,116 @@
+#include "swarmgrid/cep/prediction.hpp"
+
+#include <algorithm>
+
+namespace swarmgrid::cep {
+
+std::span<const Hazard> HazardSnapshot::for_drone(NameId d) const noexcept {
+  if (static_cast<std::size_t>(d) + 1 >= begin_.size()) return {};
+  return std::span<const Hazard>(hazards_).subspan(begin_[d], begin_[d + 1] - begin_[d]);
+}
+
+bool HazardSnapshot::avoid(NameId d, const CellXYZ& cell) const noexcept {
+  for (const Hazard& h : for_drone(d)) {
+    if (h.cell == cell) return true;
+  }
+  return false;
+}
+
+PredictionSinks::PredictionSinks(CepStage& stage, const IntentSource* intents)
+    : intents_(intents), current_(std::make_shared<const HazardSnapshot>()) {
+  stage.add_query(parse_epl(paper_query_text(1), "paper_listing1.epl"), [this](const MatchBatch& b) { on_drones(b); });
+  stage.add_query(parse_epl(paper_query_text(2), "paper_listing2.epl"), [this](const MatchBatch& b) { on_static(b); });
+  stage.add_query(parse_epl(paper_query_text(3), "paper_listing3.epl"), [this](const MatchBatch& b) { on_moving(b); });
+}
+
+namespace {
+CellXYZ cell_of(const Event& e) { return {e.x, e.y, e.z}; }
+}  // namespace
+
+void PredictionSinks::on_drones(const MatchBatch& b) {
+  tick_ = b.tick();
+  // Rule 1: the other drone's current location (and below, in publish, its desired next one).
+  for (const Match& m : b.matches()) {
+    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::drone_current, m.b->name}, m.b->tick});
+  }
+}
+
+void PredictionSinks::on_static(const MatchBatch& b) {
+  tick_ = b.tick();
+  // Rule 2: the static obstacle's location.
+  for (const Match& m : b.matches()) {
+    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::static_obstacle, m.b->name}, m.b->tick});
+  }
+}
+
+void PredictionSinks::on_moving(const MatchBatch& b) {
+  tick_ = b.tick();
+  // Rule 3: the moving obstacle's current location (and below, every cell it can reach in one move).
+  for (const Match& m : b.matches()) {
+    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::moving_obstacle, m.b->name}, m.b->tick});
+  }
+}
+
+void PredictionSinks::publish() {
+  // Keep the latest report per (drone, kind, entity).
+  std::sort(pending_.begin(), pending_.end(), [](const Pending& l, const Pending& r) {
+    if (l.drone != r.drone) return l.drone < r.drone;
+    if (l.hazard.kind != r.hazard.kind) return l.hazard.kind < r.hazard.kind;
+    if (l.hazard.entity != r.hazard.entity) return l.hazard.entity < r.hazard.entity;
+    return l.reported > r.reported;
+  });
+  auto snapshot = std::make_shared<HazardSnapshot>();
+  snapshot->tick_ = tick_;
+  counts_ = {};
+  std::vector<Pending> expanded;
+  for (std::size_t i = 0; i < pending_.size(); ++i) {
+    const Pending& p = pending_[i];
+    if (i > 0 && pending_[i - 1].drone == p.drone && pending_[i - 1].hazard.kind == p.hazard.kind &&
+        pending_[i - 1].hazard.entity == p.hazard.entity) {
+      continue;  // an older report of the same entity
+    }
+    expanded.push_back(p);
+    switch (p.hazard.kind) {
+      case HazardKind::drone_current:
+        ++counts_.drone_pairs;
+        if (intents_) {
+          if (auto next = intents_->desired_next(p.hazard.entity)) {
+            expanded.push_back({p.drone, {*next, HazardKind::drone_next, p.hazard.entity}, p.reported});
+          }
+        }
+        break;
+      case HazardKind::static_obstacle: ++counts_.static_pairs; break;
+      case HazardKind::moving_obstacle: {
+        ++counts_.moving_pairs;
+        static constexpr int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        for (const auto& s : kSteps) {
+          const CellXYZ c{p.hazard.cell.x + s[0], p.hazard.cell.y + s[1], p.hazard.cell.z + s[2]};
+          expanded.push_back({p.drone, {c, HazardKind::moving_reach, p.hazard.entity}, p.reported});
+        }
+        break;
+      }
+      default: break;
+    }
+  }
+  std::sort(expanded.begin(), expanded.end(), [](const Pending& l, const Pending& r) {
+    if (l.drone != r.drone) return l.drone < r.drone;
+    if (l.hazard.cell.z != r.hazard.cell.z) return l.hazard.cell.z < r.hazard.cell.z;
+    if (l.hazard.cell.y != r.hazard.cell.y) return l.hazard.cell.y < r.hazard.cell.y;
+    if (l.hazard.cell.x != r.hazard.cell.x) return l.hazard.cell.x < r.hazard.cell.x;
+    return l.hazard.kind < r.hazard.kind;
+  });
+  const NameId drones = expanded.empty() ? 0 : expanded.back().drone + 1;
+  snapshot->begin_.assign(static_cast<std::size_t>(drones) + 1, 0);
+  snapshot->hazards_.reserve(expanded.size());
+  std::size_t at = 0;
+  for (NameId d = 0; d < drones; ++d) {
+    snapshot->begin_[d] = static_cast<std::uint32_t>(snapshot->hazards_.size());
+    for (; at < expanded.size() && expanded[at].drone == d; ++at) snapshot->hazards_.push_back(expanded[at].hazard);
+  }
+  snapshot->begin_[drones] = static_cast<std::uint32_t>(snapshot->hazards_.size());
+  pending_.clear();
+  // Release: publishes the snapshot's contents to every reader that loads it with acquire (current()).
+  current_.store(std::move(snapshot), std::memory_order_release);
+}
+
+}  // namespace swarmgrid::cep
