@@ -6,9 +6,9 @@ swarmgrid_add_gtest(lockgrid_stress LABEL stress SERIAL
 # Canaries: in a sanitizer build, a deliberate bug must be reported, or the sanitizer run proves nothing.
 if(NOT SWARMGRID_SANITIZER STREQUAL "none")
   add_executable(sanitizer_canary sanitizer_canary.cpp)
-  target_link_libraries(sanitizer_canary PRIVATE Threads::Threads)
+  target_link_libraries(sanitizer_canary PRIVATE Threads::Threads moodycamel::concurrentqueue)
   if(SWARMGRID_SANITIZER STREQUAL "thread")
-    set(canaries "race|WARNING: ThreadSanitizer: data race")
+    set(canaries "race|WARNING: ThreadSanitizer: data race" "queue_race|WARNING: ThreadSanitizer: data race")
   else()
     set(canaries "overflow|ERROR: AddressSanitizer: heap-buffer-overflow"
                  "shift|runtime error: shift exponent")
@@ -21,3 +21,7 @@ if(NOT SWARMGRID_SANITIZER STREQUAL "none")
     set_tests_properties(stress.sanitizer_canary.${what} PROPERTIES LABELS stress PASS_REGULAR_EXPRESSION "${expected}")
   endforeach()
 endif()
+
+swarmgrid_add_gtest(cep_stress LABEL stress SERIAL
+  SOURCES cep_stress.cpp
+  LIBS swarmgrid::cep swarmgrid::testsupport Threads::Threads)

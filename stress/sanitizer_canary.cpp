@@ -5,11 +5,15 @@
 //   sanitizer_canary race       two threads write a plain int with no synchronization (TSan)
 //   sanitizer_canary overflow   a heap buffer read one past its end (ASan)
 //   sanitizer_canary shift      a signed shift past the width (UBSan)
+//   sanitizer_canary queue_race an event's payload written by the producer after it was queued and read
+//                               by the consumer after the dequeue (TSan: the queue must not hide it)
 
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <thread>
+
+#include <concurrentqueue/concurrentqueue.h>
 
 namespace {
 
@@ -21,6 +25,29 @@ int race() {
   a.join();
   b.join();
   return unsynchronized > 0 ? 0 : 1;
+}
+
+int payload[64];  // the deliberate race: written after the enqueue, read after the dequeue
+
+int queue_race() {
+  moodycamel::ConcurrentQueue<int> queue;
+  std::thread producer([&] {
+    moodycamel::ProducerToken token(queue);
+    for (int i = 0; i < 64; ++i) {
+      queue.enqueue(token, i);
+      payload[i] = i;  // too late: the consumer may already be reading it
+    }
+  });
+  long sum = 0;
+  for (int got = 0; got < 64;) {
+    int i = 0;
+    if (queue.try_dequeue(i)) {
+      sum += payload[i];
+      ++got;
+    }
+  }
+  producer.join();
+  return sum >= 0 ? 0 : 1;
 }
 
 int overflow(int n) {
@@ -38,10 +65,11 @@ int shift(int by) {
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::fprintf(stderr, "usage: sanitizer_canary race|overflow|shift\n");
+    std::fprintf(stderr, "usage: sanitizer_canary race|queue_race|overflow|shift\n");
     return 2;
   }
   if (std::strcmp(argv[1], "race") == 0) return race();
+  if (std::strcmp(argv[1], "queue_race") == 0) return queue_race();
   if (std::strcmp(argv[1], "overflow") == 0) return overflow(argc + 6);
   if (std::strcmp(argv[1], "shift") == 0) return shift(argc + 38);
   std::fprintf(stderr, "sanitizer_canary: unknown canary '%s'\n", argv[1]);

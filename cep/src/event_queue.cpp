@@ -36,12 +36,16 @@ std::size_t EventQueue::Producer::push_bulk(const Event* events, std::size_t n) 
 }
 
 std::size_t EventQueue::drain(std::vector<Event>& out) {
+  // Take at most what was admitted when the drain began, so that producers pushing as fast as we drain
+  // cannot keep one drain going forever; what arrives meanwhile waits for the next one. Relaxed: a bound,
+  // the dequeues themselves synchronize with the enqueues.
+  const auto budget = static_cast<std::size_t>(std::max<std::int64_t>(queued_.load(std::memory_order_relaxed), 0));
   std::size_t total = 0;
-  constexpr std::size_t kChunk = 4096;
-  for (;;) {
+  while (total < budget) {
+    const std::size_t chunk = std::min<std::size_t>(budget - total, 4096);
     const std::size_t at = out.size();
-    out.resize(at + kChunk);
-    const std::size_t got = queue_.try_dequeue_bulk(consumer_token_, out.begin() + static_cast<std::ptrdiff_t>(at), kChunk);
+    out.resize(at + chunk);
+    const std::size_t got = queue_.try_dequeue_bulk(consumer_token_, out.begin() + static_cast<std::ptrdiff_t>(at), chunk);
     out.resize(at + got);
     total += got;
     if (got == 0) break;

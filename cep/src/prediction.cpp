@@ -109,8 +109,12 @@ void PredictionSinks::publish() {
   }
   snapshot->begin_[drones] = static_cast<std::uint32_t>(snapshot->hazards_.size());
   pending_.clear();
-  // Release: publishes the snapshot's contents to every reader that loads it with acquire (current()).
-  current_.store(std::move(snapshot), std::memory_order_release);
+  std::shared_ptr<const HazardSnapshot> published = std::move(snapshot);
+  {
+    std::lock_guard lock(mutex_);  // the unlock publishes the snapshot's contents to current()'s lock
+    current_.swap(published);
+  }
+  // The previous snapshot is released here, outside the lock (its last reader may still hold it).
 }
 
 }  // namespace swarmgrid::cep

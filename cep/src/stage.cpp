@@ -605,6 +605,7 @@ struct CepStage::Impl {
     held_back_before = false;
     for (const Event& e : incoming) consider(e);
     pending.swap(still_pending);
+    counters.held = pending.size();
   }
 
   void order() {

@@ -58,7 +58,8 @@ class EventQueue {
   // One per producing thread. The Producer must not outlive the queue.
   Producer make_producer() { return Producer(*this); }
 
-  // Appends every event queued so far to `out`; returns how many. Single consumer.
+  // Appends the events queued when the call began (at most that many: a drain always ends, however fast
+  // producers push) to `out`; returns how many. Single consumer.
   std::size_t drain(std::vector<Event>& out);
 
   std::size_t capacity() const noexcept { return capacity_; }

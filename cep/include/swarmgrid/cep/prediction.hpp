@@ -16,12 +16,15 @@
 // The latest location of each entity is used (the windows also hold older reports, which Esper matches
 // too; a hazard is about where an entity is now, so older reports of the same entity are ignored).
 //
-// PUBLICATION: the sinks fill a new HazardSnapshot during the stage's tick; publish() makes it current with
-// one atomic store of a shared pointer (release), and current() loads it (acquire), so any number of agent
-// threads read the last published snapshot concurrently, without locks on the read side, while the stage
-// builds the next one. A snapshot never changes once published.
+// PUBLICATION: the sinks fill a new HazardSnapshot during the stage's tick; publish() swaps it in as the
+// current one, and current() hands out a shared pointer to the current one. Both hold a mutex for the
+// pointer copy only (a few nanoseconds): the unlock of publish() releases the snapshot's contents to the lock
+// of every later current(). A snapshot never changes once published, so readers then use it with no
+// synchronization at all, while the stage builds the next one; the runtime takes it once per tick per
+// worker, not per drone. (std::atomic<std::shared_ptr> was tried: libstdc++ 12's implementation is reported
+// by ThreadSanitizer, and a report is never waved away as benign.)
 
-#include <atomic>
+#include <mutex>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -80,9 +83,9 @@ class PredictionSinks {
   // Makes the snapshot built by the last process_tick current (call once after each process_tick).
   void publish();
   // The last published snapshot (never null; empty before the first publish). Thread-safe.
-  std::shared_ptr<const HazardSnapshot> current() const noexcept {
-    // Acquire: pairs with publish()'s release store, so the snapshot's contents are visible.
-    return current_.load(std::memory_order_acquire);
+  std::shared_ptr<const HazardSnapshot> current() const {
+    std::lock_guard lock(mutex_);
+    return current_;
   }
 
   // Drone-entity pairs predicted per rule in the last tick (for metrics and tests).
@@ -105,7 +108,8 @@ class PredictionSinks {
   std::vector<Pending> pending_;
   Tick tick_ = 0;
   Counts counts_;
-  std::atomic<std::shared_ptr<const HazardSnapshot>> current_;
+  mutable std::mutex mutex_;
+  std::shared_ptr<const HazardSnapshot> current_;  // guarded by mutex_
 };
 
 }  // namespace swarmgrid::cep

@@ -76,6 +76,8 @@ struct StageCounters {
   std::uint64_t late = 0;
   std::uint64_t early = 0;          // held back for a later tick
   std::uint64_t early_dropped = 0;
+  std::uint64_t held = 0;           // early events waiting for their tick now
+  // drained = admitted + late + out_of_range + duplicates + early_dropped + held, always.
   std::uint64_t out_of_range = 0;
   std::uint64_t duplicates = 0;
   std::uint64_t matches = 0;        // over all queries
