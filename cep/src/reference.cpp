@@ -8,6 +8,29 @@ namespace swarmgrid::cep {
 ReferenceEvaluator::ReferenceEvaluator(const StageConfig& config, Query query)
     : config_(config), query_(std::move(query)), windows_(query_.streams.size()), seen_(kStreamTypes) {}
 
+void ReferenceEvaluator::prime(Tick t, std::span<const Event> events) {
+  for (std::size_t i = 0; i < windows_.size(); ++i) {
+    const WindowSpec& w = query_.streams[i].window;
+    if (w.kind == WindowKind::time) {
+      const std::int64_t ticks = (w.duration_ms + config_.tick_ms - 1) / config_.tick_ms;
+      std::erase_if(windows_[i], [&](const Entry& en) { return static_cast<std::int64_t>(en.event.tick) + ticks <= t; });
+    }
+    for (const Event& e : events) {
+      if (query_.streams[i].stream != e.type || e.tick != t) continue;
+      if (w.kind == WindowKind::unique) {
+        const std::int64_t key = property_value(e, w.unique_key);
+        std::erase_if(windows_[i], [&](const Entry& en) { return property_value(en.event, w.unique_key) == key; });
+      }
+      windows_[i].push_back({e, next_uid_++});
+    }
+  }
+  for (const Event& e : events) {
+    auto& seen = seen_[static_cast<std::size_t>(e.type)];
+    if (seen.size() <= e.name) seen.resize(e.name + 1, 0);
+    seen[e.name] = t + 1;
+  }
+}
+
 std::vector<ReferenceMatch> ReferenceEvaluator::process_tick(Tick t, std::span<const Event> events) {
   // Admission: late dropped, early held, out of range dropped, duplicates dropped (first kept).
   std::vector<Event> candidates;
@@ -30,11 +53,13 @@ std::vector<ReferenceMatch> ReferenceEvaluator::process_tick(Tick t, std::span<c
     seen[e.name] = t + 1;
     admitted.push_back(e);
   }
-  // Order: stream (SObsEvent, MObsEvent, DroneLocEvent), then cell (x fastest), then name.
+  // Order: stream (SObsEvent, MObsEvent, DroneLocEvent), then 8x8x8 block (z, y, x), then cell in the
+  // block (z, y, x), then name.
   auto rank = [](StreamType s) { return s == StreamType::SObsEvent ? 0 : s == StreamType::MObsEvent ? 1 : 2; };
-  std::stable_sort(admitted.begin(), admitted.end(), [&](const Event& a, const Event& b) {
-    return std::make_tuple(rank(a.type), a.z, a.y, a.x, a.name) < std::make_tuple(rank(b.type), b.z, b.y, b.x, b.name);
-  });
+  auto order_key = [&](const Event& e) {
+    return std::make_tuple(rank(e.type), e.z / 8, e.y / 8, e.x / 8, e.z % 8, e.y % 8, e.x % 8, e.name);
+  };
+  std::stable_sort(admitted.begin(), admitted.end(), [&](const Event& a, const Event& b) { return order_key(a) < order_key(b); });
   // Expiry before the tick's arrivals.
   for (std::size_t i = 0; i < windows_.size(); ++i) {
     const WindowSpec& w = query_.streams[i].window;

@@ -1,7 +1,10 @@
 #include "swarmgrid/cep/stage.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
+#include <cstring>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
@@ -34,36 +37,56 @@ std::size_t MatchBatch::column(std::string_view name) const {
 namespace {
 
 constexpr std::uint64_t kNoLink = 0;  // links and cell heads store seq + 1; 0 means none
+constexpr Tick kReplaced = std::numeric_limits<Tick>::max();  // Link::tick of an event a unique window replaced
 
-struct Slot {
-  Event event;
-  std::uint64_t uid = 0;           // the arrival's identity, the same in every window it entered
+// What a probe reads of a candidate, 16 bytes, kept apart from the 32-byte events so that a chain walk
+// touches four candidates per cache line: the previous event in the same cell, and the candidate's name
+// and tick (enough for the paper's residual `A.droneName != B.droneName` and for recognising an event
+// itself: one entity reports once per tick, so (name, tick) identifies an event of a stream).
+struct Link {
   std::uint64_t previous_in_cell = kNoLink;
-  bool alive = true;
+  NameId name = 0;
+  Tick tick = 0;  // kReplaced: no longer in the window
 };
+static_assert(sizeof(Link) == 16);
 
-// One window over one stream: a ring of slots in arrival order (sequence numbers tail .. head-1 are live or
-// replaced), plus, when a spatial query uses it, a per-cell chain from the newest event to the oldest.
+// One window over one stream: a ring of events in arrival order (sequence numbers tail .. head-1 are live
+// or replaced), plus, when a spatial query uses it, a per-cell chain from the newest event to the oldest.
 class WindowStore {
  public:
   WindowStore(StreamType stream, const WindowSpec& spec, std::int64_t ticks, const Zone& zone)
-      : stream_(stream), spec_(spec), ticks_(ticks), zone_(zone) {
-    ring_.resize(64);
-    mask_ = 63;
-  }
+      : stream_(stream), spec_(spec), ticks_(ticks), zone_(zone), events_(64), links_(64), mask_(63) {}
 
   StreamType stream() const noexcept { return stream_; }
   const WindowSpec& spec() const noexcept { return spec_; }
   std::size_t live() const noexcept { return live_; }
   std::uint64_t tail() const noexcept { return tail_; }
   std::uint64_t head() const noexcept { return head_; }
-  const Slot& slot(std::uint64_t seq) const noexcept { return ring_[seq & mask_]; }
+  const Event& event(std::uint64_t seq) const noexcept { return events_[seq & mask_]; }
+  const Link& link(std::uint64_t seq) const noexcept { return links_[seq & mask_]; }
+  const Event* events_data() const noexcept { return events_.data(); }
+  const Link* links_data() const noexcept { return links_.data(); }
+  std::uint64_t mask() const noexcept { return mask_; }
   bool spatial() const noexcept { return !cell_head_.empty(); }
 
   void make_spatial() {
     if (spatial()) return;
     cell_head_.assign(zone_.cells(), kNoLink);
-    for (std::uint64_t s = tail_; s < head_; ++s) link(s);
+    occupied_.assign(zone_.cells() / 8 + 16, 0);  // + padding for the 8-byte loads of bits_from
+    for (std::uint64_t s = tail_; s < head_; ++s) chain(s);
+  }
+
+  // Occupancy bitmap, one bit per cell: set when an event enters the cell, cleared lazily by a probe that
+  // finds the cell's chain expired. A clear bit means the cell holds no event of the window.
+  // bits_from(c): bit k is cell c + k's bit, for k < 57.
+  std::uint64_t bits_from(std::uint64_t cell) const noexcept {
+    std::uint64_t w;
+    std::memcpy(&w, occupied_.data() + (cell >> 3), sizeof w);
+    return w >> (cell & 7);
+  }
+  bool maybe_occupied(std::uint64_t cell) const noexcept { return (occupied_[cell >> 3] >> (cell & 7)) & 1u; }
+  void clear_occupied(std::uint64_t cell) noexcept {
+    occupied_[cell >> 3] = static_cast<std::uint8_t>(occupied_[cell >> 3] & ~(1u << (cell & 7)));
   }
 
   std::uint64_t cell_of(const Event& e) const noexcept {
@@ -71,57 +94,60 @@ class WindowStore {
            static_cast<std::uint64_t>(zone_.x) *
                (static_cast<std::uint64_t>(e.y) + static_cast<std::uint64_t>(zone_.y) * static_cast<std::uint64_t>(e.z));
   }
-  // The newest live-or-replaced sequence number in a cell, or nothing.
+  // seq + 1 of the newest event in a cell (or stale, or kNoLink).
   std::uint64_t cell_link(std::uint64_t cell) const noexcept { return cell_head_[cell]; }
   bool link_live(std::uint64_t link) const noexcept { return link > tail_; }  // link = seq + 1 >= tail + 1
 
   // Drops events of a time window that arrived at t0 with t0 + ticks <= t; reclaims replaced events.
   void expire(Tick t) {
     if (spec_.kind == WindowKind::time) {
-      while (tail_ < head_ && static_cast<std::int64_t>(slot(tail_).event.tick) + ticks_ <= static_cast<std::int64_t>(t)) {
-        if (slot(tail_).alive) --live_;
+      while (tail_ < head_ && static_cast<std::int64_t>(event(tail_).tick) + ticks_ <= static_cast<std::int64_t>(t)) {
+        --live_;
         ++tail_;
       }
     } else {
-      while (tail_ < head_ && !slot(tail_).alive) ++tail_;
+      while (tail_ < head_ && link(tail_).tick == kReplaced) ++tail_;
       if (head_ - tail_ > 2 * live_ + 1024) compact();
     }
   }
 
-  // Makes room for `incoming` more events without moving any slot during the tick (matches point into it).
+  // Makes room for `incoming` more events without moving any during the tick (matches point into them).
   void reserve(std::size_t incoming) {
     const std::uint64_t need = head_ - tail_ + incoming;
-    if (need <= ring_.size()) return;
-    std::size_t cap = ring_.size();
+    if (need <= events_.size()) return;
+    std::size_t cap = events_.size();
     while (cap < need) cap *= 2;
-    std::vector<Slot> bigger(cap);
+    std::vector<Event> more_events(cap);
+    std::vector<Link> more_links(cap);
     const std::uint64_t new_mask = cap - 1;
-    for (std::uint64_t s = tail_; s < head_; ++s) bigger[s & new_mask] = ring_[s & mask_];
-    ring_ = std::move(bigger);
+    for (std::uint64_t s = tail_; s < head_; ++s) {
+      more_events[s & new_mask] = events_[s & mask_];
+      more_links[s & new_mask] = links_[s & mask_];
+    }
+    events_ = std::move(more_events);
+    links_ = std::move(more_links);
     mask_ = new_mask;
   }
 
-  const Slot& insert(const Event& e, std::uint64_t uid) {
-    assert(head_ - tail_ < ring_.size());
+  // Returns the stored copy of e (stable until the next tick's reserve).
+  const Event& insert(const Event& e) {
+    assert(head_ - tail_ < events_.size());
     if (spec_.kind == WindowKind::unique) replace_previous(e);
     const std::uint64_t seq = head_++;
-    Slot& s = ring_[seq & mask_];
-    s.event = e;
-    s.uid = uid;
-    s.alive = true;
-    s.previous_in_cell = kNoLink;
+    events_[seq & mask_] = e;
+    links_[seq & mask_] = Link{kNoLink, e.name, e.tick};
     ++live_;
     if (spec_.kind == WindowKind::unique) remember(e, seq);
-    if (spatial()) link(seq);
-    return s;
+    if (spatial()) chain(seq);
+    return events_[seq & mask_];
   }
 
  private:
-  void link(std::uint64_t seq) {
-    Slot& s = ring_[seq & mask_];
-    const std::uint64_t cell = cell_of(s.event);
-    s.previous_in_cell = cell_head_[cell];
+  void chain(std::uint64_t seq) {
+    const std::uint64_t cell = cell_of(events_[seq & mask_]);
+    links_[seq & mask_].previous_in_cell = cell_head_[cell];
     cell_head_[cell] = seq + 1;
+    occupied_[cell >> 3] = static_cast<std::uint8_t>(occupied_[cell >> 3] | (1u << (cell & 7)));
   }
 
   std::int64_t key_of(const Event& e) const noexcept { return property_value(e, spec_.unique_key); }
@@ -136,9 +162,9 @@ class WindowStore {
       previous = it->second;
     }
     if (previous != kNoLink && previous > tail_) {
-      Slot& old = ring_[(previous - 1) & mask_];
-      if (old.alive) {
-        old.alive = false;
+      Link& old = links_[(previous - 1) & mask_];
+      if (old.tick != kReplaced) {
+        old.tick = kReplaced;
         --live_;
       }
     }
@@ -158,31 +184,31 @@ class WindowStore {
   // Unique windows only: copies the live events to fresh sequence numbers (all above the old ones, so every
   // old link and cell head becomes stale at once) and relinks them.
   void compact() {
-    std::vector<Slot> live_slots;
-    live_slots.reserve(live_);
+    std::vector<Event> keep;
+    keep.reserve(live_);
     for (std::uint64_t s = tail_; s < head_; ++s) {
-      if (slot(s).alive) live_slots.push_back(slot(s));
+      if (link(s).tick != kReplaced) keep.push_back(event(s));
     }
-    const std::uint64_t base = head_;
-    tail_ = base;
-    head_ = base;
+    tail_ = head_;
     live_ = 0;
     latest_by_name_.assign(latest_by_name_.size(), kNoLink);
     latest_by_value_.clear();
-    reserve(live_slots.size());
-    for (const Slot& s : live_slots) insert(s.event, s.uid);
+    reserve(keep.size());
+    for (const Event& e : keep) insert(e);
   }
 
   StreamType stream_;
   WindowSpec spec_;
   std::int64_t ticks_;
   Zone zone_;
-  std::vector<Slot> ring_;
-  std::uint64_t mask_ = 0;
+  std::vector<Event> events_;  // ring, by seq & mask_
+  std::vector<Link> links_;    // ring, parallel to events_
+  std::uint64_t mask_;
   std::uint64_t tail_ = 0;
   std::uint64_t head_ = 0;
   std::size_t live_ = 0;
   std::vector<std::uint64_t> cell_head_;        // spatial only: seq + 1 of the newest event per cell
+  std::vector<std::uint8_t> occupied_;          // spatial only: the occupancy bitmap
   std::vector<std::uint64_t> latest_by_name_;   // unique by a name: seq + 1 per name id
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
@@ -198,9 +224,51 @@ struct Orientation {
   int arrive = 0;
   std::size_t other_store = 0;
   bool skip_self = false;  // the second orientation of a self-join: the pair (e, e) was already considered
+  // A self-join over one shared window whose offsets and residual are symmetric: both orientations find
+  // the same candidates, so one probe emits (e, f) and (f, e), and (e, e) once.
+  bool mirrored = false;
   std::vector<Offset> offsets;
+  // The offsets grouped into x-rows (same dy, dz): an interior probe loads the occupancy bits of a row at
+  // once and visits only the occupied cells among the row's offsets.
+  struct Row {
+    std::int64_t delta;   // linear offset of the row's first cell (dx = dx_min)
+    std::uint64_t mask;   // bit k: the offset dx_min + k is in the set
+  };
+  std::vector<Row> rows;  // empty if a row is wider than 57 cells (then the offsets are probed one by one)
   std::int32_t lo[3] = {0, 0, 0};  // the offsets' bounding box, for the boundary fast path
   std::int32_t hi[3] = {0, 0, 0};
+};
+
+// The matches of one query in one tick: a plain growable buffer of trivially copyable pairs, written
+// through a cursor in the probe's inner loop (one capacity check per candidate, not per push).
+class MatchBuffer {
+ public:
+  void clear() noexcept { size_ = 0; }
+  std::size_t size() const noexcept { return size_; }
+  std::span<const Match> view() const noexcept { return {data_.get(), size_}; }
+  void push_back(const Match& m) {
+    if (size_ == capacity_) grow(1);
+    data_[size_++] = m;
+  }
+  // Room for at least n more; returns the cursor (the caller writes and then calls commit).
+  Match* reserve_more(std::size_t n) {
+    if (capacity_ - size_ < n) grow(n);
+    return data_.get() + size_;
+  }
+  void commit(Match* cursor) noexcept { size_ = static_cast<std::size_t>(cursor - data_.get()); }
+  Match* end_of_capacity() noexcept { return data_.get() + capacity_; }
+
+ private:
+  void grow(std::size_t n) {
+    const std::size_t cap = std::max<std::size_t>({capacity_ * 2, size_ + n, 1024});
+    auto bigger = std::make_unique_for_overwrite<Match[]>(cap);
+    std::copy(data_.get(), data_.get() + size_, bigger.get());
+    data_ = std::move(bigger);
+    capacity_ = cap;
+  }
+  std::unique_ptr<Match[]> data_;
+  std::size_t size_ = 0;
+  std::size_t capacity_ = 0;
 };
 
 struct CompiledQuery {
@@ -211,7 +279,7 @@ struct CompiledQuery {
   std::vector<std::int32_t> residual;   // conditions checked per candidate (spatial path)
   bool residual_is_distinct_names = false;
   std::vector<Orientation> by_stream[kStreamTypes];  // orientations an arriving event of each stream takes
-  std::vector<Match> batch;
+  MatchBuffer batch;
 };
 
 // ---- compile-time analysis of the where clause ----
@@ -380,18 +448,18 @@ struct CepStage::Impl {
   std::vector<std::unique_ptr<CompiledQuery>> queries;
   std::vector<std::size_t> stores_by_stream[kStreamTypes];
   std::vector<QueryId> queries_by_stream[kStreamTypes];
-  std::vector<const Slot*> inserted;  // per store: the slot of the event arriving now
+  std::vector<const Event*> inserted;  // per store: its copy of the event arriving now
+  std::vector<std::uint64_t> chains;   // the chains a probe is walking (links: seq + 1)
   std::vector<Event> drained;
   std::vector<Event> pending;         // early events, for later ticks
   std::vector<Event> admitted;
   struct Key {
-    std::uint64_t primary;  // stream order << 40 | cell
+    std::uint64_t primary;  // stream order << 61 | block_key
     NameId name;
     std::uint32_t index;
   };
   std::vector<Key> keys;
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
-  std::uint64_t next_uid = 1;
   std::optional<Tick> last_tick;
 
   explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity) {
@@ -524,6 +592,22 @@ struct CepStage::Impl {
         }
         // Probe in memory order, so consecutive probes walk the cell array forwards.
         std::sort(o.offsets.begin(), o.offsets.end(), [](const Offset& l, const Offset& r) { return l.delta < r.delta; });
+        // Rows: offsets with the same (dy, dz), as a bit mask over dx from the row's smallest dx.
+        bool narrow = true;
+        for (std::size_t i = 0; i < o.offsets.size() && narrow;) {
+          std::size_t j = i;
+          while (j < o.offsets.size() && o.offsets[j].dy == o.offsets[i].dy && o.offsets[j].dz == o.offsets[i].dz) ++j;
+          const std::int32_t dx_min = o.offsets[i].dx;  // sorted by delta: dx increases along the row
+          Orientation::Row row{o.offsets[i].delta, 0};
+          for (std::size_t k = i; k < j; ++k) {
+            const std::int32_t bit = o.offsets[k].dx - dx_min;
+            if (bit >= 57) narrow = false;
+            else row.mask |= std::uint64_t{1} << bit;
+          }
+          o.rows.push_back(row);
+          i = j;
+        }
+        if (!narrow) o.rows.clear();
       }
     }
     if (c.residual.size() == 1) {
@@ -535,8 +619,23 @@ struct CepStage::Impl {
                                        l.property == Property::name && r.property == Property::name && l.alias != r.alias;
       }
     }
+    // Symmetric self-join over one shared window: probe once, emit both orientations.
+    bool symmetric = c.store[0] == c.store[1] && (c.residual.empty() || c.residual_is_distinct_names);
+    if (symmetric) {
+      std::vector<std::array<std::int32_t, 3>> sorted = kept, negated;
+      for (const auto& d : kept) negated.push_back({-d[0], -d[1], -d[2]});
+      std::sort(sorted.begin(), sorted.end());
+      std::sort(negated.begin(), negated.end());
+      symmetric = sorted == negated;
+    }
+    if (symmetric) {
+      auto& list = c.by_stream[static_cast<std::size_t>(q.streams[0].stream)];
+      list.resize(1);
+      list[0].mirrored = true;
+    }
     c.plan = {PlanKind::spatial, kept.size(),
-              "spatial: " + std::to_string(kept.size()) + " cell offsets probed per arriving event, " +
+              "spatial: " + std::to_string(kept.size()) + " cell offsets probed per arriving event" +
+                  (symmetric ? " (symmetric self-join: one probe for both orientations), " : ", ") +
                   std::to_string(c.residual.size()) + " condition(s) checked per candidate"};
   }
 
@@ -558,7 +657,7 @@ struct CepStage::Impl {
     for (const Key& k : keys) arrive(admitted[k.index]);
     for (auto& q : queries) {
       counters.matches += q->batch.size();
-      if (q->sink) q->sink(MatchBatch(q->query, t, q->batch));
+      if (q->sink) q->sink(MatchBatch(q->query, t, q->batch.view()));
     }
   }
 
@@ -608,14 +707,22 @@ struct CepStage::Impl {
     counters.held = pending.size();
   }
 
+  // The processing order's spatial key: 8x8x8 blocks in row-major order, then the cell within its block.
+  // Consecutive arrivals then probe overlapping neighbourhoods, so the cells and window entries a probe
+  // touches are mostly still in cache from the previous one.
+  std::uint64_t block_key(const Event& e) const noexcept {
+    const auto bx_count = static_cast<std::uint64_t>((config.zone.x + 7) / 8);
+    const auto by_count = static_cast<std::uint64_t>((config.zone.y + 7) / 8);
+    const auto x = static_cast<std::uint64_t>(e.x), y = static_cast<std::uint64_t>(e.y), z = static_cast<std::uint64_t>(e.z);
+    const std::uint64_t block = (z / 8 * by_count + y / 8) * bx_count + x / 8;
+    return block << 9 | (z % 8) << 6 | (y % 8) << 3 | (x % 8);
+  }
+
   void order() {
     keys.resize(admitted.size());
-    const std::uint64_t X = static_cast<std::uint64_t>(config.zone.x), Y = static_cast<std::uint64_t>(config.zone.y);
     for (std::size_t i = 0; i < admitted.size(); ++i) {
       const Event& e = admitted[i];
-      const std::uint64_t cell = static_cast<std::uint64_t>(e.x) +
-                                 X * (static_cast<std::uint64_t>(e.y) + Y * static_cast<std::uint64_t>(e.z));
-      keys[i] = {(static_cast<std::uint64_t>(stream_order(e.type)) << 40) | cell, e.name, static_cast<std::uint32_t>(i)};
+      keys[i] = {(static_cast<std::uint64_t>(stream_order(e.type)) << 61) | block_key(e), e.name, static_cast<std::uint32_t>(i)};
     }
     std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
       return a.primary != b.primary ? a.primary < b.primary : a.name < b.name;
@@ -623,16 +730,15 @@ struct CepStage::Impl {
   }
 
   void arrive(const Event& e) {
-    const std::uint64_t uid = next_uid++;
     const auto s = static_cast<std::size_t>(e.type);
-    for (std::size_t store : stores_by_stream[s]) inserted[store] = &stores[store]->insert(e, uid);
+    for (std::size_t store : stores_by_stream[s]) inserted[store] = &stores[store]->insert(e);
     for (QueryId id : queries_by_stream[s]) {
       CompiledQuery& c = *queries[id];
       for (const Orientation& o : c.by_stream[s]) {
-        const Slot& me = *inserted[c.store[o.arrive]];
+        const Event& me = *inserted[c.store[o.arrive]];
         if (c.query.streams.size() == 1) {
-          const Event* tuple[2] = {&me.event, nullptr};
-          if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({&me.event, nullptr});
+          const Event* tuple[2] = {&me, nullptr};
+          if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({&me, nullptr});
         } else if (c.plan.kind == PlanKind::spatial) {
           probe_spatial(c, o, me);
         } else {
@@ -642,49 +748,139 @@ struct CepStage::Impl {
     }
   }
 
-  bool residual_holds(const CompiledQuery& c, const Event* first, const Event* second) const {
-    if (c.residual_is_distinct_names) return first->name != second->name;
-    const Event* tuple[2] = {first, second};
-    for (std::int32_t r : c.residual) {
-      if (evaluate(c.query, r, tuple) == 0) return false;
+  // One candidate found by a probe: emits the match(es) if the residual conditions hold.
+  void consider(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other, std::uint64_t seq,
+                const Link& cand) {
+    if (cand.tick == kReplaced) return;
+    const bool itself = cand.name == me.name && cand.tick == me.tick;
+    if (o.skip_self && itself) return;
+    if (c.residual_is_distinct_names) {
+      if (cand.name == me.name) return;
+    } else if (!c.residual.empty()) {
+      const Event* tuple[2] = {o.arrive == 0 ? &me : &other.event(seq), o.arrive == 0 ? &other.event(seq) : &me};
+      for (std::int32_t r : c.residual) {
+        if (evaluate(c.query, r, tuple) == 0) return;
+      }
     }
-    return true;
+    const Event* found = &other.event(seq);  // its address; the event itself is read by the sink, if at all
+    if (o.mirrored) {
+      c.batch.push_back({&me, found});
+      if (!itself) c.batch.push_back({found, &me});
+    } else {
+      c.batch.push_back(o.arrive == 0 ? Match{&me, found} : Match{found, &me});
+    }
   }
 
-  void emit_chain(CompiledQuery& c, const Orientation& o, const Slot& me, const WindowStore& other, std::uint64_t cell) {
-    for (std::uint64_t link = other.cell_link(cell); other.link_live(link);) {
-      const Slot& cand = other.slot(link - 1);
-      link = cand.previous_in_cell;
-      if (!cand.alive || (o.skip_self && cand.uid == me.uid)) continue;
-      const Event* first = o.arrive == 0 ? &me.event : &cand.event;
-      const Event* second = o.arrive == 0 ? &cand.event : &me.event;
-      if (residual_holds(c, first, second)) c.batch.push_back({first, second});
+  // Walks the chains of the probed cells together, one step of each in turn, so that the loads of several
+  // chains are in flight at once instead of one dependent load after another (the chains are linked lists
+  // through the window's history, and walking them one by one is bound by memory latency).
+  // The paper's shape: no residual condition but `A.name != B.name` (or none), the window's arrays and the
+  // match buffer held in locals, two match slots reserved per candidate.
+  template <bool kMirrored, bool kDistinctNames>
+  void walk_chains_fast(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other) {
+    const std::uint64_t tail_link = other.tail();
+    const Link* const links = other.links_data();
+    const Event* const events = other.events_data();
+    const std::uint64_t mask = other.mask();
+    const NameId my_name = me.name;
+    const Tick my_tick = me.tick;
+    const bool skip_self = o.skip_self;
+    const bool arrive_first = o.arrive == 0;
+    Match* out = c.batch.reserve_more(2 * chains.size() + 64);
+    Match* limit = c.batch.end_of_capacity();
+    std::size_t active = chains.size();
+    while (active > 0) {
+      std::size_t kept = 0;
+      for (std::size_t i = 0; i < active; ++i) {
+        const std::uint64_t seq = (chains[i] - 1) & mask;
+        const Link cand = links[seq];
+        if (cand.previous_in_cell > tail_link) chains[kept++] = cand.previous_in_cell;
+        if (cand.tick == kReplaced) continue;
+        const bool itself = cand.name == my_name && cand.tick == my_tick;
+        if (kDistinctNames && cand.name == my_name) continue;
+        if (!kMirrored && skip_self && itself) continue;
+        if (limit - out < 2) {
+          c.batch.commit(out);
+          out = c.batch.reserve_more(2 * active + 64);
+          limit = c.batch.end_of_capacity();
+        }
+        const Event* found = events + seq;  // its address; the event itself is read by the sink, if at all
+        if (kMirrored) {
+          *out++ = {&me, found};
+          if (!itself) *out++ = {found, &me};
+        } else {
+          *out++ = arrive_first ? Match{&me, found} : Match{found, &me};
+        }
+      }
+      active = kept;
+    }
+    c.batch.commit(out);
+  }
+
+  void walk_chains(CompiledQuery& c, const Orientation& o, const Event& me, WindowStore& other) {
+    if (c.residual_is_distinct_names || c.residual.empty()) {
+      const bool names = c.residual_is_distinct_names;
+      if (o.mirrored) {
+        names ? walk_chains_fast<true, true>(c, o, me, other) : walk_chains_fast<true, false>(c, o, me, other);
+      } else {
+        names ? walk_chains_fast<false, true>(c, o, me, other) : walk_chains_fast<false, false>(c, o, me, other);
+      }
+      return;
+    }
+    const std::uint64_t tail_link = other.tail();  // a link is live if > tail (links are seq + 1)
+    std::size_t active = chains.size();
+    while (active > 0) {
+      std::size_t kept = 0;
+      for (std::size_t i = 0; i < active; ++i) {
+        const std::uint64_t seq = chains[i] - 1;
+        const Link& cand = other.link(seq);
+        const std::uint64_t next = cand.previous_in_cell;
+        consider(c, o, me, other, seq, cand);
+        if (next > tail_link) chains[kept++] = next;
+      }
+      active = kept;
     }
   }
 
-  void probe_spatial(CompiledQuery& c, const Orientation& o, const Slot& me) {
-    const WindowStore& other = *stores[o.other_store];
-    const Event& e = me.event;
+  void start_chain(WindowStore& other, std::uint64_t cell) {
+    const std::uint64_t link = other.cell_link(cell);
+    if (link > other.tail()) {
+      chains.push_back(link);
+    } else {
+      other.clear_occupied(cell);  // everything in this cell has expired
+    }
+  }
+
+  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& e) {
+    WindowStore& other = *stores[o.other_store];
     const Zone& z = config.zone;
     const auto base = static_cast<std::int64_t>(other.cell_of(e));
     const bool interior = e.x + o.lo[0] >= 0 && e.x + o.hi[0] < z.x && e.y + o.lo[1] >= 0 && e.y + o.hi[1] < z.y &&
                           e.z + o.lo[2] >= 0 && e.z + o.hi[2] < z.z;
-    if (interior) {
-      for (const Offset& off : o.offsets) emit_chain(c, o, me, other, static_cast<std::uint64_t>(base + off.delta));
+    chains.clear();
+    if (interior && !o.rows.empty()) {
+      for (const Orientation::Row& row : o.rows) {
+        const auto start = static_cast<std::uint64_t>(base + row.delta);
+        for (std::uint64_t bits = other.bits_from(start) & row.mask; bits != 0; bits &= bits - 1) {
+          start_chain(other, start + static_cast<std::uint64_t>(std::countr_zero(bits)));
+        }
+      }
     } else {
       for (const Offset& off : o.offsets) {
-        if (!z.contains(e.x + off.dx, e.y + off.dy, e.z + off.dz)) continue;
-        emit_chain(c, o, me, other, static_cast<std::uint64_t>(base + off.delta));
+        if (!interior && !z.contains(e.x + off.dx, e.y + off.dy, e.z + off.dz)) continue;
+        const auto cell = static_cast<std::uint64_t>(base + off.delta);
+        if (other.maybe_occupied(cell)) start_chain(other, cell);
       }
     }
+    walk_chains(c, o, e, other);
   }
 
-  void probe_general(CompiledQuery& c, const Orientation& o, const Slot& me) {
+  void probe_general(CompiledQuery& c, const Orientation& o, const Event& me) {
     const WindowStore& other = *stores[o.other_store];
     for (std::uint64_t s = other.tail(); s < other.head(); ++s) {
-      const Slot& cand = other.slot(s);
-      if (!cand.alive || (o.skip_self && cand.uid == me.uid)) continue;
-      const Event* tuple[2] = {o.arrive == 0 ? &me.event : &cand.event, o.arrive == 0 ? &cand.event : &me.event};
+      const Link& cand = other.link(s);
+      if (cand.tick == kReplaced || (o.skip_self && cand.name == me.name && cand.tick == me.tick)) continue;
+      const Event* tuple[2] = {o.arrive == 0 ? &me : &other.event(s), o.arrive == 0 ? &other.event(s) : &me};
       if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({tuple[0], tuple[1]});
     }
   }

@@ -30,6 +30,10 @@ class ReferenceEvaluator {
   // Tick t with these events (unfiltered: the same admission rules as the stage apply). Returns the
   // tick's matches.
   std::vector<ReferenceMatch> process_tick(Tick t, std::span<const Event> events);
+  // Puts these events (all of tick t, already clean) into the windows as arrivals at t, without matching
+  // them: a quick way to bring the windows to a steady state for a benchmark. Ticks passed to later
+  // process_tick calls must be greater.
+  void prime(Tick t, std::span<const Event> events);
   const Query& query() const noexcept { return query_; }
 
  private:

@@ -13,10 +13,11 @@
 //        - duplicate:     a second DroneLocEvent or MObsEvent of the same entity in the same tick, or a second
 //                         SObsEvent of the same static obstacle ever (a static obstacle is reported once):
 //                         the first one drained is kept (for one producer, the first pushed).
-//   3. order: the admitted events by (stream: SObsEvent, MObsEvent, DroneLocEvent; cell index; name id).
-//      The set of matches a tick emits does not depend on this order (a pair is emitted when its later event
-//      arrives, whichever that is); the order makes the emission sequence deterministic and walks the zone
-//      cell by cell, which keeps the spatial probes in cache.
+//   3. order: the admitted events by (stream: SObsEvent, MObsEvent, DroneLocEvent; 8x8x8 block of the zone,
+//      blocks in x-fastest order; cell within the block, x fastest; name id). The set of matches a tick emits
+//      does not depend on this order (a pair is emitted when its later event arrives, whichever that is);
+//      the order makes the emission sequence deterministic and walks the zone block by block, which keeps
+//      consecutive spatial probes in cache.
 //   4. expire: a win:time(d) window drops the events that arrived at t0 with t0 + d <= t (d in ticks,
 //      duration / tick length, rounded up), before any event of tick t is matched.
 //   5. arrive, one event at a time: it enters every window over its stream, then every query over its stream

@@ -1,0 +1,175 @@
+// bench_cep: events per second through the CEP stage, against the reference evaluator and against ingest
+// alone, for 10^3 to 10^6 live drones, in one run.
+//
+// The swarm keeps the density of the paper's Experiment 4 (100 drones, 50 static and 50 moving obstacles
+// in 20x20x20 cells): the zone has 80 cells per drone, there are half as many birds and half as many static
+// obstacles as drones. Each tick every drone moves one random step (or hovers) and reports its location,
+// every bird reports its location (it moves every 5 ticks), and static obstacles are reported once.
+// Windows are the paper's (1 sec = 20 ticks of 50 ms), warmed to steady state before measuring.
+//
+// Cases (the number is the count of live drones):
+//   Stage/PaperQueries/N   the three paper queries on one stage: push (one producer) + drain + admit + order +
+//                          windows + spatial joins + sinks (count matches); all events of a tick
+//   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
+//   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
+//                          ticks of history; a measured tick carries 200 drones' reports (its cost per
+//                          event is the window scan, whatever the number of arrivals)
+//   Ingest/N               push and drain alone, no processing
+//
+// Reproduce: build/release/bench/bench_cep --benchmark_format=json --benchmark_out=cep.json
+//            /usr/bin/python3 bench/cep_table.py cep.json                    (docs/cep.md)
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "swarmgrid/cep/reference.hpp"
+#include "swarmgrid/cep/stage.hpp"
+
+namespace {
+
+using namespace swarmgrid::cep;
+
+class Swarm {
+ public:
+  explicit Swarm(std::int64_t drones, std::uint64_t seed = 7) : rng_(seed) {
+    const auto side = static_cast<std::int32_t>(std::lround(std::cbrt(80.0 * static_cast<double>(drones))));
+    zone_ = {side, side, side};
+    auto random_cell = [&] {
+      return std::array<std::int32_t, 3>{static_cast<std::int32_t>(rng_() % static_cast<unsigned>(side)),
+                                         static_cast<std::int32_t>(rng_() % static_cast<unsigned>(side)),
+                                         static_cast<std::int32_t>(rng_() % static_cast<unsigned>(side))};
+    };
+    drones_.resize(static_cast<std::size_t>(drones));
+    for (auto& d : drones_) d = random_cell();
+    birds_.resize(static_cast<std::size_t>(drones / 2));
+    for (auto& b : birds_) b = random_cell();
+    statics_.resize(static_cast<std::size_t>(drones / 2));
+    for (auto& s : statics_) s = random_cell();
+  }
+  const Zone& zone() const { return zone_; }
+
+  // The events of tick t (drones_only: DroneLocEvents only; limit: at most this many drones report).
+  std::vector<Event> tick(Tick t, bool drones_only = false, std::size_t limit = SIZE_MAX) {
+    std::vector<Event> out;
+    out.reserve(drones_.size() * 2);
+    for (std::size_t i = 0; i < drones_.size() && i < limit; ++i) {
+      step(drones_[i], 6);
+      const auto& p = drones_[i];
+      out.push_back(Event::of(DroneLocEvent{static_cast<NameId>(i), p[0], p[1], p[2], 50 * t}, t));
+    }
+    if (drones_only) return out;
+    for (std::size_t i = 0; i < birds_.size(); ++i) {
+      if (t % 5 == 0) step(birds_[i], 6);
+      const auto& p = birds_[i];
+      out.push_back(Event::of(MObsEvent{static_cast<NameId>(i), p[0], p[1], p[2], 50 * t}, t));
+    }
+    if (t == 0) {
+      for (std::size_t i = 0; i < statics_.size(); ++i) {
+        const auto& p = statics_[i];
+        out.push_back(Event::of(SObsEvent{static_cast<NameId>(i), p[0], p[1], p[2]}, t));
+      }
+    }
+    return out;
+  }
+
+ private:
+  void step(std::array<std::int32_t, 3>& p, unsigned hover_one_in) {
+    const unsigned r = static_cast<unsigned>(rng_() % (hover_one_in + 1));
+    if (r >= 6) return;  // hover
+    const unsigned axis = r / 2;
+    const std::int32_t side = axis == 0 ? zone_.x : axis == 1 ? zone_.y : zone_.z;
+    p[axis] = std::clamp(p[axis] + (r % 2 ? 1 : -1), 0, side - 1);
+  }
+  std::mt19937_64 rng_;
+  Zone zone_;
+  std::vector<std::array<std::int32_t, 3>> drones_, birds_, statics_;
+};
+
+constexpr Tick kWarmTicks = 20;
+
+void run_stage(benchmark::State& state, bool all_queries) {
+  const std::int64_t n = state.range(0);
+  Swarm swarm(n);
+  CepStage stage(StageConfig{swarm.zone(), 50, 1u << 23});
+  std::uint64_t matches = 0;
+  auto count = [&](const MatchBatch& b) { matches += b.size(); };
+  for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) stage.add_query(parse_epl(paper_query_text(listing)), count);
+  auto producer = stage.queue().make_producer();
+  Tick t = 0;
+  for (; t < kWarmTicks; ++t) {
+    const auto events = swarm.tick(t, !all_queries);
+    producer.push_bulk(events.data(), events.size());
+    stage.process_tick(t);
+  }
+  std::int64_t events_done = 0;
+  matches = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const auto events = swarm.tick(t, !all_queries);
+    state.ResumeTiming();
+    producer.push_bulk(events.data(), events.size());
+    stage.process_tick(t++);
+    events_done += static_cast<std::int64_t>(events.size());
+  }
+  state.SetItemsProcessed(events_done);
+  state.counters["matches_per_event"] = static_cast<double>(matches) / static_cast<double>(std::max<std::int64_t>(events_done, 1));
+  state.counters["window_events"] = static_cast<double>(stage.window_events());
+}
+
+void BM_StagePaperQueries(benchmark::State& state) { run_stage(state, true); }
+void BM_StageListing1(benchmark::State& state) { run_stage(state, false); }
+
+void BM_ReferenceListing1(benchmark::State& state) {
+  const std::int64_t n = state.range(0);
+  Swarm swarm(n);
+  const StageConfig config{swarm.zone(), 50, 1u << 23};
+  ReferenceEvaluator reference(config, parse_epl(paper_query_text(1)));
+  Tick t = 0;
+  for (; t < kWarmTicks - 1; ++t) reference.prime(t, swarm.tick(t, true));
+  std::int64_t events_done = 0;
+  std::uint64_t matches = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const auto events = swarm.tick(t, true, 200);
+    state.ResumeTiming();
+    matches += reference.process_tick(t++, events).size();
+    events_done += static_cast<std::int64_t>(events.size());
+  }
+  state.SetItemsProcessed(events_done);
+  state.counters["matches_per_event"] = static_cast<double>(matches) / static_cast<double>(std::max<std::int64_t>(events_done, 1));
+}
+
+void BM_Ingest(benchmark::State& state) {
+  const std::int64_t n = state.range(0);
+  Swarm swarm(n);
+  EventQueue queue(1u << 23);
+  auto producer = queue.make_producer();
+  std::vector<Event> drained;
+  Tick t = 0;
+  std::int64_t events_done = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const auto events = swarm.tick(t++);
+    drained.clear();
+    drained.reserve(events.size());
+    state.ResumeTiming();
+    producer.push_bulk(events.data(), events.size());
+    queue.drain(drained);
+    benchmark::DoNotOptimize(drained.data());
+    events_done += static_cast<std::int64_t>(events.size());
+  }
+  state.SetItemsProcessed(events_done);
+}
+
+}  // namespace
+
+BENCHMARK(BM_StagePaperQueries)->Name("Stage/PaperQueries")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Ingest)->Name("Ingest")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
