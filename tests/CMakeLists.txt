@@ -8,5 +8,5 @@ swarmgrid_add_gtest(lockgrid_test LABEL unit
   LIBS swarmgrid::lockgrid swarmgrid::testsupport)
 
 swarmgrid_add_gtest(cep_test LABEL unit
-  SOURCES cep_epl_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp
+  SOURCES cep_epl_test.cpp cep_ingest_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp
   LIBS swarmgrid::cep swarmgrid::testsupport)

@@ -1,0 +1,46 @@
+#!/usr/bin/python3
+"""The table of docs/cep.md from a bench_cep JSON run.
+
+Usage: /usr/bin/python3 bench/cep_table.py cep.json
+"""
+import json
+import re
+import sys
+
+
+def main(path):
+    with open(path) as f:
+        data = json.load(f)
+    rate, mpe = {}, {}
+    for b in data["benchmarks"]:
+        m = re.match(r"([\w/]+?)/(\d+)(/iterations:\d+)?$", b["name"])
+        if not m or b.get("run_type") == "aggregate":
+            continue
+        case, n = m.group(1), int(m.group(2))
+        rate[(case, n)] = b["items_per_second"]
+        if "matches_per_event" in b:
+            mpe[(case, n)] = b["matches_per_event"]
+    sizes = sorted({n for (_, n) in rate})
+    print("| live drones | Stage/PaperQueries (M events/s) | Stage/Listing1 (M events/s) | Listing1 matches per event |"
+          " Reference/Listing1 (events/s) | Stage / Reference, Listing1 | Ingest (M events/s) |")
+    print("|---|---|---|---|---|---|---|")
+    for n in sizes:
+        def get(case, scale=1e6, fmt="{:.2f}"):
+            v = rate.get((case, n))
+            return fmt.format(v / scale) if v else "—"
+        ratio = "—"
+        if ("Reference/Listing1", n) in rate and ("Stage/Listing1", n) in rate:
+            ratio = "{:,.0f}x".format(rate[("Stage/Listing1", n)] / rate[("Reference/Listing1", n)])
+        m = mpe.get(("Stage/Listing1", n))
+        print(f"| {n:,} | {get('Stage/PaperQueries')} | {get('Stage/Listing1')} | {m:.1f} | "
+              f"{get('Reference/Listing1', 1, '{:,.0f}')} | {ratio} | {get('Ingest')} |")
+    lo, hi = min(sizes), max(sizes)
+    for case in ("Stage/PaperQueries", "Stage/Listing1"):
+        if (case, lo) in rate and (case, hi) in rate:
+            print(f"\n{case}: cost per event grows {rate[(case, lo)] / rate[(case, hi)]:.2f}x from {lo:,} to {hi:,} live drones")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: cep_table.py BENCH_JSON")
+    main(sys.argv[1])
