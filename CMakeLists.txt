@@ -21,6 +21,9 @@ include(SwarmgridTesting)  # swarmgrid_add_gtest(): labels, sanitizer launcher, 
 # The parts, in dependency order (each depends only on those above it).
 add_subdirectory(lockgrid)   # the location lock table: one atomic word per cell, CAS acquire / release
 add_subdirectory(cep)        # complex event processing: MPSC ingest, windows, EPL queries, prediction sinks
+add_subdirectory(agents)     # UAV actors: stochastic greedy step, redirect, hover, backtrack (uses cep, lockgrid)
+add_subdirectory(runtime)    # the World, sensing, the auditor, the simulation loop and metrics (uses agents)
+add_subdirectory(app)        # the `swarmgrid` command line
 
 # Proof and speed.
 add_subdirectory(tests)      # GoogleTest unit tests                               (label: unit)

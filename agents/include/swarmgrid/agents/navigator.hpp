@@ -1,0 +1,114 @@
+#pragma once
+// The paper's navigation, one UAV actor step at a time (Sections 3.2-3.4, Algorithms 2 and 3): the
+// approach called `proposed`.
+//
+// A STEP (Navigator::step) is one non-blocking attempt that returns; it never waits or spins:
+//   0. An arrived drone stays, holding its cell (DESIGN.md "Arrival").
+//   1. Evade: if a detected moving obstacle can enter the drone's cell next (the cell is among its hazards),
+//      the drone tries every move out of the way, toward the destination first (safety first, beyond the
+//      paper's text, which is silent on a bird approaching a drone).
+//   2. Normal flight: a stochastic greedy choice among the axes that reduce the distance to the destination
+//      (random order). A desired next cell is refused if it is among the drone's hazards (rules 1-3,
+//      published by the CEP sinks) and otherwise tried with a CAS on the lock table; a held cell (another
+//      drone's current or next cell, a detected static obstacle) fails at once.
+//   3. Redirect (Algorithm 2, line 1): if no greedy move was possible, the sideways moves (the axes on which
+//      the drone is already aligned with its destination), in random order, under the same checks.
+//   4. Hover (Algorithm 2, line 3): no move was possible; the drone keeps its cell.
+//   5. Backtrack (Algorithm 2, line 5; Algorithm 3): after hovering `hover_patience` ticks in a row, or
+//      `wander_limit` steps without getting closer than its best distance so far, the drone enters the
+//      backtrack mode: each step it chooses one axis at random and tries to move one cell away from its
+//      destination (hazards and locks still apply; otherwise it hovers), until it has backtracked
+//      `backtrack_steps` cells or spent `backtrack_attempts` attempts; then normal flight resumes.
+// A successful attempt leaves the drone holding two cells (current and next); the runtime moves it and
+// then calls complete_move, which releases the previous cell (the lock protocol, lockgrid/).
+//
+// The Navigator reads only what the drone knows: its own state, its hazards (sensed obstacles and drones,
+// through the CEP) and the lock table. It never sees the World.
+//
+// THREAD SAFETY: step() and complete_move() for different drones may run concurrently (each drone's state
+// is its own; the lock table and the hazard snapshot are safe for concurrent use).
+
+#include <cstdint>
+#include <random>
+
+#include "swarmgrid/cep/prediction.hpp"
+#include "swarmgrid/lockgrid/lock_grid.hpp"
+
+namespace swarmgrid::agents {
+
+using lockgrid::Cell;
+using lockgrid::DroneId;
+
+// The avoidance parameters of Algorithms 2 and 3, set per scenario.
+struct NavigationParams {
+  std::uint32_t hover_patience = 3;      // hover ticks in a row before backtracking ("hovers for too long")
+  std::uint32_t wander_limit = 12;       // steps without a new best distance before backtracking ("too long
+                                         // to find a suitable collision-free route")
+  std::uint32_t backtrack_steps = 2;     // cells to backtrack ("the required number of backtrack steps")
+  std::uint32_t backtrack_attempts = 6;  // attempts before giving up ("the maximum number of attempts")
+  bool use_hazards = true;               // ablation: false ignores the CEP predictions
+  bool use_locks = true;                 // ablation: false moves without the lock table
+  bool evade_moving = true;              // step 1 above (a variant's choice; `proposed` keeps it on)
+};
+
+enum class Mode : std::uint8_t { flying, backtracking, arrived, crashed };
+enum class Action : std::uint8_t { move, hover, arrived };
+enum class Reason : std::uint8_t { none, greedy, redirect, evade, backtrack };
+
+struct DroneState {
+  DroneId id = 0;
+  cep::NameId name = 0;  // its name in the CEP (the runtime uses id == name)
+  Cell position;
+  Cell destination;
+  Mode mode = Mode::flying;
+  // Pending move: set by step() when it acquired `next`, cleared by complete_move().
+  bool moving = false;
+  Cell next;
+  // Algorithm 2 and 3 bookkeeping.
+  std::uint32_t hover_run = 0;
+  std::uint32_t since_progress = 0;
+  std::uint32_t best_distance = 0;
+  std::uint32_t backtrack_done = 0;
+  std::uint32_t backtrack_tries = 0;
+  // Metrics.
+  std::uint64_t moves = 0;
+  std::uint64_t hovers = 0;
+  std::uint64_t backtrack_episodes = 0;
+  std::uint64_t avoidance_ticks = 0;  // ticks redirecting, hovering, evading or backtracking (CAT)
+  std::mt19937_64 rng;
+};
+
+struct StepResult {
+  Action action = Action::hover;
+  Reason reason = Reason::none;
+};
+
+std::uint32_t manhattan(const Cell& a, const Cell& b) noexcept;
+
+class Navigator {
+ public:
+  Navigator(const NavigationParams& params, lockgrid::LockGrid& locks) : params_(params), locks_(locks) {}
+
+  // Initialises a drone at its start (takeoff): acquires the start cell. Returns false if it is held.
+  bool take_off(DroneState& d);
+  // One non-blocking attempt (see the file comment). `hazards` may be null (no snapshot yet).
+  StepResult step(DroneState& d, const cep::HazardSnapshot* hazards);
+  // After the runtime moved the drone to d.next: releases the previous cell. Throws
+  // lockgrid::ProtocolError if the drone did not hold it (a bug, never silent).
+  void complete_move(DroneState& d);
+  // A drone that crashed leaves the mission: its cells are released.
+  void remove(DroneState& d);
+
+  const NavigationParams& params() const noexcept { return params_; }
+
+ private:
+  bool allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
+  bool try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards);
+  void note_static_hazards(const DroneState& d, const cep::HazardSnapshot* hazards);
+  StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards);
+
+  NavigationParams params_;
+  lockgrid::LockGrid& locks_;
+};
+
+}  // namespace swarmgrid::agents

@@ -1,0 +1,190 @@
+#include "swarmgrid/agents/navigator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+
+namespace swarmgrid::agents {
+
+std::uint32_t manhattan(const Cell& a, const Cell& b) noexcept {
+  return static_cast<std::uint32_t>(std::abs(a.x - b.x) + std::abs(a.y - b.y) + std::abs(a.z - b.z));
+}
+
+namespace {
+
+cep::CellXYZ to_cep(const Cell& c) { return {c.x, c.y, c.z}; }
+
+std::int32_t component(const Cell& c, int axis) { return axis == 0 ? c.x : axis == 1 ? c.y : c.z; }
+
+Cell moved(const Cell& c, int axis, int dir) {
+  Cell n = c;
+  (axis == 0 ? n.x : axis == 1 ? n.y : n.z) += dir;
+  return n;
+}
+
+template <std::size_t N>
+void shuffle_first(std::array<Cell, N>& cells, std::size_t n, std::mt19937_64& rng) {
+  for (std::size_t i = n; i > 1; --i) std::swap(cells[i - 1], cells[rng() % i]);
+}
+
+}  // namespace
+
+bool Navigator::take_off(DroneState& d) {
+  d.best_distance = manhattan(d.position, d.destination);
+  if (d.position == d.destination) d.mode = Mode::arrived;
+  if (!params_.use_locks) return true;
+  return locks_.try_acquire(locks_.shape().index_of(d.position), d.id).acquired;
+}
+
+bool Navigator::allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const {
+  if (!locks_.shape().contains(c)) return false;
+  return !(params_.use_hazards && hazards != nullptr && hazards->avoid(d.name, to_cep(c)));  // rules 1-3
+}
+
+bool Navigator::try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) {
+  if (!allowed(d, c, hazards)) return false;
+  // The CAS: fails at once if another drone holds c (its current or next cell) or c is a known obstacle.
+  if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(c), d.id).acquired) return false;
+  d.moving = true;
+  d.next = c;
+  return true;
+}
+
+void Navigator::note_static_hazards(const DroneState& d, const cep::HazardSnapshot* hazards) {
+  if (!params_.use_locks || !params_.use_hazards || hazards == nullptr) return;
+  // A detected static obstacle becomes a permanent holder of its cell (never from ground truth).
+  for (const cep::Hazard& h : hazards->for_drone(d.name)) {
+    if (h.kind == cep::HazardKind::static_obstacle && locks_.shape().contains(Cell{h.cell.x, h.cell.y, h.cell.z})) {
+      (void)locks_.mark_static_obstacle(locks_.shape().index_of(Cell{h.cell.x, h.cell.y, h.cell.z}));
+    }
+  }
+}
+
+StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards) {
+  if (d.mode == Mode::crashed) return {Action::arrived, Reason::none};
+  note_static_hazards(d, hazards);
+
+  // 1. Evade a moving obstacle that can enter this cell next.
+  bool threatened = false;
+  if (params_.evade_moving && params_.use_hazards && hazards != nullptr) {
+    for (const cep::Hazard& h : hazards->for_drone(d.name)) {
+      if ((h.kind == cep::HazardKind::moving_reach || h.kind == cep::HazardKind::moving_obstacle) &&
+          h.cell == to_cep(d.position)) {
+        threatened = true;
+      }
+    }
+  }
+  // 0. At the destination the drone stays, unless a bird can enter its cell: then it gets out of the way
+  // and comes back (birds ignore drones; waiting there would be a collision).
+  if (d.position == d.destination && !threatened) {
+    d.mode = Mode::arrived;
+    return {Action::arrived, Reason::none};
+  }
+  if (d.mode == Mode::arrived) d.mode = Mode::flying;
+  if (d.mode == Mode::backtracking && !threatened) return backtrack_step(d, hazards);
+
+  // 2. Greedy: the axes that reduce the distance, in random order.
+  std::array<Cell, 6> greedy{};
+  std::array<Cell, 6> other{};
+  std::size_t n_greedy = 0, n_other = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::int32_t delta = component(d.destination, axis) - component(d.position, axis);
+    if (delta != 0) {
+      greedy[n_greedy++] = moved(d.position, axis, delta > 0 ? 1 : -1);
+      if (threatened) other[n_other++] = moved(d.position, axis, delta > 0 ? -1 : 1);  // away, only to evade
+    } else {
+      other[n_other++] = moved(d.position, axis, 1);  // sideways: the redirect candidates
+      other[n_other++] = moved(d.position, axis, -1);
+    }
+  }
+  shuffle_first(greedy, n_greedy, d.rng);
+  shuffle_first(other, n_other, d.rng);
+  for (std::size_t i = 0; i < n_greedy; ++i) {
+    if (try_move(d, greedy[i], hazards)) {
+      if (threatened) ++d.avoidance_ticks;
+      return {Action::move, threatened ? Reason::evade : Reason::greedy};
+    }
+  }
+  // 3. Redirect: another direction.
+  for (std::size_t i = 0; i < n_other; ++i) {
+    if (try_move(d, other[i], hazards)) {
+      ++d.avoidance_ticks;
+      return {Action::move, threatened ? Reason::evade : Reason::redirect};
+    }
+  }
+  // 4. Hover; 5. backtrack when hovering too long.
+  ++d.hovers;
+  ++d.avoidance_ticks;
+  ++d.hover_run;
+  if (d.hover_run >= params_.hover_patience && params_.backtrack_steps > 0) {
+    d.mode = Mode::backtracking;
+    ++d.backtrack_episodes;
+    d.backtrack_done = 0;
+    d.backtrack_tries = 0;
+    d.hover_run = 0;
+  }
+  return {Action::hover, Reason::none};
+}
+
+StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards) {
+  ++d.backtrack_tries;
+  ++d.avoidance_ticks;
+  // Algorithm 3: one of the three axes at random, one cell away from the destination.
+  const int axis = static_cast<int>(d.rng() % 3);
+  const std::int32_t delta = component(d.destination, axis) - component(d.position, axis);
+  const int dir = delta > 0 ? -1 : delta < 0 ? 1 : (d.rng() % 2 ? 1 : -1);
+  StepResult result{Action::hover, Reason::none};
+  if (try_move(d, moved(d.position, axis, dir), hazards)) {
+    ++d.backtrack_done;
+    result = {Action::move, Reason::backtrack};
+  } else {
+    ++d.hovers;  // a hazard or a held cell: hover in place
+  }
+  if (d.backtrack_done >= params_.backtrack_steps || d.backtrack_tries >= params_.backtrack_attempts) {
+    d.mode = Mode::flying;  // back to normal flight, exploring from wherever the backtrack led
+    d.since_progress = 0;
+    d.best_distance = manhattan(result.action == Action::move ? d.next : d.position, d.destination);
+  }
+  return result;
+}
+
+void Navigator::complete_move(DroneState& d) {
+  if (!d.moving) return;
+  const Cell previous = d.position;
+  d.position = d.next;
+  d.moving = false;
+  ++d.moves;
+  if (params_.use_locks &&
+      locks_.release(locks_.shape().index_of(previous), d.id) != lockgrid::ReleaseResult::released) {
+    throw lockgrid::ProtocolError("drone " + std::to_string(d.id) + " did not hold the cell " +
+                                  lockgrid::to_string(previous) + " it just left");
+  }
+  d.hover_run = 0;
+  const std::uint32_t distance = manhattan(d.position, d.destination);
+  if (distance == 0) {
+    d.mode = Mode::arrived;
+    return;
+  }
+  if (d.mode != Mode::flying) return;
+  if (distance < d.best_distance) {
+    d.best_distance = distance;
+    d.since_progress = 0;
+  } else if (++d.since_progress >= params_.wander_limit && params_.backtrack_steps > 0) {
+    // Wandering too long without getting closer: backtrack.
+    d.mode = Mode::backtracking;
+    ++d.backtrack_episodes;
+    d.backtrack_done = 0;
+    d.backtrack_tries = 0;
+  }
+}
+
+void Navigator::remove(DroneState& d) {
+  if (params_.use_locks) {
+    (void)locks_.release(locks_.shape().index_of(d.position), d.id);
+    if (d.moving) (void)locks_.release(locks_.shape().index_of(d.next), d.id);
+  }
+  d.moving = false;
+  d.mode = Mode::crashed;
+}
+
+}  // namespace swarmgrid::agents

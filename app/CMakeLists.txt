@@ -1,0 +1,11 @@
+# The `swarmgrid` command line (CLI11): experiment, run, validate.
+find_package(Git QUIET)
+set(SWARMGRID_GIT_DESCRIBE "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE SWARMGRID_GIT_DESCRIBE
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+add_executable(swarmgrid swarmgrid.cpp)
+target_compile_definitions(swarmgrid PRIVATE SWARMGRID_VERSION="${SWARMGRID_GIT_DESCRIBE}")
+target_link_libraries(swarmgrid PRIVATE swarmgrid::runtime CLI11::CLI11 nlohmann_json::nlohmann_json swarmgrid::warnings)

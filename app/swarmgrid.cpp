@@ -1,0 +1,390 @@
+// swarmgrid: the command line.
+//
+//   swarmgrid experiment paper [--seed S] [--seeds N] [--mode M] [--threads T] [--out DIR]
+//   swarmgrid run (--scenario FILE | --experiment N) [--seed S] [--seeds N] [--mode M] [--threads T]
+//                 [--out DIR] [--trajectories FILE] [--no-sensing] [--no-hazards] [--no-locks]
+//   swarmgrid validate FILE
+//
+// Outputs are written to temporary files and renamed into place only when the whole command succeeded,
+// so that a failed run leaves no partial output behind.
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <unistd.h>
+
+#include "swarmgrid/runtime/scenario.hpp"
+#include "swarmgrid/runtime/simulation.hpp"
+
+#ifndef SWARMGRID_VERSION
+#define SWARMGRID_VERSION "unknown"
+#endif
+
+namespace {
+
+using namespace swarmgrid::runtime;
+namespace fs = std::filesystem;
+
+struct Common {
+  std::uint64_t seed = 1;
+  unsigned seeds = 1;
+  std::string mode = "deterministic";
+  unsigned threads = 2;
+  std::string out;
+};
+
+void add_common(CLI::App* cmd, Common& c, unsigned default_seeds) {
+  c.seeds = default_seeds;
+  cmd->add_option("--seed", c.seed, "first seed; the runs use seeds S .. S+N-1")->capture_default_str();
+  cmd->add_option("--seeds", c.seeds, "number of seeds N")->check(CLI::Range(1u, 100000u))->capture_default_str();
+  cmd->add_option("--mode", c.mode,
+                  "deterministic: actors run one at a time in a seeded order (same seed, same result, whatever "
+                  "the threads); concurrent: actors race on the lock table on a oneTBB arena")
+      ->check(CLI::IsMember({"deterministic", "concurrent"}))
+      ->capture_default_str();
+  cmd->add_option("--threads", c.threads, "workers of the task arena (concurrent mode)")
+      ->check(CLI::Range(1u, 1024u))
+      ->capture_default_str();
+}
+
+RunConfig config_of(const Common& c) {
+  RunConfig r;
+  r.mode = c.mode == "concurrent" ? RunMode::concurrent : RunMode::deterministic;
+  r.threads = c.threads;
+  return r;
+}
+
+struct Row {
+  std::string experiment;
+  RunMetrics m;
+};
+
+std::string csv_header() {
+  return "approach,experiment,seed,mode,threads,arl,llr,nc,t_ms,completion,lb_arl,lb_llr,u2uc,soc,moc,ahc,abc,"
+         "cat_ticks,cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches";
+}
+
+std::string csv_row(const Row& r) {
+  const RunMetrics& m = r.m;
+  std::ostringstream s;
+  s << std::setprecision(10) << m.approach << ',' << r.experiment << ',' << m.seed << ',' << to_string(m.mode) << ','
+    << m.threads << ',' << m.arl << ',' << m.llr << ',' << m.nc << ',' << m.t_ms << ',' << m.completion << ','
+    << m.lb_arl << ',' << m.lb_llr << ',' << m.u2uc << ',' << m.soc << ',' << m.moc << ',' << m.ahc << ',' << m.abc
+    << ',' << m.cat_ticks << ',' << m.cat_ms << ',' << m.u2ud << ',' << m.sod << ',' << m.mod << ',' << m.makespan << ','
+    << m.ticks << ',' << m.lock_violations << ',' << m.events << ',' << m.matches;
+  return s.str();
+}
+
+nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c) {
+  const RunMetrics& m = r.m;
+  return {{"approach", m.approach},
+          {"experiment", r.experiment},
+          {"scenario", m.scenario},
+          {"seed", m.seed},
+          {"mode", to_string(m.mode)},
+          {"threads", m.threads},
+          {"version", SWARMGRID_VERSION},
+          {"parameters",
+           {{"zone", {s.x, s.y, s.z}},
+            {"drones", s.starts.size()},
+            {"static_obstacles", s.static_obstacles.size()},
+            {"moving_obstacles", s.birds.count},
+            {"move_every", s.birds.move_every},
+            {"sensing_range", s.sensing_range},
+            {"tick_ms", s.tick_ms},
+            {"max_ticks", s.max_ticks},
+            {"hover_patience", s.navigation.hover_patience},
+            {"wander_limit", s.navigation.wander_limit},
+            {"backtrack_steps", s.navigation.backtrack_steps},
+            {"backtrack_attempts", s.navigation.backtrack_attempts},
+            {"sensing", c.sensing},
+            {"hazards", c.hazards},
+            {"locks", c.locks}}},
+          {"metrics",
+           {{"arl", m.arl}, {"llr", m.llr}, {"nc", m.nc}, {"t_ms", m.t_ms}, {"completion", m.completion},
+            {"lb_arl", m.lb_arl}, {"lb_llr", m.lb_llr}, {"u2uc", m.u2uc}, {"soc", m.soc}, {"moc", m.moc},
+            {"ahc", m.ahc}, {"abc", m.abc}, {"cat_ticks", m.cat_ticks}, {"cat_ms", m.cat_ms}, {"u2ud", m.u2ud},
+            {"sod", m.sod}, {"mod", m.mod}, {"makespan", m.makespan}, {"ticks", m.ticks},
+            {"lock_violations", m.lock_violations}, {"events", m.events}, {"matches", m.matches}}}};
+}
+
+struct Stat {
+  double mean = 0, sd = 0;
+};
+template <class F>
+Stat stat(const std::vector<const Row*>& rows, F f) {
+  Stat s;
+  for (const Row* r : rows) s.mean += f(r->m);
+  s.mean /= static_cast<double>(rows.size());
+  for (const Row* r : rows) s.sd += (f(r->m) - s.mean) * (f(r->m) - s.mean);
+  s.sd = rows.size() > 1 ? std::sqrt(s.sd / static_cast<double>(rows.size() - 1)) : 0;
+  return s;
+}
+
+void print_table(const std::vector<Row>& rows) {
+  std::map<std::pair<std::string, std::string>, std::vector<const Row*>> groups;
+  for (const Row& r : rows) groups[{r.m.approach, r.experiment}].push_back(&r);
+  std::printf("\n%-10s %-12s %5s  %-13s %-13s %-9s %-13s %-11s %-8s %-8s %-9s %-9s %-9s\n", "approach", "experiment", "seeds",
+              "ARL", "LLR", "NC", "T (ms)", "completion", "LB ARL", "LB LLR", "AHC", "ABC", "CAT (ms)");
+  for (const auto& [key, g] : groups) {
+    auto pm = [](Stat s, int prec) {
+      std::ostringstream o;
+      o << std::fixed << std::setprecision(prec) << s.mean << " ±" << s.sd;
+      return o.str();
+    };
+    const Stat arl = stat(g, [](const RunMetrics& m) { return m.arl; });
+    const Stat llr = stat(g, [](const RunMetrics& m) { return static_cast<double>(m.llr); });
+    const Stat t = stat(g, [](const RunMetrics& m) { return m.t_ms; });
+    const Stat comp = stat(g, [](const RunMetrics& m) { return m.completion; });
+    double nc = 0;
+    for (const Row* r : g) nc += static_cast<double>(r->m.nc);
+    std::printf("%-10s %-12s %5zu  %-13s %-13s %-9.0f %-13s %-11s %-8.1f %-8.1f %-9.2f %-9.2f %-9.0f\n", key.first.c_str(),
+                key.second.c_str(), g.size(), pm(arl, 1).c_str(), pm(llr, 1).c_str(), nc, pm(t, 2).c_str(),
+                pm(comp, 3).c_str(), stat(g, [](const RunMetrics& m) { return m.lb_arl; }).mean,
+                stat(g, [](const RunMetrics& m) { return static_cast<double>(m.lb_llr); }).mean,
+                stat(g, [](const RunMetrics& m) { return m.ahc; }).mean, stat(g, [](const RunMetrics& m) { return m.abc; }).mean,
+                stat(g, [](const RunMetrics& m) { return m.cat_ms; }).mean);
+  }
+  std::printf("(NC is the total over the seeds; the other columns are means ± standard deviations over the seeds.)\n");
+}
+
+// Writes the outputs to temporary names, then renames them into place together.
+class Outputs {
+ public:
+  explicit Outputs(const std::string& dir) : dir_(dir) {}
+  std::ofstream open(const std::string& name) {
+    fs::create_directories(dir_);
+    const fs::path tmp = fs::path(dir_) / ("." + name + ".partial");
+    staged_.emplace_back(tmp, fs::path(dir_) / name);
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error(tmp.string() + ": cannot write");
+    return f;
+  }
+  void commit() {
+    for (const auto& [tmp, final] : staged_) fs::rename(tmp, final);
+    staged_.clear();
+  }
+  ~Outputs() {
+    for (const auto& [tmp, final] : staged_) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+    }
+  }
+
+ private:
+  std::string dir_;
+  std::vector<std::pair<fs::path, fs::path>> staged_;
+};
+
+int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>>& experiments, const Common& c,
+            RunConfig config, const std::string& trajectories) {
+  std::vector<Row> rows;
+  nlohmann::json runs = nlohmann::json::array();
+  Outputs outputs(c.out);
+  std::ofstream traj;
+  fs::path traj_tmp;
+  if (!trajectories.empty()) {
+    traj_tmp = fs::path(trajectories).parent_path() / ("." + fs::path(trajectories).filename().string() + ".partial");
+    if (!traj_tmp.parent_path().empty()) fs::create_directories(traj_tmp.parent_path());
+    traj.open(traj_tmp);
+    if (!traj) throw std::runtime_error(trajectories + ": cannot write");
+  }
+  const bool tty = isatty(fileno(stderr));
+  const std::size_t total = experiments.size() * c.seeds;
+  std::size_t done = 0;
+  for (const auto& [name, make] : experiments) {
+    for (std::uint64_t seed = c.seed; seed < c.seed + c.seeds; ++seed) {
+      const Scenario s = make(seed);
+      validate(s, s.name);
+      if (traj.is_open()) {
+        nlohmann::json header = {{"experiment", name}, {"seed", seed}, {"zone", {s.x, s.y, s.z}}, {"static_obstacles", nlohmann::json::array()},
+                                 {"destinations", nlohmann::json::array()}};
+        for (const Cell& o : s.static_obstacles) header["static_obstacles"].push_back({o.x, o.y, o.z});
+        for (const Cell& d : s.destinations) header["destinations"].push_back({d.x, d.y, d.z});
+        traj << header.dump() << '\n';
+        config.trajectories = &traj;
+      }
+      Row row{name, run_proposed(s, config)};
+      runs.push_back(json_of(row, s, config));
+      rows.push_back(std::move(row));
+      ++done;
+      std::fprintf(stderr, tty ? "\r[%zu/%zu] %s seed %llu: NC %llu, completion %.2f   " : "[%zu/%zu] %s seed %llu: NC %llu, completion %.2f\n",
+                   done, total, name.c_str(), static_cast<unsigned long long>(seed),
+                   static_cast<unsigned long long>(rows.back().m.nc), rows.back().m.completion);
+    }
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  print_table(rows);
+  if (!c.out.empty()) {
+    auto csv = outputs.open("runs.csv");
+    csv << csv_header() << '\n';
+    for (const Row& r : rows) csv << csv_row(r) << '\n';
+    auto json = outputs.open("runs.json");
+    json << nlohmann::json{{"version", SWARMGRID_VERSION}, {"runs", runs}}.dump(2) << '\n';
+    csv.close();
+    json.close();
+    outputs.commit();
+    std::printf("wrote %s/runs.csv and %s/runs.json\n", c.out.c_str(), c.out.c_str());
+  }
+  if (traj.is_open()) {
+    traj.close();
+    fs::rename(traj_tmp, trajectories);
+  }
+  std::uint64_t nc = 0;
+  for (const Row& r : rows) nc += r.m.nc;
+  return nc == 0 ? 0 : 3;  // collisions are a failure of the run, reported, never hidden
+}
+
+// The offline judge: re-checks a recording for collisions and illegal moves, without the navigation code.
+int validate_recording(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the recording");
+  std::string line;
+  std::size_t line_no = 0, problems = 0, ticks = 0;
+  std::set<std::tuple<int, int, int>> statics;
+  std::vector<std::optional<std::array<int, 3>>> previous;
+  std::map<std::int64_t, std::array<int, 3>> previous_birds;
+  auto problem = [&](const std::string& what) {
+    if (problems++ < 20) std::printf("%s:%zu: %s\n", path.c_str(), line_no, what.c_str());
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not valid JSON");
+    }
+    if (j.contains("zone")) {  // a run's header
+      statics.clear();
+      for (const auto& o : j.at("static_obstacles")) statics.insert({o[0].get<int>(), o[1].get<int>(), o[2].get<int>()});
+      previous.clear();
+      previous_birds.clear();
+      continue;
+    }
+    ++ticks;
+    const auto& drones = j.at("drones");
+    std::vector<std::optional<std::array<int, 3>>> now(drones.size());
+    std::map<std::array<int, 3>, std::size_t> cells;
+    for (std::size_t d = 0; d < drones.size(); ++d) {
+      if (drones[d].is_null()) continue;
+      now[d] = std::array<int, 3>{drones[d][0].get<int>(), drones[d][1].get<int>(), drones[d][2].get<int>()};
+      const auto& c = *now[d];
+      if (statics.count({c[0], c[1], c[2]})) problem("drone " + std::to_string(d) + " is inside a static obstacle");
+      if (auto [it, fresh] = cells.emplace(c, d); !fresh) {
+        problem("drones " + std::to_string(it->second) + " and " + std::to_string(d) + " share a cell");
+      }
+      if (d < previous.size() && previous[d]) {
+        const auto& p = *previous[d];
+        const int step = std::abs(p[0] - c[0]) + std::abs(p[1] - c[1]) + std::abs(p[2] - c[2]);
+        if (step > 1) problem("drone " + std::to_string(d) + " moved " + std::to_string(step) + " cells in one tick");
+        for (std::size_t e = 0; e < d; ++e) {
+          if (e < previous.size() && previous[e] && now[e] && *previous[e] == c && *now[e] == p && p != c) {
+            problem("drones " + std::to_string(e) + " and " + std::to_string(d) + " swapped cells");
+          }
+        }
+      }
+    }
+    std::map<std::int64_t, std::array<int, 3>> birds;
+    for (const auto& b : j.at("birds")) {
+      const std::array<int, 3> at{b["at"][0].get<int>(), b["at"][1].get<int>(), b["at"][2].get<int>()};
+      birds[b["id"].get<std::int64_t>()] = at;
+      if (cells.count(at)) problem("a drone and bird " + std::to_string(b["id"].get<std::int64_t>()) + " share a cell");
+      if (auto it = previous_birds.find(b["id"].get<std::int64_t>()); it != previous_birds.end()) {
+        const auto& p = it->second;
+        if (std::abs(p[0] - at[0]) + std::abs(p[1] - at[1]) + std::abs(p[2] - at[2]) > 1) {
+          problem("bird " + std::to_string(b["id"].get<std::int64_t>()) + " jumped");
+        }
+      }
+    }
+    previous = std::move(now);
+    previous_birds = std::move(birds);
+  }
+  std::printf("%s: %zu ticks, %zu problem(s)\n", path.c_str(), ticks, problems);
+  return problems == 0 ? 0 : 4;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"swarmgrid: online, collision-free path generation and navigation for swarms of UAVs"};
+  app.require_subcommand(1);
+
+  auto* experiment = app.add_subcommand("experiment", "run a set of experiments and print a table shaped like the paper's Table 4");
+  std::string which;
+  experiment->add_option("name", which, "the set: `paper` (the paper's four experiments, Table 3)")
+      ->required()
+      ->check(CLI::IsMember({"paper"}));
+  Common exp_common;
+  add_common(experiment, exp_common, 10);
+  exp_common.out = "out/paper";
+  experiment->add_option("--out", exp_common.out, "directory for runs.csv and runs.json")->capture_default_str();
+  std::string approaches = "proposed";
+  experiment->add_option("--approaches", approaches, "approaches to run (only `proposed` so far)")
+      ->check(CLI::IsMember({"proposed"}))
+      ->capture_default_str();
+
+  auto* run = app.add_subcommand("run", "run one scenario file or one of the paper's experiments");
+  std::string scenario_file;
+  int experiment_no = 0;
+  auto* scen_opt = run->add_option("--scenario", scenario_file, "scenario file (JSON, docs/scenario.md)")->check(CLI::ExistingFile);
+  auto* exp_opt = run->add_option("--experiment", experiment_no, "one of the paper's experiments, 1 to 4")->check(CLI::Range(1, 4));
+  scen_opt->excludes(exp_opt);
+  Common run_common;
+  add_common(run, run_common, 1);
+  run->add_option("--out", run_common.out, "directory for runs.csv and runs.json (none: print only)");
+  std::string trajectories;
+  run->add_option("--trajectories", trajectories, "record every entity's position per tick (JSON lines) to FILE");
+  bool no_sensing = false, no_hazards = false, no_locks = false;
+  run->add_flag("--no-sensing", no_sensing, "ablation: no obstacle is ever reported to the CEP stage");
+  run->add_flag("--no-hazards", no_hazards, "ablation: the actors ignore the CEP predictions");
+  run->add_flag("--no-locks", no_locks, "ablation: the actors move without the lock table");
+
+  auto* validate_cmd = app.add_subcommand("validate", "re-check a recorded trajectory for collisions and illegal moves");
+  std::string recording;
+  validate_cmd->add_option("file", recording, "a file written by --trajectories")->required()->check(CLI::ExistingFile);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*experiment) {
+      std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
+      for (int e = 1; e <= 4; ++e) set.emplace_back(std::to_string(e), [e](std::uint64_t seed) { return paper_experiment(e, seed); });
+      return run_all(set, exp_common, config_of(exp_common), "");
+    }
+    if (*run) {
+      if (scenario_file.empty() && experiment_no == 0) throw CLI::RequiredError("--scenario or --experiment");
+      RunConfig config = config_of(run_common);
+      config.sensing = !no_sensing;
+      config.hazards = !no_hazards;
+      config.locks = !no_locks;
+      std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
+      if (!scenario_file.empty()) {
+        const Scenario base = load_scenario(scenario_file);
+        const bool seeded = run_common.seeds > 1 || run->count("--seed") > 0;
+        set.emplace_back(base.name, [base, seeded](std::uint64_t seed) {
+          Scenario s = base;
+          if (seeded) s.seed = seed;
+          return s;
+        });
+      } else {
+        set.emplace_back(std::to_string(experiment_no), [experiment_no](std::uint64_t seed) { return paper_experiment(experiment_no, seed); });
+      }
+      return run_all(set, run_common, config, trajectories);
+    }
+    return validate_recording(recording);
+  } catch (const CLI::Error& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swarmgrid: error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,58 @@
+#pragma once
+// The auditor: counts collisions from ground truth and checks the lock table's invariants, every tick,
+// sharing no code with the navigation it judges (DESIGN.md "Collisions").
+//
+// Collisions are counted per pair, per tick: vertex (two entities in one cell) and swap (two drones
+// exchanging cells in one tick), for drone-drone (U2UC), drone-static (SOC) and drone-moving (MOC). A bird
+// that steps into a drone's cell collides with it as surely as a drone stepping into a bird's. A drone in a
+// collision has crashed; the runtime takes it out of the mission.
+// Detections (U2UD, SOD, MOD) are the distinct drone-entity pairs that came within sensing range (L-inf)
+// at least once.
+// Lock invariants (when the run uses the lock table): every flying drone holds its own cell, and no cell is
+// held by a drone that is not in it (after the tick's moves completed, each drone holds exactly one cell).
+
+#include <cstdint>
+#include <unordered_set>
+#include <vector>
+
+#include "swarmgrid/lockgrid/lock_grid.hpp"
+#include "swarmgrid/runtime/world.hpp"
+
+namespace swarmgrid::runtime {
+
+struct CollisionCounts {
+  std::uint64_t u2uc = 0, soc = 0, moc = 0;
+  std::uint64_t total() const noexcept { return u2uc + soc + moc; }
+};
+
+class Auditor {
+ public:
+  Auditor(const Scenario& s, const World& world);
+
+  // After the birds moved: the drones a bird stepped into. Returns the drones that crashed.
+  std::vector<std::size_t> after_birds(const std::vector<Cell>& drones, const std::vector<bool>& flying);
+  // After the drones moved from `before` to `after`: vertex and swap collisions of every kind.
+  std::vector<std::size_t> after_drones(const std::vector<Cell>& before, const std::vector<Cell>& after,
+                                        const std::vector<bool>& flying);
+  // The lock invariants; returns the number of violations found this tick.
+  std::uint64_t check_locks(const lockgrid::LockGrid& locks, const std::vector<Cell>& drones, const std::vector<bool>& flying);
+  // Records the drone-entity pairs within sensing range this tick.
+  void detections(const std::vector<Cell>& drones, const std::vector<bool>& flying);
+
+  const CollisionCounts& collisions() const noexcept { return collisions_; }
+  std::uint64_t lock_violations() const noexcept { return lock_violations_; }
+  std::size_t u2ud() const noexcept { return drone_pairs_.size(); }
+  std::size_t sod() const noexcept { return static_pairs_.size(); }
+  std::size_t mod() const noexcept { return bird_pairs_.size(); }
+
+ private:
+  bool within(const Cell& a, const Cell& b) const noexcept;
+  const World& world_;
+  std::int32_t range_;
+  std::vector<Cell> statics_;
+  CollisionCounts collisions_;
+  std::uint64_t lock_violations_ = 0;
+  std::unordered_set<std::uint64_t> drone_pairs_, static_pairs_, bird_pairs_;
+};
+
+}  // namespace swarmgrid::runtime

@@ -1,0 +1,73 @@
+#pragma once
+// A mission: the flying zone, the drones' starts and destinations, the static obstacles, the moving
+// obstacle model, sensing and the avoidance parameters. Generated for the paper's experiments (Table 3) or
+// read from a JSON file (schema in docs/scenario.md); validated before any run.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "swarmgrid/agents/navigator.hpp"
+#include "swarmgrid/lockgrid/grid_shape.hpp"
+
+namespace swarmgrid::runtime {
+
+using lockgrid::Cell;
+
+// Paper eq. 1: dis_s = 2 Sp (2 Cl + Pt); the cell spacing must satisfy dis_s <= dis <= sen_r.
+struct SafeDistance {
+  double spacing_m = 10.0;           // dis
+  double max_speed_mps = 5.0;        // Sp
+  double comm_latency_s = 0.2;       // Cl
+  double processing_time_s = 0.5;    // Pt
+  double sensing_range_m = 30.0;     // sen_r
+  double safe_distance_m() const { return 2.0 * max_speed_mps * (2.0 * comm_latency_s + processing_time_s); }
+};
+
+struct BirdModel {
+  std::uint32_t count = 0;          // initial population (kept near it: a bird that leaves is replaced)
+  std::uint32_t move_every = 5;     // K: one cell every K ticks
+  std::vector<Cell> initial;        // empty: drawn from the seed
+};
+
+struct Scenario {
+  std::string name;
+  std::uint32_t x = 10, y = 10, z = 10;
+  SafeDistance safety;
+  std::int32_t sensing_range = 2;   // cells, L-inf
+  std::vector<Cell> starts;
+  std::vector<Cell> destinations;
+  std::vector<Cell> static_obstacles;
+  BirdModel birds;
+  agents::NavigationParams navigation;
+  std::uint64_t seed = 1;
+  std::uint32_t max_ticks = 2000;
+  std::int64_t tick_ms = 50;
+
+  lockgrid::GridShape shape() const { return lockgrid::GridShape(x, y, z); }
+};
+
+// A scenario that cannot be flown: the message names the file (if any), the field and the reason.
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The paper's experiments (Table 3): 1 small, 2 large, 3 cluttered, 4 high risk. Starts and destinations
+// unique and obstacle-free, every destination reachable on the static map (an instance that fails is
+// redrawn from the same seed stream). Throws std::out_of_range for another number.
+Scenario paper_experiment(int experiment, std::uint64_t seed);
+
+// Checks everything a run relies on; throws ScenarioError naming `source`, the field and the reason:
+// cells inside the zone, unique starts and destinations, none on a static obstacle, every destination
+// reachable from its start on the static map, eq. 1, positive counts and ticks.
+void validate(const Scenario& s, const std::string& source = "scenario");
+
+// Reads a scenario file (JSON, docs/scenario.md) and validates it.
+Scenario load_scenario(const std::string& path);
+
+// Length of the shortest face-connected path from a to b avoiding the static obstacles, or -1.
+std::int64_t shortest_path_length(const Scenario& s, const Cell& a, const Cell& b);
+
+}  // namespace swarmgrid::runtime

@@ -1,0 +1,65 @@
+#pragma once
+// One run of the paper's system (`proposed`) in the simulated World, tick by tick, in the phases of
+// DESIGN.md: (1) birds step; (2) sensing publishes DroneLocEvent / SObsEvent / MObsEvent; (3) the CEP stage
+// drains the tick's events and the prediction sinks publish the hazards; (4) the UAV actors decide, lock
+// and move; (5) the auditor checks.
+//
+// Modes:
+//   concurrent     the actors of a tick run on a oneTBB task_arena of `threads` workers and really race on
+//                  the lock table. Spatial affinity: the zone is cut into `threads` slabs along x, each
+//                  worker runs the actors flying in its slab (a static_partitioner over the slabs), so CAS
+//                  traffic between workers stays at the slab borders.
+//   deterministic  the same actor code, run one actor at a time in an order drawn from the seed: the same
+//                  seed gives the same result, bit for bit, whatever `threads` is.
+// Each actor step is one non-blocking attempt that returns (agents/navigator.hpp).
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "swarmgrid/runtime/scenario.hpp"
+
+namespace swarmgrid::runtime {
+
+enum class RunMode : std::uint8_t { deterministic, concurrent };
+const char* to_string(RunMode m) noexcept;
+
+struct RunConfig {
+  RunMode mode = RunMode::deterministic;
+  unsigned threads = 1;
+  // Ablations: what each layer alone prevents.
+  bool sensing = true;   // false: no SObsEvent / MObsEvent reaches the CEP stage
+  bool hazards = true;   // false: the actors ignore the CEP predictions
+  bool locks = true;     // false: the actors move without the lock table
+  std::ostream* trajectories = nullptr;  // JSON lines, one per tick: every entity's position
+};
+
+struct RunMetrics {
+  std::string approach = "proposed";
+  std::string scenario;
+  std::uint64_t seed = 0;
+  RunMode mode = RunMode::deterministic;
+  unsigned threads = 1;
+  std::uint32_t drones = 0;
+  std::uint32_t arrived = 0;
+  double completion = 0;      // arrived / drones
+  double arl = 0;             // mean moves of the drones that arrived
+  std::uint64_t llr = 0;      // most moves of a drone that arrived
+  double lb_arl = 0;          // shortest paths on the static map, over the same drones
+  std::uint64_t lb_llr = 0;
+  std::uint64_t nc = 0, u2uc = 0, soc = 0, moc = 0;
+  double ahc = 0;             // hover ticks per drone
+  double abc = 0;             // backtrack episodes per drone
+  double cat_ticks = 0;       // ticks redirecting, hovering, evading or backtracking, per drone
+  double cat_ms = 0;          // the same in ms of the paper's time interval
+  std::uint64_t u2ud = 0, sod = 0, mod = 0;
+  std::uint32_t makespan = 0;  // tick at which the last drone arrived (or the ticks run)
+  std::uint32_t ticks = 0;
+  double t_ms = 0;             // wall-clock compute of the run, scenario generation and output excluded
+  std::uint64_t lock_violations = 0;
+  std::uint64_t events = 0, matches = 0;
+};
+
+RunMetrics run_proposed(const Scenario& s, const RunConfig& config);
+
+}  // namespace swarmgrid::runtime

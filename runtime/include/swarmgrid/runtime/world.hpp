@@ -1,0 +1,58 @@
+#pragma once
+// The World: ground truth of the simulation. The zone, the static obstacles, the moving obstacles (birds)
+// and the drones' true positions. Only the runtime and the auditor read it; the agents learn about it only
+// through the events sense() produces.
+//
+// Birds: each moves one cell every K ticks (its own phase, drawn from the seed), to a random face neighbour
+// that is neither a static obstacle nor another bird; a bird that steps out of the zone leaves and a new one
+// appears at a random boundary cell, so the population stays at its initial size. Birds ignore drones, so
+// their trajectories depend on the seed alone: every approach flown with a seed meets the same birds.
+//
+// Sensing (DESIGN.md): a drone detects the static obstacles and birds within `sensing_range` cells (L-inf).
+// A static obstacle is reported once, when first detected by any drone (one SObsEvent); a bird in range of
+// any drone is reported every tick (one MObsEvent per bird per tick); every flying drone reports its
+// location every tick (DroneLocEvent).
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "swarmgrid/cep/events.hpp"
+#include "swarmgrid/runtime/scenario.hpp"
+
+namespace swarmgrid::runtime {
+
+struct Bird {
+  std::uint32_t name;  // bird ids are never reused: a replacement bird gets a new one
+  Cell position;
+  std::uint32_t phase;
+};
+
+class World {
+ public:
+  explicit World(const Scenario& s);
+
+  const lockgrid::GridShape& shape() const noexcept { return shape_; }
+  bool is_static(const Cell& c) const { return static_[shape_.index_of(c)] != 0; }
+  const std::vector<Bird>& birds() const noexcept { return birds_; }
+  // Ticks every bird whose turn it is (phase 1 of a tick).
+  void step_birds(std::uint32_t tick);
+  // Phase 2: the events of this tick, given the drones still flying and where they truly are.
+  void sense(std::uint32_t tick, const std::vector<Cell>& drone_positions, const std::vector<bool>& flying,
+             bool sensing_enabled, std::vector<cep::Event>& out);
+
+ private:
+  Cell random_boundary_cell();
+  lockgrid::GridShape shape_;
+  std::int32_t range_;
+  std::int64_t tick_ms_;
+  std::uint32_t move_every_;
+  std::vector<std::uint8_t> static_;        // per cell: 1 if a static obstacle
+  std::vector<std::uint8_t> reported_;      // per cell: static obstacle already reported
+  std::vector<std::uint32_t> static_name_;  // per cell: the obstacle's name
+  std::vector<Bird> birds_;
+  std::uint32_t next_bird_name_ = 0;
+  std::mt19937_64 rng_;                     // the birds' own random stream
+};
+
+}  // namespace swarmgrid::runtime

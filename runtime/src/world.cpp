@@ -1,0 +1,108 @@
+#include "swarmgrid/runtime/world.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+
+namespace swarmgrid::runtime {
+
+World::World(const Scenario& s)
+    : shape_(s.shape()),
+      range_(s.sensing_range),
+      tick_ms_(s.tick_ms),
+      move_every_(s.birds.move_every),
+      static_(shape_.cell_count(), 0),
+      reported_(shape_.cell_count(), 0),
+      static_name_(shape_.cell_count(), 0),
+      rng_(s.seed ^ 0xB1DDB1DDB1DDull) {
+  for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
+    const auto c = shape_.index_of(s.static_obstacles[i]);
+    static_[c] = 1;
+    static_name_[c] = static_cast<std::uint32_t>(i);
+  }
+  auto free_for_bird = [&](const Cell& c) {
+    if (is_static(c)) return false;
+    for (const Bird& b : birds_) {
+      if (b.position == c) return false;
+    }
+    return true;
+  };
+  for (std::uint32_t i = 0; i < s.birds.count; ++i) {
+    Cell c;
+    if (i < s.birds.initial.size()) {
+      c = s.birds.initial[i];
+    } else {
+      do {
+        c = Cell{static_cast<std::int32_t>(rng_() % s.x), static_cast<std::int32_t>(rng_() % s.y),
+                 static_cast<std::int32_t>(rng_() % s.z)};
+      } while (!free_for_bird(c));
+    }
+    birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_)});
+  }
+}
+
+Cell World::random_boundary_cell() {
+  for (;;) {
+    Cell c{static_cast<std::int32_t>(rng_() % shape_.x()), static_cast<std::int32_t>(rng_() % shape_.y()),
+           static_cast<std::int32_t>(rng_() % shape_.z())};
+    const int axis = static_cast<int>(rng_() % 3);
+    const bool high = rng_() % 2;
+    (axis == 0 ? c.x : axis == 1 ? c.y : c.z) =
+        high ? static_cast<std::int32_t>((axis == 0 ? shape_.x() : axis == 1 ? shape_.y() : shape_.z()) - 1) : 0;
+    if (is_static(c)) continue;
+    if (std::any_of(birds_.begin(), birds_.end(), [&](const Bird& b) { return b.position == c; })) continue;
+    return c;
+  }
+}
+
+void World::step_birds(std::uint32_t tick) {
+  for (Bird& b : birds_) {
+    if ((tick + b.phase) % move_every_ != 0) continue;
+    const Cell& step = lockgrid::kFaceSteps[rng_() % lockgrid::kFaceSteps.size()];
+    const Cell to{b.position.x + step.x, b.position.y + step.y, b.position.z + step.z};
+    if (!shape_.contains(to)) {
+      // Leaves the zone; a new bird appears at the boundary.
+      b.name = next_bird_name_++;
+      b.position = random_boundary_cell();
+      continue;
+    }
+    if (is_static(to)) continue;  // never into a static obstacle
+    if (std::any_of(birds_.begin(), birds_.end(), [&](const Bird& o) { return o.position == to; })) continue;  // nor another bird
+    b.position = to;
+  }
+}
+
+void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std::vector<bool>& flying,
+                  bool sensing_enabled, std::vector<cep::Event>& out) {
+  const std::int64_t time = static_cast<std::int64_t>(tick) * tick_ms_;  // the events' own time property, in ms
+  std::vector<std::uint8_t> bird_seen(birds_.size(), 0);
+  for (std::size_t d = 0; d < drones.size(); ++d) {
+    if (!flying[d]) continue;
+    const Cell& p = drones[d];
+    out.push_back(cep::Event::of(cep::DroneLocEvent{static_cast<cep::NameId>(d), p.x, p.y, p.z, time}, tick));
+    if (!sensing_enabled) continue;
+    for (std::int32_t dz = -range_; dz <= range_; ++dz) {
+      for (std::int32_t dy = -range_; dy <= range_; ++dy) {
+        for (std::int32_t dx = -range_; dx <= range_; ++dx) {
+          const Cell c{p.x + dx, p.y + dy, p.z + dz};
+          if (!shape_.contains(c)) continue;
+          const auto i = shape_.index_of(c);
+          if (static_[i] && !reported_[i]) {
+            reported_[i] = 1;
+            out.push_back(cep::Event::of(cep::SObsEvent{static_name_[i], c.x, c.y, c.z}, tick));
+          }
+        }
+      }
+    }
+    for (std::size_t b = 0; b < birds_.size(); ++b) {
+      const Cell& q = birds_[b].position;
+      if (std::abs(q.x - p.x) <= range_ && std::abs(q.y - p.y) <= range_ && std::abs(q.z - p.z) <= range_) bird_seen[b] = 1;
+    }
+  }
+  for (std::size_t b = 0; b < birds_.size(); ++b) {
+    if (!bird_seen[b]) continue;
+    const Cell& q = birds_[b].position;
+    out.push_back(cep::Event::of(cep::MObsEvent{birds_[b].name, q.x, q.y, q.z, time}, tick));
+  }
+}
+
+}  // namespace swarmgrid::runtime
