@@ -90,9 +90,9 @@ class WindowStore {
   }
 
   std::uint64_t cell_of(const Event& e) const noexcept {
-    return static_cast<std::uint64_t>(e.x) +
-           static_cast<std::uint64_t>(zone_.x) *
-               (static_cast<std::uint64_t>(e.y) + static_cast<std::uint64_t>(zone_.y) * static_cast<std::uint64_t>(e.z));
+    return static_cast<std::uint64_t>(e.x - zone_.x0) +
+           static_cast<std::uint64_t>(zone_.x) * (static_cast<std::uint64_t>(e.y - zone_.y0) +
+                                                  static_cast<std::uint64_t>(zone_.y) * static_cast<std::uint64_t>(e.z - zone_.z0));
   }
   // seq + 1 of the newest event in a cell (or stale, or kNoLink).
   std::uint64_t cell_link(std::uint64_t cell) const noexcept { return cell_head_[cell]; }
@@ -713,7 +713,8 @@ struct CepStage::Impl {
   std::uint64_t block_key(const Event& e) const noexcept {
     const auto bx_count = static_cast<std::uint64_t>((config.zone.x + 7) / 8);
     const auto by_count = static_cast<std::uint64_t>((config.zone.y + 7) / 8);
-    const auto x = static_cast<std::uint64_t>(e.x), y = static_cast<std::uint64_t>(e.y), z = static_cast<std::uint64_t>(e.z);
+    const auto x = static_cast<std::uint64_t>(e.x - config.zone.x0), y = static_cast<std::uint64_t>(e.y - config.zone.y0),
+               z = static_cast<std::uint64_t>(e.z - config.zone.z0);
     const std::uint64_t block = (z / 8 * by_count + y / 8) * bx_count + x / 8;
     return block << 9 | (z % 8) << 6 | (y % 8) << 3 | (x % 8);
   }
@@ -855,8 +856,8 @@ struct CepStage::Impl {
     WindowStore& other = *stores[o.other_store];
     const Zone& z = config.zone;
     const auto base = static_cast<std::int64_t>(other.cell_of(e));
-    const bool interior = e.x + o.lo[0] >= 0 && e.x + o.hi[0] < z.x && e.y + o.lo[1] >= 0 && e.y + o.hi[1] < z.y &&
-                          e.z + o.lo[2] >= 0 && e.z + o.hi[2] < z.z;
+    const bool interior = z.contains(e.x + o.lo[0], e.y + o.lo[1], e.z + o.lo[2]) &&
+                          z.contains(e.x + o.hi[0], e.y + o.hi[1], e.z + o.hi[2]);
     chains.clear();
     if (interior && !o.rows.empty()) {
       for (const Orientation::Row& row : o.rows) {

@@ -81,7 +81,10 @@ RunMetrics run_proposed(const Scenario& s, const RunConfig& config) {
   const lockgrid::GridShape shape = s.shape();
   World world(s);
   lockgrid::LockGrid locks(shape);
-  cep::CepStage stage(cep::StageConfig{{static_cast<std::int32_t>(s.x), static_cast<std::int32_t>(s.y), static_cast<std::int32_t>(s.z)},
+  // The stage watches the zone and a margin of one sensing range around it, where arriving birds wait.
+  const std::int32_t margin = s.sensing_range;
+  cep::CepStage stage(cep::StageConfig{{static_cast<std::int32_t>(s.x) + 2 * margin, static_cast<std::int32_t>(s.y) + 2 * margin,
+                                        static_cast<std::int32_t>(s.z) + 2 * margin, -margin, -margin, -margin},
                                        s.tick_ms, 1u << 20});
   // Rule 1's desired next location of another drone is the next cell it holds in the lock table, checked
   // by the actor's CAS; the sinks get no separate intent source.
@@ -134,8 +137,9 @@ RunMetrics run_proposed(const Scenario& s, const RunConfig& config) {
   };
 
   for (; tick < s.max_ticks && !done(); ++tick) {
-    // (1) Moving obstacles step; a bird stepping into a drone is a collision.
-    world.step_birds(tick);
+    // (1) Moving obstacles step; a bird stepping into a drone is a collision. Birds first move at tick 1:
+    // tick 0 is takeoff, when the drones sense their surroundings before anything has moved.
+    if (tick > 0) world.step_birds(tick);
     crash(auditor.after_birds(positions, flying));
     // (2) Sensing.
     events.clear();

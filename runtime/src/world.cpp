@@ -36,37 +36,50 @@ World::World(const Scenario& s)
                  static_cast<std::int32_t>(rng_() % s.z)};
       } while (!free_for_bird(c));
     }
-    birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_)});
+    birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_), false, c});
   }
 }
 
-Cell World::random_boundary_cell() {
+void World::arrive_from_outside(Bird& b) {
   for (;;) {
     Cell c{static_cast<std::int32_t>(rng_() % shape_.x()), static_cast<std::int32_t>(rng_() % shape_.y()),
            static_cast<std::int32_t>(rng_() % shape_.z())};
     const int axis = static_cast<int>(rng_() % 3);
     const bool high = rng_() % 2;
-    (axis == 0 ? c.x : axis == 1 ? c.y : c.z) =
-        high ? static_cast<std::int32_t>((axis == 0 ? shape_.x() : axis == 1 ? shape_.y() : shape_.z()) - 1) : 0;
+    const auto side = static_cast<std::int32_t>(axis == 0 ? shape_.x() : axis == 1 ? shape_.y() : shape_.z());
+    std::int32_t& coordinate = axis == 0 ? c.x : axis == 1 ? c.y : c.z;
+    coordinate = high ? side - 1 : 0;
     if (is_static(c)) continue;
-    if (std::any_of(birds_.begin(), birds_.end(), [&](const Bird& b) { return b.position == c; })) continue;
-    return c;
+    b.name = next_bird_name_++;
+    b.entry = c;
+    b.arriving = true;
+    b.position = c;
+    (axis == 0 ? b.position.x : axis == 1 ? b.position.y : b.position.z) += high ? 1 : -1;  // just outside
+    return;
   }
 }
 
 void World::step_birds(std::uint32_t tick) {
   for (Bird& b : birds_) {
     if ((tick + b.phase) % move_every_ != 0) continue;
+    const auto taken = [&](const Cell& to) {
+      return is_static(to) || std::any_of(birds_.begin(), birds_.end(), [&](const Bird& o) { return o.position == to; });
+    };
+    if (b.arriving) {
+      // Enters its boundary cell (waits outside while another bird is there).
+      if (!taken(b.entry)) {
+        b.position = b.entry;
+        b.arriving = false;
+      }
+      continue;
+    }
     const Cell& step = lockgrid::kFaceSteps[rng_() % lockgrid::kFaceSteps.size()];
     const Cell to{b.position.x + step.x, b.position.y + step.y, b.position.z + step.z};
     if (!shape_.contains(to)) {
-      // Leaves the zone; a new bird appears at the boundary.
-      b.name = next_bird_name_++;
-      b.position = random_boundary_cell();
+      arrive_from_outside(b);  // it left the zone; a new bird arrives from outside
       continue;
     }
-    if (is_static(to)) continue;  // never into a static obstacle
-    if (std::any_of(birds_.begin(), birds_.end(), [&](const Bird& o) { return o.position == to; })) continue;  // nor another bird
+    if (taken(to)) continue;  // never into a static obstacle or another bird
     b.position = to;
   }
 }

@@ -55,10 +55,13 @@
 
 namespace swarmgrid::cep {
 
+// The cells the stage observes: x by y by z cells from the corner (x0, y0, z0). The corner may be negative:
+// a stage can watch a margin around the flying zone, so that what approaches from outside is seen.
 struct Zone {
   std::int32_t x = 1, y = 1, z = 1;
+  std::int32_t x0 = 0, y0 = 0, z0 = 0;
   bool contains(std::int32_t px, std::int32_t py, std::int32_t pz) const noexcept {
-    return px >= 0 && py >= 0 && pz >= 0 && px < x && py < y && pz < z;
+    return px >= x0 && py >= y0 && pz >= z0 && px < x0 + x && py < y0 + y && pz < z0 + z;
   }
   std::uint64_t cells() const noexcept {
     return static_cast<std::uint64_t>(x) * static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(z);

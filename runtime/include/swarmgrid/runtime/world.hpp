@@ -5,8 +5,10 @@
 //
 // Birds: each moves one cell every K ticks (its own phase, drawn from the seed), to a random face neighbour
 // that is neither a static obstacle nor another bird; a bird that steps out of the zone leaves and a new one
-// appears at a random boundary cell, so the population stays at its initial size. Birds ignore drones, so
-// their trajectories depend on the seed alone: every approach flown with a seed meets the same birds.
+// arrives from outside: it waits just outside a random boundary cell (where drones near the boundary can
+// already sense it) and enters that cell at its next turn, so the population stays at its initial size.
+// Birds ignore drones, so their trajectories depend on the seed alone: every approach flown with a seed
+// meets the same birds.
 //
 // Sensing (DESIGN.md): a drone detects the static obstacles and birds within `sensing_range` cells (L-inf).
 // A static obstacle is reported once, when first detected by any drone (one SObsEvent); a bird in range of
@@ -24,8 +26,10 @@ namespace swarmgrid::runtime {
 
 struct Bird {
   std::uint32_t name;  // bird ids are never reused: a replacement bird gets a new one
-  Cell position;
+  Cell position;       // outside the zone while arriving
   std::uint32_t phase;
+  bool arriving = false;
+  Cell entry;          // arriving: the boundary cell it will enter
 };
 
 class World {
@@ -42,7 +46,7 @@ class World {
              bool sensing_enabled, std::vector<cep::Event>& out);
 
  private:
-  Cell random_boundary_cell();
+  void arrive_from_outside(Bird& b);
   lockgrid::GridShape shape_;
   std::int32_t range_;
   std::int64_t tick_ms_;
