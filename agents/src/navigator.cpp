@@ -112,6 +112,40 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards) {
       return {Action::move, threatened ? Reason::evade : Reason::redirect};
     }
   }
+  // 1b. Still threatened and every way out is within some bird's reach: take the way out that the fewest
+  // birds can reach (never a bird's, a drone's or an obstacle's cell), if it is safer than staying.
+  if (threatened) {
+    auto birds_reaching = [&](const Cell& c) {
+      std::uint32_t n = 0;
+      for (const cep::Hazard& h : hazards->for_drone(d.name)) {
+        if (h.cell == to_cep(c) && h.kind == cep::HazardKind::moving_reach) ++n;
+      }
+      return n;
+    };
+    auto blocked_otherwise = [&](const Cell& c) {
+      for (const cep::Hazard& h : hazards->for_drone(d.name)) {
+        if (h.cell == to_cep(c) && h.kind != cep::HazardKind::moving_reach) return true;
+      }
+      return false;
+    };
+    const std::uint32_t here = birds_reaching(d.position);
+    std::array<Cell, 6> ways{};
+    std::size_t n_ways = 0;
+    for (const Cell& step : lockgrid::kFaceSteps) {
+      const Cell c{d.position.x + step.x, d.position.y + step.y, d.position.z + step.z};
+      if (locks_.shape().contains(c) && !blocked_otherwise(c) && birds_reaching(c) < here) ways[n_ways++] = c;
+    }
+    for (std::size_t i = 1; i < n_ways; ++i) {  // fewest birds first (insertion sort: at most six)
+      for (std::size_t j = i; j > 0 && birds_reaching(ways[j]) < birds_reaching(ways[j - 1]); --j) std::swap(ways[j], ways[j - 1]);
+    }
+    for (std::size_t i = 0; i < n_ways; ++i) {
+      if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(ways[i]), d.id).acquired) continue;
+      d.moving = true;
+      d.next = ways[i];
+      ++d.avoidance_ticks;
+      return {Action::move, Reason::evade};
+    }
+  }
   // 4. Hover; 5. backtrack when hovering too long.
   ++d.hovers;
   ++d.avoidance_ticks;

@@ -13,8 +13,10 @@
 //          also marks it in the lock table as a permanent holder).
 //   Rule 3 (drone-moving, Listing 3): the moving obstacle's current cell l_j and, safety first, every cell
 //          it can reach in one move (its six face neighbours), since it may step before the drone does.
-// The latest location of each entity is used (the windows also hold older reports, which Esper matches
-// too; a hazard is about where an entity is now, so older reports of the same entity are ignored).
+// Where an entity is now is what matters: the windows also hold older reports, which Esper matches too, but
+// every drone and every bird in range is reported every tick, so for them only this tick's reports become
+// hazards (an older one is a cell the entity has left, or a bird that has left the zone); a static
+// obstacle's single report stays a hazard for as long as its window holds it.
 //
 // PUBLICATION: the sinks fill a new HazardSnapshot during the stage's tick; publish() swaps it in as the
 // current one, and current() hands out a shared pointer to the current one. Both hold a mutex for the
