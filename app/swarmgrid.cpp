@@ -24,6 +24,7 @@
 
 #include "swarmgrid/runtime/scenario.hpp"
 #include "swarmgrid/runtime/simulation.hpp"
+#include "swarmgrid/runtime/validate.hpp"
 
 #ifndef SWARMGRID_VERSION
 #define SWARMGRID_VERSION "unknown"
@@ -244,75 +245,6 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   return nc == 0 ? 0 : 3;  // collisions are a failure of the run, reported, never hidden
 }
 
-// The offline judge: re-checks a recording for collisions and illegal moves, without the navigation code.
-int validate_recording(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read the recording");
-  std::string line;
-  std::size_t line_no = 0, problems = 0, ticks = 0;
-  std::set<std::tuple<int, int, int>> statics;
-  std::vector<std::optional<std::array<int, 3>>> previous;
-  std::map<std::int64_t, std::array<int, 3>> previous_birds;
-  auto problem = [&](const std::string& what) {
-    if (problems++ < 20) std::printf("%s:%zu: %s\n", path.c_str(), line_no, what.c_str());
-  };
-  while (std::getline(in, line)) {
-    ++line_no;
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not valid JSON");
-    }
-    if (j.contains("zone")) {  // a run's header
-      statics.clear();
-      for (const auto& o : j.at("static_obstacles")) statics.insert({o[0].get<int>(), o[1].get<int>(), o[2].get<int>()});
-      previous.clear();
-      previous_birds.clear();
-      continue;
-    }
-    ++ticks;
-    const auto& drones = j.at("drones");
-    std::vector<std::optional<std::array<int, 3>>> now(drones.size());
-    std::map<std::array<int, 3>, std::size_t> cells;
-    for (std::size_t d = 0; d < drones.size(); ++d) {
-      if (drones[d].is_null()) continue;
-      now[d] = std::array<int, 3>{drones[d][0].get<int>(), drones[d][1].get<int>(), drones[d][2].get<int>()};
-      const auto& c = *now[d];
-      if (statics.count({c[0], c[1], c[2]})) problem("drone " + std::to_string(d) + " is inside a static obstacle");
-      if (auto [it, fresh] = cells.emplace(c, d); !fresh) {
-        problem("drones " + std::to_string(it->second) + " and " + std::to_string(d) + " share a cell");
-      }
-      if (d < previous.size() && previous[d]) {
-        const auto& p = *previous[d];
-        const int step = std::abs(p[0] - c[0]) + std::abs(p[1] - c[1]) + std::abs(p[2] - c[2]);
-        if (step > 1) problem("drone " + std::to_string(d) + " moved " + std::to_string(step) + " cells in one tick");
-        for (std::size_t e = 0; e < d; ++e) {
-          if (e < previous.size() && previous[e] && now[e] && *previous[e] == c && *now[e] == p && p != c) {
-            problem("drones " + std::to_string(e) + " and " + std::to_string(d) + " swapped cells");
-          }
-        }
-      }
-    }
-    std::map<std::int64_t, std::array<int, 3>> birds;
-    for (const auto& b : j.at("birds")) {
-      const std::array<int, 3> at{b["at"][0].get<int>(), b["at"][1].get<int>(), b["at"][2].get<int>()};
-      birds[b["id"].get<std::int64_t>()] = at;
-      if (cells.count(at)) problem("a drone and bird " + std::to_string(b["id"].get<std::int64_t>()) + " share a cell");
-      if (auto it = previous_birds.find(b["id"].get<std::int64_t>()); it != previous_birds.end()) {
-        const auto& p = it->second;
-        if (std::abs(p[0] - at[0]) + std::abs(p[1] - at[1]) + std::abs(p[2] - at[2]) > 1) {
-          problem("bird " + std::to_string(b["id"].get<std::int64_t>()) + " jumped");
-        }
-      }
-    }
-    previous = std::move(now);
-    previous_birds = std::move(birds);
-  }
-  std::printf("%s: %zu ticks, %zu problem(s)\n", path.c_str(), ticks, problems);
-  return problems == 0 ? 0 : 4;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -380,7 +312,10 @@ int main(int argc, char** argv) {
       }
       return run_all(set, run_common, config, trajectories);
     }
-    return validate_recording(recording);
+    std::ifstream in(recording);
+    if (!in) throw std::runtime_error(recording + ": cannot read the recording");
+    const RecordingCheck check = validate_recording(in, recording, std::cout);
+    return check.problems == 0 ? 0 : 4;
   } catch (const CLI::Error& e) {
     return app.exit(e);
   } catch (const std::exception& e) {

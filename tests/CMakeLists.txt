@@ -10,3 +10,11 @@ swarmgrid_add_gtest(lockgrid_test LABEL unit
 swarmgrid_add_gtest(cep_test LABEL unit
   SOURCES cep_epl_test.cpp cep_ingest_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp
   LIBS swarmgrid::cep swarmgrid::testsupport)
+
+swarmgrid_add_gtest(agents_test LABEL unit
+  SOURCES agents_test.cpp
+  LIBS swarmgrid::agents swarmgrid::testsupport)
+
+swarmgrid_add_gtest(runtime_test LABEL unit
+  SOURCES runtime_test.cpp
+  LIBS swarmgrid::runtime swarmgrid::testsupport)

@@ -1,0 +1,82 @@
+#include "swarmgrid/runtime/validate.hpp"
+
+#include <array>
+#include <cstdlib>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <tuple>
+#include <vector>
+
+namespace swarmgrid::runtime {
+
+RecordingCheck validate_recording(std::istream& in, const std::string& name, std::ostream& report) {
+  using Pos = std::array<int, 3>;
+  RecordingCheck check;
+  std::string line;
+  std::size_t line_no = 0;
+  std::set<Pos> statics;
+  std::vector<std::optional<Pos>> previous;
+  std::map<std::int64_t, Pos> previous_birds;
+  auto problem = [&](const std::string& what) {
+    if (check.problems++ < 20) report << name << ':' << line_no << ": " << what << '\n';
+  };
+  auto pos_of = [](const nlohmann::json& j) { return Pos{j.at(0).get<int>(), j.at(1).get<int>(), j.at(2).get<int>()}; };
+  auto steps = [](const Pos& a, const Pos& b) { return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]); };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      if (j.contains("zone")) {  // a run's header
+        statics.clear();
+        for (const auto& o : j.at("static_obstacles")) statics.insert(pos_of(o));
+        previous.clear();
+        previous_birds.clear();
+        continue;
+      }
+      ++check.ticks;
+      const auto& drones = j.at("drones");
+      std::vector<std::optional<Pos>> now(drones.size());
+      std::map<Pos, std::size_t> cells;
+      for (std::size_t d = 0; d < drones.size(); ++d) {
+        if (drones[d].is_null()) continue;
+        now[d] = pos_of(drones[d]);
+        const Pos& c = *now[d];
+        if (statics.count(c)) problem("drone " + std::to_string(d) + " is inside a static obstacle");
+        if (auto [it, fresh] = cells.emplace(c, d); !fresh) {
+          problem("drones " + std::to_string(it->second) + " and " + std::to_string(d) + " share a cell");
+        }
+        if (d < previous.size() && previous[d]) {
+          const Pos& p = *previous[d];
+          if (steps(p, c) > 1) problem("drone " + std::to_string(d) + " moved " + std::to_string(steps(p, c)) + " cells in one tick");
+          for (std::size_t e = 0; e < d; ++e) {
+            if (e < previous.size() && previous[e] && now[e] && *previous[e] == c && *now[e] == p && p != c) {
+              problem("drones " + std::to_string(e) + " and " + std::to_string(d) + " swapped cells");
+            }
+          }
+        }
+      }
+      std::map<std::int64_t, Pos> birds;
+      for (const auto& b : j.at("birds")) {
+        const std::int64_t id = b.at("id").get<std::int64_t>();
+        const Pos at = pos_of(b.at("at"));
+        birds[id] = at;
+        if (cells.count(at)) problem("a drone and bird " + std::to_string(id) + " share a cell");
+        if (auto it = previous_birds.find(id); it != previous_birds.end() && steps(it->second, at) > 1) {
+          problem("bird " + std::to_string(id) + " moved " + std::to_string(steps(it->second, at)) + " cells in one tick");
+        }
+      }
+      previous = std::move(now);
+      previous_birds = std::move(birds);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(name + ":" + std::to_string(line_no) + ": not a recording line (" + e.what() + ")");
+    }
+  }
+  report << name << ": " << check.ticks << " ticks, " << check.problems << " problem(s)\n";
+  return check;
+}
+
+}  // namespace swarmgrid::runtime

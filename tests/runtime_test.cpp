@@ -1,0 +1,217 @@
+// The whole system: the paper's four experiments fly collision-free to completion in both modes; the
+// deterministic mode repeats bit for bit whatever the thread count; the ablations show what each layer
+// prevents; recorded trajectories pass the offline judge and doctored ones fail it; bad scenarios are refused
+// naming the field.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "swarmgrid/runtime/scenario.hpp"
+#include "swarmgrid/runtime/simulation.hpp"
+#include "swarmgrid/runtime/validate.hpp"
+#include "swarmgrid/testing/seed.hpp"
+
+namespace swarmgrid::runtime {
+namespace {
+
+std::uint64_t seeds_to_run() { return swarmgrid::testing::scaled(10, 2); }
+
+void expect_safe(RunMode mode, unsigned threads) {
+  for (int e = 1; e <= 4; ++e) {
+    for (std::uint64_t seed = 1; seed <= seeds_to_run(); ++seed) {
+      SCOPED_TRACE("experiment " + std::to_string(e) + " seed " + std::to_string(seed) + " (replay: swarmgrid run --experiment " +
+                   std::to_string(e) + " --seed " + std::to_string(seed) + " --mode " + to_string(mode) + ")");
+      RunConfig c;
+      c.mode = mode;
+      c.threads = threads;
+      const RunMetrics m = run_proposed(paper_experiment(e, seed), c);
+      EXPECT_EQ(m.nc, 0u) << "U2UC " << m.u2uc << " SOC " << m.soc << " MOC " << m.moc;
+      EXPECT_EQ(m.completion, 1.0);
+      EXPECT_EQ(m.lock_violations, 0u);
+      EXPECT_GE(m.arl, m.lb_arl);
+      EXPECT_GT(m.events, 0u);
+    }
+  }
+}
+
+TEST(PaperExperiments, DeterministicModeIsCollisionFreeAndCompletes) { expect_safe(RunMode::deterministic, 1); }
+TEST(PaperExperiments, ConcurrentModeIsCollisionFreeAndCompletes) { expect_safe(RunMode::concurrent, 2); }
+
+std::string recording(const Scenario& s, RunConfig c, RunMetrics* m = nullptr) {
+  std::ostringstream out;
+  c.trajectories = &out;
+  const RunMetrics r = run_proposed(s, c);
+  if (m) *m = r;
+  return out.str();
+}
+
+TEST(DeterministicMode, SameSeedSameRunWhateverTheThreads) {
+  for (int e : {1, 4}) {
+    const Scenario s = paper_experiment(e, 7);
+    RunConfig one;
+    one.threads = 1;
+    RunConfig four;
+    four.threads = 4;
+    RunMetrics a, b;
+    const std::string ra = recording(s, one, &a);
+    const std::string rb = recording(s, four, &b);
+    EXPECT_EQ(ra, rb) << "experiment " << e;
+    EXPECT_EQ(a.arl, b.arl);
+    EXPECT_EQ(a.llr, b.llr);
+    EXPECT_EQ(a.ahc, b.ahc);
+    EXPECT_EQ(a.u2ud, b.u2ud);
+  }
+}
+
+TEST(Birds, TrajectoriesDependOnTheSeedAlone) {
+  // The same seed with and without the drones' avoidance: the birds fly the same way.
+  const Scenario s = paper_experiment(3, 5);
+  RunConfig normal;
+  RunConfig blind;
+  blind.sensing = false;
+  std::istringstream a(recording(s, normal)), b(recording(s, blind));
+  std::string la, lb;
+  int compared = 0;
+  while (std::getline(a, la) && std::getline(b, lb) && compared < 20) {
+    EXPECT_EQ(la.substr(la.find("\"birds\"")), lb.substr(lb.find("\"birds\""))) << "tick " << compared;
+    ++compared;
+  }
+  EXPECT_GT(compared, 5);
+}
+
+RunMetrics total(int experiment, RunConfig c, std::uint64_t seeds = 5) {
+  RunMetrics sum;
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
+    const RunMetrics m = run_proposed(paper_experiment(experiment, seed), c);
+    sum.u2uc += m.u2uc;
+    sum.soc += m.soc;
+    sum.moc += m.moc;
+  }
+  return sum;
+}
+
+TEST(Ablation, WithoutSensingDronesHitStaticAndMovingObstacles) {
+  RunConfig c;
+  c.sensing = false;
+  const RunMetrics m = total(3, c);
+  EXPECT_GT(m.soc, 0u);
+  EXPECT_GT(m.moc, 0u);
+}
+
+TEST(Ablation, IgnoringThePredictionsLetsDronesHitObstacles) {
+  RunConfig c;
+  c.hazards = false;
+  const RunMetrics m = total(3, c);
+  EXPECT_GT(m.soc + m.moc, 0u);
+}
+
+TEST(Ablation, WithoutTheLockTableDronesCollideWithEachOther) {
+  // Rule 1's hazards keep drones out of each other's current cells; two drones choosing the same free cell
+  // in one tick are stopped by the lock table alone.
+  RunConfig c;
+  c.locks = false;
+  EXPECT_GT(total(4, c).u2uc, 0u);
+  RunConfig with_locks;
+  EXPECT_EQ(total(4, with_locks).u2uc, 0u);
+}
+
+TEST(Validate, ARecordedRunPassesTheOfflineJudgeAndADoctoredOneFails) {
+  const Scenario s = paper_experiment(2, 3);
+  std::string text = "{\"zone\":[20,20,20],\"static_obstacles\":[";
+  for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
+    const Cell& o = s.static_obstacles[i];
+    text += (i ? "," : "") + std::string("[") + std::to_string(o.x) + "," + std::to_string(o.y) + "," + std::to_string(o.z) + "]";
+  }
+  text += "]}\n" + recording(s, RunConfig{});
+  std::ostringstream report;
+  std::istringstream good(text);
+  const RecordingCheck ok = validate_recording(good, "good", report);
+  EXPECT_GT(ok.ticks, 10u);
+  EXPECT_EQ(ok.problems, 0u) << report.str();
+  // Doctor tick 5: drone 1 teleported onto drone 0.
+  std::istringstream lines(text);
+  std::string line, doctored;
+  for (int n = 0; std::getline(lines, line); ++n) {
+    if (n == 6) {
+      const auto open = line.find("[[") + 1;
+      const auto first_end = line.find(']', open) + 1;
+      const std::string first = line.substr(open, first_end - open);
+      const auto second_end = line.find(']', first_end + 1) + 1;
+      line = line.substr(0, first_end) + "," + first + line.substr(second_end);
+    }
+    doctored += line + "\n";
+  }
+  std::istringstream bad(doctored);
+  std::ostringstream bad_report;
+  const RecordingCheck caught = validate_recording(bad, "bad", bad_report);
+  EXPECT_GT(caught.problems, 0u);
+  EXPECT_NE(bad_report.str().find("share a cell"), std::string::npos) << bad_report.str();
+}
+
+TEST(Scenario, ImpossibleScenariosAreRefusedNamingTheField) {
+  Scenario s = paper_experiment(1, 1);
+  auto refused = [](const Scenario& bad, const std::string& field) {
+    try {
+      validate(bad, "test.json");
+      ADD_FAILURE() << "accepted a scenario with a bad " << field;
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find("test.json: " + field), std::string::npos) << e.what();
+    }
+  };
+  Scenario two_on_one_start = s;
+  two_on_one_start.starts[1] = two_on_one_start.starts[0];
+  refused(two_on_one_start, "drones[1].start");
+  Scenario destination_in_obstacle = s;
+  destination_in_obstacle.destinations[2] = s.static_obstacles[0];
+  refused(destination_in_obstacle, "drones[2].destination");
+  Scenario outside = s;
+  outside.static_obstacles.push_back({10, 0, 0});
+  refused(outside, "static_obstacles[20]");
+  Scenario too_close = s;
+  too_close.safety.spacing_m = 5;  // below dis_s = 9 m
+  refused(too_close, "safety.spacing_m");
+  Scenario walled = s;
+  walled.static_obstacles.clear();
+  walled.starts = {{0, 0, 0}};
+  walled.destinations = {{5, 5, 5}};
+  walled.birds.initial.clear();
+  walled.static_obstacles = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  refused(walled, "drones[0].destination");
+}
+
+TEST(Scenario, FilesAreReadAndMalformedOnesNamed) {
+  const std::string path = ::testing::TempDir() + "swarmgrid_scenario_test.json";
+  {
+    std::ofstream f(path);
+    f << R"({"zone": [6, 6, 3], "drones": [{"start": [0, 0, 0], "destination": [5, 5, 2]},
+                                           {"start": [5, 0, 0], "destination": [0, 5, 2]}],
+             "static_obstacles": [[2, 2, 1], [3, 3, 1]], "moving_obstacles": {"count": 2, "move_every": 5},
+             "avoidance": {"hover_patience": 4}, "seed": 9})";
+  }
+  const Scenario s = load_scenario(path);
+  EXPECT_EQ(s.starts.size(), 2u);
+  EXPECT_EQ(s.navigation.hover_patience, 4u);
+  EXPECT_EQ(run_proposed(s, RunConfig{}).nc, 0u);
+  {
+    std::ofstream f(path);
+    f << R"({"zone": [6, 6, 3], "drones": [{"start": [0, 0], "destination": [5, 5, 2]}]})";
+  }
+  try {
+    (void)load_scenario(path);
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": drones[0].start"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream f(path);
+    f << R"({"zone": [6, 6, 3], "drones": [], "colour": "blue"})";
+  }
+  EXPECT_THROW((void)load_scenario(path), ScenarioError);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace swarmgrid::runtime
