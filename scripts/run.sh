@@ -1,11 +1,9 @@
 #!/usr/bin/env bash
-# The main job: builds the release preset and runs the lock table benchmark (until the runtime exists,
-# this is what the project does; later issues replace it with `swarmgrid experiment paper`).
+# The main job: builds the release preset and runs the paper's four experiments (10 seeds each) with the
+# paper's approach, printing a table shaped like the paper's Table 4 and writing out/paper/runs.csv and
+# out/paper/runs.json. Extra arguments go to `swarmgrid experiment paper` (see --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake --preset release > /dev/null
-cmake --build --preset release --target bench_lockgrid
-mkdir -p out
-build/release/bench/bench_lockgrid --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
-  --benchmark_format=json --benchmark_out=out/lockgrid.json --benchmark_out_format=json --benchmark_format=console
-/usr/bin/python3 bench/lockgrid_ratios.py out/lockgrid.json
+cmake --build --preset release --target swarmgrid
+build/release/app/swarmgrid experiment paper --seed 1 --seeds 10 --out out/paper "$@"

@@ -5,10 +5,8 @@
 #include <numeric>
 #include <random>
 
-#include <oneapi/tbb/blocked_range.h>
-#include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/partitioner.h>
 #include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_group.h>
 
 #include "swarmgrid/agents/navigator.hpp"
 #include "swarmgrid/cep/prediction.hpp"
@@ -29,27 +27,30 @@ namespace {
 // thread prepared it, nor that wait() returns after the task finished (../shared/NOTES-toolchain.md).
 // These annotations state exactly those two hand-offs, at the one place where the runtime spawns work;
 // everything else the actors share (the lock table, the hazard snapshot) is checked by TSan as usual.
+// The tokens are namespace-scope objects, not captures: a task must be able to name its token before it
+// reads anything its spawner wrote, its own closure included.
+char g_to_task;    // released by the spawner before run(), acquired first thing in the task
+char g_from_task;  // released last thing in the task, acquired by the spawner after wait()
+
 struct TaskHandOff {
-  char to_task = 0;
-  char from_task = 0;
-  void before_spawn() {
+  static void before_spawn() {
 #if defined(SWARMGRID_TSAN)
-    __tsan_release(&to_task);
+    __tsan_release(&g_to_task);
 #endif
   }
-  void task_begins() {
+  static void task_begins() {
 #if defined(SWARMGRID_TSAN)
-    __tsan_acquire(&to_task);
+    __tsan_acquire(&g_to_task);
 #endif
   }
-  void task_ends() {
+  static void task_ends() {
 #if defined(SWARMGRID_TSAN)
-    __tsan_release(&from_task);
+    __tsan_release(&g_from_task);
 #endif
   }
-  void after_wait() {
+  static void after_wait() {
 #if defined(SWARMGRID_TSAN)
-    __tsan_acquire(&from_task);
+    __tsan_acquire(&g_from_task);
 #endif
   }
 };
@@ -161,21 +162,24 @@ RunMetrics run_proposed(const Scenario& s, const RunConfig& config) {
       for (std::size_t i = 0; i < n; ++i) {
         if (flying[i]) regions[static_cast<std::size_t>(positions[i].x) * threads / s.x].push_back(i);
       }
-      TaskHandOff handoff;
-      handoff.before_spawn();
+      // One task per region, run on the arena's workers (a task runs on one worker, so the actors of a
+      // region share a worker and its cache within the tick). task_group rather than parallel_for: its
+      // hand-offs are the two that TaskHandOff states for ThreadSanitizer; parallel_for's internal tree of
+      // nodes is synchronized inside the uninstrumented library and would be reported.
       arena.execute([&] {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, threads, 1),
-            [&](const tbb::blocked_range<std::size_t>& range) {
-              handoff.task_begins();
-              for (std::size_t r = range.begin(); r != range.end(); ++r) {
-                for (std::size_t i : regions[r]) navigator.step(drones[i], hazards.get());
-              }
-              handoff.task_ends();
-            },
-            tbb::static_partitioner());
+        tbb::task_group group;
+        for (std::size_t r = 0; r < regions.size(); ++r) {
+          if (regions[r].empty()) continue;
+          TaskHandOff::before_spawn();
+          group.run([&, r] {
+            TaskHandOff::task_begins();
+            for (std::size_t i : regions[r]) navigator.step(drones[i], hazards.get());
+            TaskHandOff::task_ends();
+          });
+        }
+        group.wait();
       });
-      handoff.after_wait();
+      TaskHandOff::after_wait();
     }
     for (std::size_t i = 0; i < n; ++i) {
       if (!flying[i] || !drones[i].moving) continue;

@@ -6,9 +6,11 @@
 //
 // Modes:
 //   concurrent     the actors of a tick run on a oneTBB task_arena of `threads` workers and really race on
-//                  the lock table. Spatial affinity: the zone is cut into `threads` slabs along x, each
-//                  worker runs the actors flying in its slab (a static_partitioner over the slabs), so CAS
-//                  traffic between workers stays at the slab borders.
+//                  the lock table. Spatial affinity: the zone is cut into `threads` slabs along x, re-bucketed
+//                  every tick as drones move, and each slab's actors run as one task, so they share a worker
+//                  (and its cache) within the tick and CAS traffic between workers stays at the slab
+//                  borders. (oneTBB cannot pin a slab to the same worker from tick to tick; one arena per
+//                  slab could, for the large-scale runs to come.)
 //   deterministic  the same actor code, run one actor at a time in an order drawn from the seed: the same
 //                  seed gives the same result, bit for bit, whatever `threads` is.
 // Each actor step is one non-blocking attempt that returns (agents/navigator.hpp).

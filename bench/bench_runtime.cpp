@@ -1,0 +1,43 @@
+// bench_runtime: T, the wall-clock compute of a whole run of the paper's experiments (Table 3), in the
+// deterministic and the concurrent mode, one seed per iteration (seeds 1, 2, 3, ... in turn).
+//
+// Reproduce: build/release/bench/bench_runtime --benchmark_format=json --benchmark_out=runtime.json
+//            (docs/results.md)
+
+#include <benchmark/benchmark.h>
+
+#include "swarmgrid/runtime/simulation.hpp"
+
+namespace {
+
+using namespace swarmgrid::runtime;
+
+void BM_Experiment(benchmark::State& state) {
+  const int experiment = static_cast<int>(state.range(0));
+  RunConfig config;
+  config.mode = state.range(1) == 0 ? RunMode::deterministic : RunMode::concurrent;
+  config.threads = static_cast<unsigned>(state.range(2));
+  std::uint64_t seed = 1;
+  std::uint64_t collisions = 0, ticks = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const Scenario s = paper_experiment(experiment, seed);  // generation is not part of T
+    seed = seed % 10 + 1;
+    state.ResumeTiming();
+    const RunMetrics m = run_proposed(s, config);
+    collisions += m.nc;
+    ticks += m.ticks;
+  }
+  state.counters["nc"] = static_cast<double>(collisions);
+  state.counters["ticks_per_run"] = static_cast<double>(ticks) / static_cast<double>(state.iterations());
+}
+
+}  // namespace
+
+BENCHMARK(BM_Experiment)
+    ->ArgNames({"experiment", "concurrent", "threads"})
+    ->ArgsProduct({{1, 2, 3, 4}, {0}, {1}})
+    ->ArgsProduct({{1, 2, 3, 4}, {1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
