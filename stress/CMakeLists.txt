@@ -6,9 +6,10 @@ swarmgrid_add_gtest(lockgrid_stress LABEL stress SERIAL
 # Canaries: in a sanitizer build, a deliberate bug must be reported, or the sanitizer run proves nothing.
 if(NOT SWARMGRID_SANITIZER STREQUAL "none")
   add_executable(sanitizer_canary sanitizer_canary.cpp)
-  target_link_libraries(sanitizer_canary PRIVATE Threads::Threads moodycamel::concurrentqueue)
+  target_link_libraries(sanitizer_canary PRIVATE Threads::Threads moodycamel::concurrentqueue TBB::tbb)
   if(SWARMGRID_SANITIZER STREQUAL "thread")
-    set(canaries "race|WARNING: ThreadSanitizer: data race" "queue_race|WARNING: ThreadSanitizer: data race")
+    set(canaries "race|WARNING: ThreadSanitizer: data race" "queue_race|WARNING: ThreadSanitizer: data race"
+                 "tbb_task_race|WARNING: ThreadSanitizer: data race")
   else()
     set(canaries "overflow|ERROR: AddressSanitizer: heap-buffer-overflow"
                  "shift|runtime error: shift exponent")

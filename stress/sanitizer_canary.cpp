@@ -5,6 +5,8 @@
 //   sanitizer_canary race       two threads write a plain int with no synchronization (TSan)
 //   sanitizer_canary overflow   a heap buffer read one past its end (ASan)
 //   sanitizer_canary shift      a signed shift past the width (UBSan)
+//   sanitizer_canary tbb_task_race  two oneTBB tasks of one task_group write a plain int (TSan, with the
+//                               oneTBB suppression of stress/tsan.supp in force)
 //   sanitizer_canary queue_race an event's payload written by the producer after it was queued and read
 //                               by the consumer after the dequeue (TSan: the queue must not hide it)
 
@@ -14,6 +16,8 @@
 #include <thread>
 
 #include <concurrentqueue/concurrentqueue.h>
+#include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_group.h>
 
 namespace {
 
@@ -50,6 +54,24 @@ int queue_race() {
   return sum >= 0 ? 0 : 1;
 }
 
+int shared_by_tasks = 0;  // the deliberate race: incremented by two tasks with nothing between them
+
+int tbb_task_race() {
+  tbb::task_arena arena(2);
+  for (int round = 0; round < 200; ++round) {
+    arena.execute([] {
+      tbb::task_group group;
+      for (int t = 0; t < 2; ++t) {
+        group.run([] {
+          for (int i = 0; i < 1000; ++i) shared_by_tasks = shared_by_tasks + 1;
+        });
+      }
+      group.wait();
+    });
+  }
+  return shared_by_tasks > 0 ? 0 : 1;
+}
+
 int overflow(int n) {
   auto buffer = std::make_unique<int[]>(static_cast<std::size_t>(n));
   volatile int* p = buffer.get();
@@ -65,11 +87,12 @@ int shift(int by) {
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::fprintf(stderr, "usage: sanitizer_canary race|queue_race|overflow|shift\n");
+    std::fprintf(stderr, "usage: sanitizer_canary race|queue_race|tbb_task_race|overflow|shift\n");
     return 2;
   }
   if (std::strcmp(argv[1], "race") == 0) return race();
   if (std::strcmp(argv[1], "queue_race") == 0) return queue_race();
+  if (std::strcmp(argv[1], "tbb_task_race") == 0) return tbb_task_race();
   if (std::strcmp(argv[1], "overflow") == 0) return overflow(argc + 6);
   if (std::strcmp(argv[1], "shift") == 0) return shift(argc + 38);
   std::fprintf(stderr, "sanitizer_canary: unknown canary '%s'\n", argv[1]);

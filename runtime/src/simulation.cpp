@@ -15,6 +15,10 @@
 
 #if defined(SWARMGRID_TSAN)
 #include <sanitizer/tsan_interface.h>
+// In the TSan runtime, not declared by GCC 12's <sanitizer/tsan_interface.h>: pause and resume the recording
+// of the calling thread's memory accesses.
+extern "C" void __tsan_ignore_thread_begin();
+extern "C" void __tsan_ignore_thread_end();
 #endif
 
 namespace swarmgrid::runtime {
@@ -28,9 +32,13 @@ namespace {
 // These annotations state exactly those two hand-offs, at the one place where the runtime spawns work;
 // everything else the actors share (the lock table, the hazard snapshot) is checked by TSan as usual.
 // The tokens are namespace-scope objects, not captures: a task must be able to name its token before it
-// reads anything its spawner wrote, its own closure included.
+// reads anything its spawner wrote. Its own closure is the exception TSan cannot be told about: oneTBB
+// copies the functor into the task after the spawner's release, so the task copies its captures into
+// locals with TSan's recording paused (task_begins .. closure_read), and nothing else.
+#if defined(SWARMGRID_TSAN)
 char g_to_task;    // released by the spawner before run(), acquired first thing in the task
 char g_from_task;  // released last thing in the task, acquired by the spawner after wait()
+#endif
 
 struct TaskHandOff {
   static void before_spawn() {
@@ -41,6 +49,12 @@ struct TaskHandOff {
   static void task_begins() {
 #if defined(SWARMGRID_TSAN)
     __tsan_acquire(&g_to_task);
+    __tsan_ignore_thread_begin();
+#endif
+  }
+  static void closure_read() {
+#if defined(SWARMGRID_TSAN)
+    __tsan_ignore_thread_end();
 #endif
   }
   static void task_ends() {
@@ -173,7 +187,12 @@ RunMetrics run_proposed(const Scenario& s, const RunConfig& config) {
           TaskHandOff::before_spawn();
           group.run([&, r] {
             TaskHandOff::task_begins();
-            for (std::size_t i : regions[r]) navigator.step(drones[i], hazards.get());
+            const std::vector<std::size_t>& region = regions[r];  // the captures, copied while paused
+            agents::Navigator& nav = navigator;
+            std::vector<agents::DroneState>& states = drones;
+            const cep::HazardSnapshot* snapshot = hazards.get();
+            TaskHandOff::closure_read();
+            for (std::size_t i : region) nav.step(states[i], snapshot);
             TaskHandOff::task_ends();
           });
         }
