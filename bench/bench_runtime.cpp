@@ -1,5 +1,8 @@
 // bench_runtime: T, the wall-clock compute of a whole run of the paper's experiments (Table 3), in the
-// deterministic and the concurrent mode, one seed per iteration (seeds 1, 2, 3, ... in turn).
+// deterministic and the concurrent mode, one seed per iteration (seeds 1 to 10 in turn). T is the run's own
+// measure (RunMetrics::t_ms: the flight, from building the World to the last tick), reported as manual time;
+// scenario generation and the metrics computed after the flight (the lower bounds' shortest paths) are not
+// part of it.
 //
 // Reproduce: build/release/bench/bench_runtime --benchmark_format=json --benchmark_out=runtime.json
 //            (docs/results.md)
@@ -25,6 +28,7 @@ void BM_Experiment(benchmark::State& state) {
     seed = seed % 10 + 1;
     state.ResumeTiming();
     const RunMetrics m = run_proposed(s, config);
+    state.SetIterationTime(m.t_ms / 1000.0);  // T as the run measures it: the flight, not the metrics after it
     collisions += m.nc;
     ticks += m.ticks;
   }
@@ -38,6 +42,7 @@ BENCHMARK(BM_Experiment)
     ->ArgNames({"experiment", "concurrent", "threads"})
     ->ArgsProduct({{1, 2, 3, 4}, {0}, {1}})
     ->ArgsProduct({{1, 2, 3, 4}, {1}, {1, 2}})
+    ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -52,6 +52,9 @@ void PredictionSinks::on_moving(const MatchBatch& b) {
 }
 
 void PredictionSinks::publish() {
+  // Drones and birds in range are reported every tick: a report older than this tick is a position the
+  // entity has left (or a bird that has left the zone), and would block cells that are free.
+  std::erase_if(pending_, [&](const Pending& p) { return p.hazard.kind != HazardKind::static_obstacle && p.reported != tick_; });
   // Keep the latest report per (drone, kind, entity).
   std::sort(pending_.begin(), pending_.end(), [](const Pending& l, const Pending& r) {
     if (l.drone != r.drone) return l.drone < r.drone;
@@ -69,9 +72,6 @@ void PredictionSinks::publish() {
         pending_[i - 1].hazard.entity == p.hazard.entity) {
       continue;  // an older report of the same entity
     }
-    // Drones and birds in range are reported every tick: a report older than this tick is a position the
-    // entity has left (or a bird that has left the zone), and would block cells that are free.
-    if (p.hazard.kind != HazardKind::static_obstacle && p.reported != tick_) continue;
     expanded.push_back(p);
     switch (p.hazard.kind) {
       case HazardKind::drone_current:

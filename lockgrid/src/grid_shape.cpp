@@ -37,12 +37,8 @@ std::string GridShape::to_string() const {
   return std::to_string(x_) + "x" + std::to_string(y_) + "x" + std::to_string(z_);
 }
 
-CellIndex GridShape::index_of(const Cell& c) const {
-  if (!contains(c)) {
-    throw std::out_of_range("cell " + lockgrid::to_string(c) + " is outside the zone " + to_string());
-  }
-  return static_cast<CellIndex>(static_cast<std::uint32_t>(c.x) +
-                                x_ * (static_cast<std::uint32_t>(c.y) + y_ * static_cast<std::uint32_t>(c.z)));
+void GridShape::throw_outside(const Cell& c) const {
+  throw std::out_of_range("cell " + lockgrid::to_string(c) + " is outside the zone " + to_string());
 }
 
 Cell GridShape::cell_of(CellIndex i) const {

@@ -44,7 +44,11 @@ class GridShape {
   bool contains(CellIndex i) const noexcept { return i < cell_count(); }
 
   // Throws std::out_of_range("cell (x,y,z) is outside the zone XxYxZ").
-  CellIndex index_of(const Cell& c) const;
+  CellIndex index_of(const Cell& c) const {
+    if (!contains(c)) [[unlikely]] throw_outside(c);
+    return static_cast<CellIndex>(static_cast<std::uint32_t>(c.x) +
+                                  x_ * (static_cast<std::uint32_t>(c.y) + y_ * static_cast<std::uint32_t>(c.z)));
+  }
   // Throws std::out_of_range if i >= cell_count().
   Cell cell_of(CellIndex i) const;
 
@@ -59,6 +63,7 @@ class GridShape {
   friend bool operator==(const GridShape&, const GridShape&) = default;
 
  private:
+  [[noreturn]] void throw_outside(const Cell& c) const;
   std::uint32_t x_;
   std::uint32_t y_;
   std::uint32_t z_;
