@@ -24,6 +24,7 @@ add_subdirectory(cep)        # complex event processing: MPSC ingest, windows, E
 add_subdirectory(agents)     # UAV actors: stochastic greedy step, redirect, hover, backtrack (uses cep, lockgrid)
 add_subdirectory(runtime)    # the World, sensing, the auditor, the simulation loop and metrics (uses agents)
 add_subdirectory(app)        # the `swarmgrid` command line
+add_subdirectory(examples)   # programs that embed the runtime, run as tests (docs/embedding.md)
 
 # Proof and speed.
 add_subdirectory(tests)      # GoogleTest unit tests                               (label: unit)

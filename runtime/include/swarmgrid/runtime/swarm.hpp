@@ -1,0 +1,85 @@
+#pragma once
+// Swarm: the embedding API. The paper's system (CEP stage, prediction sinks, lock table, UAV actors) for a
+// program that flies drones, real or simulated: the simulator (simulation.hpp) is one client of it.
+//
+// USE, per tick t:
+//   1. the program's sensors push the tick's DroneLocEvent / SObsEvent / MObsEvent (stamped with t) through
+//      producers of events() (one EventQueue::Producer per sensor thread; any thread);
+//   2. decide(t) drains them, runs the CEP stage and the prediction rules, then every drone's actor step
+//      (concurrently on a oneTBB arena, or one at a time in a seeded order), and returns each drone's
+//      decision: move to `next` (its cell is now held for it), hover, or arrived;
+//   3. the program executes the moves (flies the drones there) and calls moved(), which releases the cells
+//      the drones left (the lock protocol: acquire next, move, release previous).
+// A drone that crashed or leaves the mission is taken out with remove_drone().
+//
+// What the Swarm knows of the world is what it was told: obstacles only through the events; drones are
+// assumed to execute the moves they were given (their positions are the Swarm's, not read back from events).
+//
+// THREAD SAFETY: events() producers may push from any threads, concurrently with decide(). decide(),
+// moved(), add_drone() and remove_drone() are called from one thread, in that order per tick.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "swarmgrid/agents/navigator.hpp"
+#include "swarmgrid/cep/event_queue.hpp"
+#include "swarmgrid/cep/stage.hpp"
+#include "swarmgrid/lockgrid/lock_grid.hpp"
+#include "swarmgrid/runtime/simulation.hpp"
+
+namespace swarmgrid::runtime {
+
+struct SwarmConfig {
+  std::uint32_t x = 10, y = 10, z = 10;  // the flying zone, in cells
+  std::int32_t margin = 2;               // cells around the zone that the CEP stage watches (sensing range):
+                                         // what approaches from outside is seen before it enters
+  std::int64_t tick_ms = 50;
+  agents::NavigationParams navigation;
+  RunMode mode = RunMode::concurrent;
+  unsigned threads = 1;
+  std::uint64_t seed = 1;                // the drones' stochastic choices, and the deterministic order
+  std::size_t queue_capacity = 1u << 20;
+};
+
+struct Decision {
+  enum class Kind : std::uint8_t { move, hover, arrived, removed };
+  Kind kind = Kind::hover;
+  lockgrid::Cell next;  // move: the cell to fly to (held for the drone until it has left its current one)
+  agents::Reason reason = agents::Reason::none;
+};
+
+class Swarm {
+ public:
+  explicit Swarm(const SwarmConfig& config);
+  ~Swarm();
+  Swarm(const Swarm&) = delete;
+  Swarm& operator=(const Swarm&) = delete;
+
+  // Registers a drone at its start (takeoff: its cell is acquired). Its id is also its name in the events
+  // (DroneLocEvent::droneName). Throws std::out_of_range for a cell outside the zone and
+  // lockgrid::ProtocolError if the start is held. Before the first decide().
+  lockgrid::DroneId add_drone(const lockgrid::Cell& start, const lockgrid::Cell& destination);
+
+  // Where the program's sensors push their events.
+  cep::EventQueue& events() noexcept;
+
+  // One tick (see USE): one decision per drone, indexed by drone id, valid until the next call.
+  std::span<const Decision> decide(cep::Tick t);
+  // The moves of the last decide() were executed: releases the cells the drones left.
+  void moved();
+  // The drone leaves the mission (crashed, landed elsewhere): its cells are released.
+  void remove_drone(lockgrid::DroneId d);
+
+  std::size_t size() const noexcept;
+  const agents::DroneState& drone(lockgrid::DroneId d) const;
+  const lockgrid::LockGrid& locks() const noexcept;
+  const cep::CepStage& stage() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace swarmgrid::runtime
