@@ -41,6 +41,7 @@ struct Common {
   std::string mode = "deterministic";
   unsigned threads = 2;
   std::string out;
+  bool real_time = false;
 };
 
 void add_common(CLI::App* cmd, Common& c, unsigned default_seeds) {
@@ -55,12 +56,14 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds) {
   cmd->add_option("--threads", c.threads, "workers of the task arena (concurrent mode)")
       ->check(CLI::Range(1u, 1024u))
       ->capture_default_str();
+  cmd->add_flag("--real-time", c.real_time, "pace the ticks on the wall clock (50 ms each) instead of back to back");
 }
 
 RunConfig config_of(const Common& c) {
   RunConfig r;
   r.mode = c.mode == "concurrent" ? RunMode::concurrent : RunMode::deterministic;
   r.threads = c.threads;
+  r.real_time = c.real_time;
   return r;
 }
 

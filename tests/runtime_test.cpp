@@ -215,3 +215,21 @@ TEST(Scenario, FilesAreReadAndMalformedOnesNamed) {
 
 }  // namespace
 }  // namespace swarmgrid::runtime
+
+namespace swarmgrid::runtime {
+namespace {
+
+TEST(RealTime, PacingTheTicksOnTheWallClockChangesNothingButTheWaiting) {
+  Scenario s = paper_experiment(1, 2);
+  s.tick_ms = 2;  // a short interval keeps the test quick; the pacing code is the same at 50 ms
+  RunConfig simulated;
+  RunConfig paced;
+  paced.real_time = true;
+  RunMetrics a, b;
+  EXPECT_EQ(recording(s, simulated, &a), recording(s, paced, &b));
+  EXPECT_EQ(a.arl, b.arl);
+  EXPECT_EQ(a.ticks, b.ticks);
+}
+
+}  // namespace
+}  // namespace swarmgrid::runtime

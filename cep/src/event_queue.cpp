@@ -60,8 +60,10 @@ std::size_t EventQueue::drain(std::vector<Event>& out) {
 
 EventQueue::Counters EventQueue::counters() const noexcept {
   // Relaxed: tallies; exact once the threads that update them have been joined or otherwise synchronized.
-  return {pushed_.load(std::memory_order_relaxed), dropped_full_.load(std::memory_order_relaxed),
-          drained_.load(std::memory_order_relaxed)};
+  const auto pushed = pushed_.load(std::memory_order_relaxed);
+  const auto dropped = dropped_full_.load(std::memory_order_relaxed);  // relaxed: a tally, as above
+  const auto drained = drained_.load(std::memory_order_relaxed);       // relaxed: a tally, as above
+  return {pushed, dropped, drained};
 }
 
 }  // namespace swarmgrid::cep

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <numeric>
 #include <random>
+#include <thread>
 
 #include "swarmgrid/runtime/auditor.hpp"
 #include "swarmgrid/runtime/swarm.hpp"
@@ -88,7 +89,17 @@ RunMetrics run_proposed(const Scenario& s, const RunConfig& config) {
     return true;
   };
 
+  std::chrono::steady_clock::duration waited{0};
   for (; tick < s.max_ticks && !done(); ++tick) {
+    if (config.real_time) {
+      // The clock: tick t starts t * tick_ms after the run began.
+      const auto due = started + std::chrono::milliseconds(static_cast<std::int64_t>(tick) * s.tick_ms) + waited;
+      const auto now = std::chrono::steady_clock::now();
+      if (due > now) {
+        std::this_thread::sleep_until(due);
+        waited += std::chrono::steady_clock::now() - now;
+      }
+    }
     // (1) Moving obstacles step; a bird stepping into a drone is a collision. Birds first move at tick 1:
     // tick 0 is takeoff, when the drones sense their surroundings before anything has moved.
     if (tick > 0) world.step_birds(tick);
@@ -156,7 +167,7 @@ RunMetrics run_proposed(const Scenario& s, const RunConfig& config) {
   m.lock_violations = auditor.lock_violations();
   m.events = swarm.stage().counters().drained;
   m.matches = swarm.stage().counters().matches;
-  m.t_ms = std::chrono::duration<double, std::milli>(finished - started).count();
+  m.t_ms = std::chrono::duration<double, std::milli>(finished - started - waited).count();
   return m;
 }
 

@@ -62,10 +62,15 @@ namespace swarmgrid::lockgrid {
 
 // The orderings of the protocol, one per point of use (documented above and at each use).
 struct ProtocolOrders {
+  // CAS success: acquire the previous holder's writes, release ours to owner() readers.
   static constexpr std::memory_order acquire_success = std::memory_order_acq_rel;
+  // CAS failure: see the holder's writes published by its CAS.
   static constexpr std::memory_order acquire_failure = std::memory_order_acquire;
+  // Release check: only the holder writes a held cell (coherence suffices).
   static constexpr std::memory_order release_check = std::memory_order_relaxed;
+  // Release store: hand everything written while holding to the next acquirer.
   static constexpr std::memory_order release_store = std::memory_order_release;
+  // owner(): pairs with the holder's CAS and with release stores.
   static constexpr std::memory_order owner_load = std::memory_order_acquire;
 };
 
@@ -76,7 +81,7 @@ class BasicLockGrid {
 
   // All cells free. Memory: sizeof(Word) per cell (4 bytes for std::atomic<uint32_t>).
   explicit BasicLockGrid(const GridShape& shape) : shape_(shape), cells_(shape.cell_count()) {
-    // Quiescent: nobody else can see the table yet; the caller's hand-off of the object publishes it.
+    // Relaxed: quiescent, nobody else can see the table yet; the caller's hand-off of the object publishes it.
     for (auto& w : cells_) w.store(kFreeWord, std::memory_order_relaxed);
   }
 

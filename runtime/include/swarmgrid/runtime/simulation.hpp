@@ -34,6 +34,9 @@ struct RunConfig {
   bool hazards = true;   // false: the actors ignore the CEP predictions
   bool locks = true;     // false: the actors move without the lock table
   std::ostream* trajectories = nullptr;  // JSON lines, one per tick: every entity's position
+  // Clock: simulated time by default (ticks back to back); real_time paces each tick on the wall clock at
+  // the scenario's tick_ms (the paper's 50 ms). T counts compute only, never the waiting.
+  bool real_time = false;
 };
 
 struct RunMetrics {
