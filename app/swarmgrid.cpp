@@ -196,6 +196,13 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   Outputs outputs(c.out);
   std::ofstream traj;
   fs::path traj_tmp;
+  struct RemoveUnlessRenamed {  // a failed run leaves no partial recording behind
+    fs::path* path;
+    ~RemoveUnlessRenamed() {
+      std::error_code ec;
+      if (!path->empty()) fs::remove(*path, ec);
+    }
+  } traj_guard{&traj_tmp};
   if (!trajectories.empty()) {
     traj_tmp = fs::path(trajectories).parent_path() / ("." + fs::path(trajectories).filename().string() + ".partial");
     if (!traj_tmp.parent_path().empty()) fs::create_directories(traj_tmp.parent_path());
@@ -242,6 +249,7 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   if (traj.is_open()) {
     traj.close();
     fs::rename(traj_tmp, trajectories);
+    traj_tmp.clear();
   }
   std::uint64_t nc = 0;
   for (const Row& r : rows) nc += r.m.nc;
