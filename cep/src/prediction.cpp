@@ -29,8 +29,10 @@ CellXYZ cell_of(const Event& e) { return {e.x, e.y, e.z}; }
 
 void PredictionSinks::on_drones(const MatchBatch& b) {
   tick_ = b.tick();
-  // Rule 1: the other drone's current location (and below, in publish, its desired next one).
+  // Rule 1: the other drone's current location (and below, in publish, its desired next one). Only this
+  // tick's reports (see publish); the older ones are dropped here, before they cost anything.
   for (const Match& m : b.matches()) {
+    if (m.b->tick != b.tick()) continue;
     pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::drone_current, m.b->name}, m.b->tick});
   }
 }
@@ -47,6 +49,7 @@ void PredictionSinks::on_moving(const MatchBatch& b) {
   tick_ = b.tick();
   // Rule 3: the moving obstacle's current location (and below, every cell it can reach in one move).
   for (const Match& m : b.matches()) {
+    if (m.b->tick != b.tick()) continue;  // only this tick's reports, as for rule 1
     pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::moving_obstacle, m.b->name}, m.b->tick});
   }
 }
