@@ -18,3 +18,7 @@ swarmgrid_add_gtest(agents_test LABEL unit
 swarmgrid_add_gtest(runtime_test LABEL unit
   SOURCES runtime_test.cpp
   LIBS swarmgrid::runtime swarmgrid::testsupport)
+
+swarmgrid_add_gtest(epl_fuzz_test LABEL fuzz
+  SOURCES epl_fuzz_test.cpp
+  LIBS swarmgrid::cep swarmgrid::testsupport)

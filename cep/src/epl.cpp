@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -23,7 +24,10 @@ std::string format_epl_error(std::string_view file, std::string_view text, Sourc
   std::size_t end = begin;
   while (end < text.size() && text[end] != '\n') ++end;
   out += '\n';
-  out += text.substr(begin, end - begin);
+  for (std::size_t i = begin; i < end; ++i) {  // control bytes (a NUL would cut what() short) shown as '?'
+    const auto c = static_cast<unsigned char>(text[i]);
+    out += (c < 0x20 && c != '\t') || c == 0x7f ? '?' : text[i];
+  }
   out += '\n';
   for (std::size_t i = begin; i < pos.offset && i < end; ++i) out += (text[i] == '\t' ? '\t' : ' ');
   out += '^';
@@ -162,8 +166,17 @@ class Parser {
             if (two('=')) { t.kind = Tok::ge; i += 2; }
             else { t.kind = Tok::gt; ++i; }
             break;
-          default:
-            throw_at(t.pos, std::string("unexpected character '") + c + "'");
+          default: {
+            const auto byte = static_cast<unsigned char>(c);
+            char shown[8];
+            if (byte < 0x20 || byte >= 0x7f) {
+              std::snprintf(shown, sizeof shown, "\\x%02X", byte);
+            } else {
+              shown[0] = c;
+              shown[1] = '\0';
+            }
+            throw_at(t.pos, std::string("unexpected character '") + shown + "'");
+          }
         }
       }
       t.text = text_.substr(start, i - start);
