@@ -22,7 +22,8 @@ include(SwarmgridTesting)  # swarmgrid_add_gtest(): labels, sanitizer launcher, 
 add_subdirectory(lockgrid)   # the location lock table: one atomic word per cell, CAS acquire / release
 add_subdirectory(cep)        # complex event processing: MPSC ingest, windows, EPL queries, prediction sinks
 add_subdirectory(agents)     # UAV actors: stochastic greedy step, redirect, hover, backtrack (uses cep, lockgrid)
-add_subdirectory(runtime)    # the World, sensing, the auditor, the simulation loop and metrics (uses agents)
+add_subdirectory(baselines)  # the approaches measured against the paper's: PIBT so far (uses lockgrid geometry)
+add_subdirectory(runtime)    # the World, sensing, the auditor, the simulation loop and metrics (uses agents, baselines)
 add_subdirectory(app)        # the `swarmgrid` command line
 add_subdirectory(examples)   # programs that embed the runtime, run as tests (docs/embedding.md)
 

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -190,7 +191,7 @@ class Outputs {
 };
 
 int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>>& experiments, const Common& c,
-            RunConfig config, const std::string& trajectories) {
+            RunConfig config, const std::string& trajectories, const std::vector<std::string>& approaches) {
   std::vector<Row> rows;
   nlohmann::json runs = nlohmann::json::array();
   Outputs outputs(c.out);
@@ -210,8 +211,9 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
     if (!traj) throw std::runtime_error(trajectories + ": cannot write");
   }
   const bool tty = isatty(fileno(stderr));
-  const std::size_t total = experiments.size() * c.seeds;
+  const std::size_t total = approaches.size() * experiments.size() * c.seeds;
   std::size_t done = 0;
+  for (const std::string& approach : approaches) {
   for (const auto& [name, make] : experiments) {
     for (std::uint64_t seed = c.seed; seed < c.seed + c.seeds; ++seed) {
       const Scenario s = make(seed);
@@ -224,14 +226,16 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
         traj << header.dump() << '\n';
         config.trajectories = &traj;
       }
-      Row row{name, run_proposed(s, config)};
+      Row row{name, run_approach(approach, s, config)};
       runs.push_back(json_of(row, s, config));
       rows.push_back(std::move(row));
       ++done;
-      std::fprintf(stderr, tty ? "\r[%zu/%zu] %s seed %llu: NC %llu, completion %.2f   " : "[%zu/%zu] %s seed %llu: NC %llu, completion %.2f\n",
-                   done, total, name.c_str(), static_cast<unsigned long long>(seed),
+      std::fprintf(stderr, tty ? "\r[%zu/%zu] %s, experiment %s, seed %llu: NC %llu, completion %.2f   "
+                               : "[%zu/%zu] %s, experiment %s, seed %llu: NC %llu, completion %.2f\n",
+                   done, total, approach.c_str(), name.c_str(), static_cast<unsigned long long>(seed),
                    static_cast<unsigned long long>(rows.back().m.nc), rows.back().m.completion);
     }
+  }
   }
   if (tty) std::fprintf(stderr, "\n");
   print_table(rows);
@@ -271,9 +275,13 @@ int main(int argc, char** argv) {
   add_common(experiment, exp_common, 10);
   exp_common.out = "out/paper";
   experiment->add_option("--out", exp_common.out, "directory for runs.csv and runs.json")->capture_default_str();
-  std::string approaches = "proposed";
-  experiment->add_option("--approaches", approaches, "approaches to run (only `proposed` so far)")
-      ->check(CLI::IsMember({"proposed"}))
+  std::vector<std::string> approaches{"proposed"};
+  experiment
+      ->add_option("--approaches", approaches,
+                   "comma list of approaches, as named in runs.csv: proposed (the paper's), pibt (PIBT, Okumura et al.); "
+                   "`all` for every one")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"proposed", "pibt", "all"}))
       ->capture_default_str();
 
   auto* run = app.add_subcommand("run", "run one scenario file or one of the paper's experiments");
@@ -287,6 +295,10 @@ int main(int argc, char** argv) {
   run->add_option("--out", run_common.out, "directory for runs.csv and runs.json (none: print only)");
   std::string trajectories;
   run->add_option("--trajectories", trajectories, "record every entity's position per tick (JSON lines) to FILE");
+  std::string run_approach_name = "proposed";
+  run->add_option("--approach", run_approach_name, "proposed (the paper's) or pibt")
+      ->check(CLI::IsMember({"proposed", "pibt"}))
+      ->capture_default_str();
   bool no_sensing = false, no_hazards = false, no_locks = false;
   run->add_flag("--no-sensing", no_sensing, "ablation: no obstacle is ever reported to the CEP stage");
   run->add_flag("--no-hazards", no_hazards, "ablation: the actors ignore the CEP predictions");
@@ -301,7 +313,8 @@ int main(int argc, char** argv) {
     if (*experiment) {
       std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
       for (int e = 1; e <= 4; ++e) set.emplace_back(std::to_string(e), [e](std::uint64_t seed) { return paper_experiment(e, seed); });
-      return run_all(set, exp_common, config_of(exp_common), "");
+      if (std::find(approaches.begin(), approaches.end(), "all") != approaches.end()) approaches = {"proposed", "pibt"};
+      return run_all(set, exp_common, config_of(exp_common), "", approaches);
     }
     if (*run) {
       if (scenario_file.empty() && experiment_no == 0) throw CLI::RequiredError("--scenario or --experiment");
@@ -321,7 +334,7 @@ int main(int argc, char** argv) {
       } else {
         set.emplace_back(std::to_string(experiment_no), [experiment_no](std::uint64_t seed) { return paper_experiment(experiment_no, seed); });
       }
-      return run_all(set, run_common, config, trajectories);
+      return run_all(set, run_common, config, trajectories, {run_approach_name});
     }
     std::ifstream in(recording);
     if (!in) throw std::runtime_error(recording + ": cannot read the recording");

@@ -22,3 +22,7 @@ swarmgrid_add_gtest(runtime_test LABEL unit
 swarmgrid_add_gtest(epl_fuzz_test LABEL fuzz
   SOURCES epl_fuzz_test.cpp
   LIBS swarmgrid::cep swarmgrid::testsupport)
+
+swarmgrid_add_gtest(baselines_test LABEL unit
+  SOURCES baselines_test.cpp
+  LIBS swarmgrid::baselines swarmgrid::runtime swarmgrid::testsupport)

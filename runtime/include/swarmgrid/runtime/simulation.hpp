@@ -67,4 +67,12 @@ struct RunMetrics {
 
 RunMetrics run_proposed(const Scenario& s, const RunConfig& config);
 
+// PIBT (baselines/pibt.hpp) in the same World, with the same sensing and the same auditor; it plans
+// centrally, so the run's mode and threads do not apply (it reports deterministic, 1 thread), nor do the
+// lock table and its checks.
+RunMetrics run_pibt(const Scenario& s, const RunConfig& config);
+
+// By name, as the `approach` column of runs.csv: proposed, pibt. Throws std::invalid_argument otherwise.
+RunMetrics run_approach(const std::string& approach, const Scenario& s, const RunConfig& config);
+
 }  // namespace swarmgrid::runtime
