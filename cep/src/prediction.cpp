@@ -56,62 +56,52 @@ void PredictionSinks::on_moving(const MatchBatch& b) {
 
 void PredictionSinks::publish() {
   // Drones and birds in range are reported every tick: a report older than this tick is a position the
-  // entity has left (or a bird that has left the zone), and would block cells that are free.
+  // entity has left (or a bird that has left the zone), and would block cells that are free. (on_drones and
+  // on_moving drop them already; this keeps the rule in one place for every kind.)
   std::erase_if(pending_, [&](const Pending& p) { return p.hazard.kind != HazardKind::static_obstacle && p.reported != tick_; });
-  // Keep the latest report per (drone, kind, entity).
-  std::sort(pending_.begin(), pending_.end(), [](const Pending& l, const Pending& r) {
-    if (l.drone != r.drone) return l.drone < r.drone;
-    if (l.hazard.kind != r.hazard.kind) return l.hazard.kind < r.hazard.kind;
-    if (l.hazard.entity != r.hazard.entity) return l.hazard.entity < r.hazard.entity;
-    return l.reported > r.reported;
-  });
+  // One hazard per (drone, kind, entity): what is left are this tick's reports (one per entity) and static
+  // obstacles (one cell each), so duplicates are equal and any one of them will do. Sorting by a packed
+  // key also groups the hazards by drone, in drone order.
+  auto key = [](const Pending& p) {
+    return (static_cast<std::uint64_t>(p.drone) << 35) | (static_cast<std::uint64_t>(p.hazard.kind) << 32) | p.hazard.entity;
+  };
+  std::sort(pending_.begin(), pending_.end(), [&](const Pending& l, const Pending& r) { return key(l) < key(r); });
+  pending_.erase(std::unique(pending_.begin(), pending_.end(), [&](const Pending& l, const Pending& r) { return key(l) == key(r); }),
+                 pending_.end());
   auto snapshot = std::make_shared<HazardSnapshot>();
   snapshot->tick_ = tick_;
   counts_ = {};
-  std::vector<Pending> expanded;
-  for (std::size_t i = 0; i < pending_.size(); ++i) {
-    const Pending& p = pending_[i];
-    if (i > 0 && pending_[i - 1].drone == p.drone && pending_[i - 1].hazard.kind == p.hazard.kind &&
-        pending_[i - 1].hazard.entity == p.hazard.entity) {
-      continue;  // an older report of the same entity
-    }
-    expanded.push_back(p);
-    switch (p.hazard.kind) {
-      case HazardKind::drone_current:
-        ++counts_.drone_pairs;
-        if (intents_) {
-          if (auto next = intents_->desired_next(p.hazard.entity)) {
-            expanded.push_back({p.drone, {*next, HazardKind::drone_next, p.hazard.entity}, p.reported});
-          }
-        }
-        break;
-      case HazardKind::static_obstacle: ++counts_.static_pairs; break;
-      case HazardKind::moving_obstacle: {
-        ++counts_.moving_pairs;
-        static constexpr int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-        for (const auto& s : kSteps) {
-          const CellXYZ c{p.hazard.cell.x + s[0], p.hazard.cell.y + s[1], p.hazard.cell.z + s[2]};
-          expanded.push_back({p.drone, {c, HazardKind::moving_reach, p.hazard.entity}, p.reported});
-        }
-        break;
-      }
-      default: break;
-    }
-  }
-  std::sort(expanded.begin(), expanded.end(), [](const Pending& l, const Pending& r) {
-    if (l.drone != r.drone) return l.drone < r.drone;
-    if (l.hazard.cell.z != r.hazard.cell.z) return l.hazard.cell.z < r.hazard.cell.z;
-    if (l.hazard.cell.y != r.hazard.cell.y) return l.hazard.cell.y < r.hazard.cell.y;
-    if (l.hazard.cell.x != r.hazard.cell.x) return l.hazard.cell.x < r.hazard.cell.x;
-    return l.hazard.kind < r.hazard.kind;
-  });
-  const NameId drones = expanded.empty() ? 0 : expanded.back().drone + 1;
+  const NameId drones = pending_.empty() ? 0 : pending_.back().drone + 1;
   snapshot->begin_.assign(static_cast<std::size_t>(drones) + 1, 0);
-  snapshot->hazards_.reserve(expanded.size());
+  snapshot->hazards_.reserve(pending_.size() * 2);
   std::size_t at = 0;
   for (NameId d = 0; d < drones; ++d) {
     snapshot->begin_[d] = static_cast<std::uint32_t>(snapshot->hazards_.size());
-    for (; at < expanded.size() && expanded[at].drone == d; ++at) snapshot->hazards_.push_back(expanded[at].hazard);
+    for (; at < pending_.size() && pending_[at].drone == d; ++at) {
+      const Pending& p = pending_[at];
+      snapshot->hazards_.push_back(p.hazard);
+      switch (p.hazard.kind) {
+        case HazardKind::drone_current:
+          ++counts_.drone_pairs;
+          if (intents_) {
+            if (auto next = intents_->desired_next(p.hazard.entity)) {
+              snapshot->hazards_.push_back({*next, HazardKind::drone_next, p.hazard.entity});
+            }
+          }
+          break;
+        case HazardKind::static_obstacle: ++counts_.static_pairs; break;
+        case HazardKind::moving_obstacle: {
+          ++counts_.moving_pairs;
+          static constexpr int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+          for (const auto& step : kSteps) {
+            const CellXYZ c{p.hazard.cell.x + step[0], p.hazard.cell.y + step[1], p.hazard.cell.z + step[2]};
+            snapshot->hazards_.push_back({c, HazardKind::moving_reach, p.hazard.entity});
+          }
+          break;
+        }
+        default: break;
+      }
+    }
   }
   snapshot->begin_[drones] = static_cast<std::uint32_t>(snapshot->hazards_.size());
   pending_.clear();

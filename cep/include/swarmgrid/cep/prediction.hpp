@@ -55,7 +55,8 @@ struct Hazard {
 class HazardSnapshot {
  public:
   Tick tick() const noexcept { return tick_; }
-  // The hazards of drone d (empty if none), sorted by cell.
+  // The hazards of drone d (empty if none): per other entity, its cell (and for a bird, the six cells it
+  // can reach next).
   std::span<const Hazard> for_drone(NameId d) const noexcept;
   // True if drone d must not choose `cell` as its desired next location.
   bool avoid(NameId d, const CellXYZ& cell) const noexcept;
@@ -100,7 +101,7 @@ class PredictionSinks {
   struct Pending {
     NameId drone;
     Hazard hazard;
-    Tick reported;  // the tick of the entity's report: the latest one per (drone, kind, entity) is kept
+    Tick reported;  // the tick of the entity's report (only this tick's count, but for static obstacles)
   };
   void on_drones(const MatchBatch& b);
   void on_static(const MatchBatch& b);
