@@ -19,7 +19,8 @@ if(NOT SWARMGRID_SANITIZER STREQUAL "none")
     list(GET parts 0 what)
     list(GET parts 1 expected)
     add_test(NAME stress.sanitizer_canary.${what} COMMAND ${SWARMGRID_TEST_LAUNCHER} $<TARGET_FILE:sanitizer_canary> ${what})
-    set_tests_properties(stress.sanitizer_canary.${what} PROPERTIES LABELS stress PASS_REGULAR_EXPRESSION "${expected}")
+    set_tests_properties(stress.sanitizer_canary.${what} PROPERTIES LABELS stress PASS_REGULAR_EXPRESSION "${expected}"
+                         SKIP_REGULAR_EXPRESSION "canary skipped")
   endforeach()
 endif()
 

@@ -10,12 +10,15 @@
 //   sanitizer_canary queue_race an event's payload written by the producer after it was queued and read
 //                               by the consumer after the dequeue (TSan: the queue must not hide it)
 
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <thread>
 
 #include <concurrentqueue/concurrentqueue.h>
+#include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
 #include <oneapi/tbb/task_group.h>
 
@@ -57,12 +60,25 @@ int queue_race() {
 int shared_by_tasks = 0;  // the deliberate race: incremented by two tasks with nothing between them
 
 int tbb_task_race() {
+  if (tbb::info::default_concurrency() < 2) {
+    std::printf("canary skipped: oneTBB runs one thread on this machine, two tasks cannot race\n");
+    return 0;
+  }
   tbb::task_arena arena(2);
-  for (int round = 0; round < 200; ++round) {
-    arena.execute([] {
+  for (int round = 0; round < 50; ++round) {
+    // Both tasks wait (a bounded while) until both have started, so that they run on two threads. The
+    // handshake is relaxed on purpose: relaxed atomics create no happens-before, so the race stays a race.
+    std::atomic<int> started{0};
+    arena.execute([&] {
       tbb::task_group group;
       for (int t = 0; t < 2; ++t) {
-        group.run([] {
+        group.run([&started] {
+          started.fetch_add(1, std::memory_order_relaxed);  // relaxed: must not synchronize the two tasks
+          const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+          // relaxed: as above
+          while (started.load(std::memory_order_relaxed) < 2 && std::chrono::steady_clock::now() < give_up) {
+            std::this_thread::yield();
+          }
           for (int i = 0; i < 1000; ++i) shared_by_tasks = shared_by_tasks + 1;
         });
       }
