@@ -76,7 +76,13 @@ Scenario paper_experiment(int experiment, std::uint64_t seed) {
     for (std::uint32_t i = 0; i < e.drones; ++i) s.starts.push_back(draw());
     for (std::uint32_t i = 0; i < e.drones; ++i) s.destinations.push_back(draw());
     for (std::uint32_t i = 0; i < e.statics; ++i) s.static_obstacles.push_back(draw());
-    for (std::uint32_t i = 0; i < e.birds; ++i) s.birds.initial.push_back(draw());  // not on starts: no collision at takeoff
+    // Birds start neither on a drone's start nor next to one: a bird that could step onto a drone before it
+    // has sensed anything would make the takeoff itself a collision (the paper keeps starts obstacle-free
+    // for the same reason).
+    for (const Cell& start : s.starts) {
+      for (const Cell& step : lockgrid::kFaceSteps) used.insert(key_of({start.x + step.x, start.y + step.y, start.z + step.z}));
+    }
+    for (std::uint32_t i = 0; i < e.birds; ++i) s.birds.initial.push_back(draw());
     bool reachable = true;
     for (std::size_t i = 0; i < s.starts.size() && reachable; ++i) {
       reachable = shortest_path_length(s, s.starts[i], s.destinations[i]) >= 0;
