@@ -26,12 +26,12 @@
 
 // relacy.hpp rewrites std::memory_order_* into its own through macros; this model maps the orderings itself
 // (to_relacy below), so the macros go.
-#undef memory_order_relaxed
-#undef memory_order_consume
-#undef memory_order_acquire
-#undef memory_order_release
-#undef memory_order_acq_rel
-#undef memory_order_seq_cst
+#undef memory_order_relaxed  // not an ordering in use: relacy's macro goes
+#undef memory_order_consume  // not an ordering in use: relacy's macro goes
+#undef memory_order_acquire  // not an ordering in use: relacy's macro goes
+#undef memory_order_release  // not an ordering in use: relacy's macro goes
+#undef memory_order_acq_rel  // not an ordering in use: relacy's macro goes
+#undef memory_order_seq_cst  // not an ordering in use: relacy's macro goes
 
 namespace {
 
@@ -44,12 +44,12 @@ using swarmgrid::lockgrid::ReleaseResult;
 
 rl::memory_order to_relacy(std::memory_order mo) {
   switch (mo) {
-    case std::memory_order_relaxed: return rl::mo_relaxed;
-    case std::memory_order_consume: return rl::mo_consume;
-    case std::memory_order_acquire: return rl::mo_acquire;
-    case std::memory_order_release: return rl::mo_release;
-    case std::memory_order_acq_rel: return rl::mo_acq_rel;
-    case std::memory_order_seq_cst: return rl::mo_seq_cst;
+    case std::memory_order_relaxed: return rl::mo_relaxed;  // the same ordering, in Relacy's terms
+    case std::memory_order_consume: return rl::mo_consume;  // the same ordering, in Relacy's terms
+    case std::memory_order_acquire: return rl::mo_acquire;  // the same ordering, in Relacy's terms
+    case std::memory_order_release: return rl::mo_release;  // the same ordering, in Relacy's terms
+    case std::memory_order_acq_rel: return rl::mo_acq_rel;  // the same ordering, in Relacy's terms
+    case std::memory_order_seq_cst: return rl::mo_seq_cst;  // the same ordering, in Relacy's terms
   }
   return rl::mo_seq_cst;
 }
