@@ -69,12 +69,13 @@ class RelacyAtomic {
   mutable rl::atomic<T> value_;
 };
 
+// The deliberately wrong orderings the model must catch.
 struct WeakReleaseStore : ProtocolOrders {
-  static constexpr std::memory_order release_store = std::memory_order_relaxed;
+  static constexpr std::memory_order release_store = std::memory_order_relaxed;  // wrong on purpose
 };
 struct WeakAcquireCas : ProtocolOrders {
-  static constexpr std::memory_order acquire_success = std::memory_order_relaxed;
-  static constexpr std::memory_order acquire_failure = std::memory_order_relaxed;
+  static constexpr std::memory_order acquire_success = std::memory_order_relaxed;  // wrong on purpose
+  static constexpr std::memory_order acquire_failure = std::memory_order_relaxed;  // wrong on purpose
 };
 
 constexpr unsigned kDrones = 3;
