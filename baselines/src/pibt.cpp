@@ -25,16 +25,18 @@ Pibt::Pibt(const GridShape& shape, std::vector<Cell> starts, std::vector<Cell> g
       occupant_(shape.cell_count(), -1),
       reserved_(shape.cell_count(), -1),
       dist_(positions_.size()),
+      applied_(positions_.size(), 0),
       rng_(seed ^ 0x9B1B7ull) {
   if (positions_.size() != goals_.size()) throw std::invalid_argument("PIBT: every agent needs a start and a goal");
   std::uniform_real_distribution<double> tie(0.0, 1.0);
   for (double& p : priority_) p = tie(rng_);  // the fractional tie-breaker
+  for (std::size_t i = 0; i < goals_.size(); ++i) refresh_distances(i);
 }
 
 void Pibt::add_static_obstacle(const Cell& c) {
   if (!shape_.contains(c)) return;
   auto& s = static_[shape_.index_of(c)];
-  if (!s) distances_stale_ = true;
+  if (!s) new_obstacles_.push_back(c);
   s = 1;
 }
 
@@ -45,33 +47,43 @@ void Pibt::set_blocked_this_tick(const std::vector<Cell>& cells) {
   }
 }
 
-void Pibt::refresh_distances() {
+void Pibt::refresh_distances(std::size_t i) {
+  auto& d = dist_[i];
+  d.assign(shape_.cell_count(), kUnreachable);
+  std::deque<Cell> queue{goals_[i]};
+  d[shape_.index_of(goals_[i])] = 0;
+  while (!queue.empty()) {
+    const Cell c = queue.front();
+    queue.pop_front();
+    const std::uint32_t here = d[shape_.index_of(c)];
+    for (const Cell& step : lockgrid::kFaceSteps) {
+      const auto n = shape_.neighbour(c, step);
+      if (!n) continue;
+      const auto k = shape_.index_of(*n);
+      if (static_[k] || d[k] != kUnreachable) continue;
+      d[k] = here + 1;
+      queue.push_back(*n);
+    }
+  }
+  applied_[i] = new_obstacles_.size();
+}
+
+void Pibt::refresh_stale_distances() {
   for (std::size_t i = 0; i < goals_.size(); ++i) {
-    auto& d = dist_[i];
-    d.assign(shape_.cell_count(), kUnreachable);
-    std::deque<Cell> queue{goals_[i]};
-    d[shape_.index_of(goals_[i])] = 0;
-    while (!queue.empty()) {
-      const Cell c = queue.front();
-      queue.pop_front();
-      const std::uint32_t here = d[shape_.index_of(c)];
-      for (const Cell& step : lockgrid::kFaceSteps) {
-        const auto n = shape_.neighbour(c, step);
-        if (!n) continue;
-        const auto k = shape_.index_of(*n);
-        if (static_[k] || d[k] != kUnreachable) continue;
-        d[k] = here + 1;
-        queue.push_back(*n);
+    if (!active_[i] || applied_[i] == new_obstacles_.size()) continue;
+    // A candidate cell is at most one step farther from the goal than the agent; a shortest path from it
+    // only visits cells nearer the goal than itself. An obstacle farther away than that is on none of them.
+    const std::uint32_t reach = dist_[i][shape_.index_of(positions_[i])] + 1;
+    for (std::size_t k = applied_[i]; k < new_obstacles_.size(); ++k) {
+      if (dist_[i][shape_.index_of(new_obstacles_[k])] <= reach) {
+        refresh_distances(i);
+        break;
       }
     }
   }
-  distances_stale_ = false;
 }
 
-std::uint32_t Pibt::distance(std::size_t agent, const Cell& c) {
-  if (distances_stale_) refresh_distances();
-  return dist_[agent][shape_.index_of(c)];
-}
+std::uint32_t Pibt::distance(std::size_t agent, const Cell& c) { return dist_[agent][shape_.index_of(c)]; }
 
 bool Pibt::plan(std::size_t i, std::int64_t parent) {
   // Candidates: the neighbours and the current cell, nearest to the goal first, ties broken at random.
@@ -114,7 +126,7 @@ bool Pibt::plan(std::size_t i, std::int64_t parent) {
 }
 
 const std::vector<Cell>& Pibt::step() {
-  if (distances_stale_) refresh_distances();
+  refresh_stale_distances();
   std::fill(reserved_.begin(), reserved_.end(), -1);
   std::fill(occupant_.begin(), occupant_.end(), -1);
   for (std::size_t i = 0; i < positions_.size(); ++i) {

@@ -12,8 +12,11 @@
 //     reserved this tick, blocked, or held by its parent (no swap with the agent that pushed it); if the
 //     cell is occupied by an agent k without a decision, k inherits i's priority and must move away first
 //     (PIBT(k, i)); if k cannot, i tries its next candidate (backtracking); if nothing works, i stays.
-// Distances are breadth-first on the map the swarm knows (static obstacles sensed so far), recomputed when
-// a new obstacle is sensed. Cells a sensed bird occupies or can enter next are blocked this tick, like the
+// Distances are breadth-first on the map the swarm knows (static obstacles sensed so far). A new obstacle
+// makes an agent's map stale only where shortest paths ran through it; an agent's map is recomputed when a
+// newly sensed obstacle is no farther from its goal than its own cell (only then can it lie on a shortest
+// path from one of its candidate cells; otherwise the candidates' distances are still exact).
+// Cells a sensed bird occupies or can enter next are blocked this tick, like the
 // proposed approach's rule 3 hazards; PIBT uses neither the lock table nor the CEP stage: its collision
 // avoidance among drones is its own reservation table, computed centrally.
 //
@@ -44,12 +47,14 @@ class Pibt {
   // The agents really moved there (the World may have removed some): positions for the next tick.
   void set_positions(const std::vector<Cell>& positions, const std::vector<bool>& active);
 
-  // Breadth-first distance from c to agent i's goal on the known map (a large value if unreachable).
+  // Breadth-first distance from c to agent i's goal on the known map (a large value if unreachable); exact
+  // for the agent's candidate cells (see the refresh rule above), possibly stale elsewhere.
   std::uint32_t distance(std::size_t agent, const Cell& c);
 
  private:
   bool plan(std::size_t i, std::int64_t parent);
-  void refresh_distances();
+  void refresh_distances(std::size_t agent);
+  void refresh_stale_distances();
 
   GridShape shape_;
   std::vector<Cell> positions_, goals_, next_;
@@ -59,7 +64,8 @@ class Pibt {
   std::vector<std::int64_t> occupant_;   // per cell: the agent there now, or -1
   std::vector<std::int64_t> reserved_;   // per cell: the agent that reserved it this tick, or -1
   std::vector<std::vector<std::uint32_t>> dist_;  // per agent, per cell
-  bool distances_stale_ = true;
+  std::vector<Cell> new_obstacles_;               // every static obstacle sensed, in order
+  std::vector<std::size_t> applied_;              // per agent: new_obstacles_[0, applied) are in its map
   std::mt19937_64 rng_;
 };
 
