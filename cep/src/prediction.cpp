@@ -29,11 +29,12 @@ CellXYZ cell_of(const Event& e) { return {e.x, e.y, e.z}; }
 
 void PredictionSinks::on_drones(const MatchBatch& b) {
   tick_ = b.tick();
-  // Rule 1: the other drone's current location (and below, in publish, its desired next one). Only this
-  // tick's reports (see publish); the older ones are dropped here, before they cost anything.
+  // Rule 1: the other drone's current location (and below, in publish, its desired next one). Drones and
+  // birds in range are reported every tick, so a report older than this tick is a cell the entity has left
+  // (or a bird that has left the zone): only this tick's reports become hazards.
   for (const Match& m : b.matches()) {
     if (m.b->tick != b.tick()) continue;
-    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::drone_current, m.b->name}, m.b->tick});
+    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::drone_current, m.b->name}});
   }
 }
 
@@ -41,7 +42,7 @@ void PredictionSinks::on_static(const MatchBatch& b) {
   tick_ = b.tick();
   // Rule 2: the static obstacle's location.
   for (const Match& m : b.matches()) {
-    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::static_obstacle, m.b->name}, m.b->tick});
+    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::static_obstacle, m.b->name}});
   }
 }
 
@@ -50,16 +51,12 @@ void PredictionSinks::on_moving(const MatchBatch& b) {
   // Rule 3: the moving obstacle's current location (and below, every cell it can reach in one move).
   for (const Match& m : b.matches()) {
     if (m.b->tick != b.tick()) continue;  // only this tick's reports, as for rule 1
-    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::moving_obstacle, m.b->name}, m.b->tick});
+    pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::moving_obstacle, m.b->name}});
   }
 }
 
 void PredictionSinks::publish() {
-  // Drones and birds in range are reported every tick: a report older than this tick is a position the
-  // entity has left (or a bird that has left the zone), and would block cells that are free. (on_drones and
-  // on_moving drop them already; this keeps the rule in one place for every kind.)
-  std::erase_if(pending_, [&](const Pending& p) { return p.hazard.kind != HazardKind::static_obstacle && p.reported != tick_; });
-  // One hazard per (drone, kind, entity): what is left are this tick's reports (one per entity) and static
+  // One hazard per (drone, kind, entity): pending holds this tick's reports (one per entity) and static
   // obstacles (one cell each), so duplicates are equal and any one of them will do. Sorting by a packed
   // key also groups the hazards by drone, in drone order.
   auto key = [](const Pending& p) {

@@ -96,7 +96,6 @@ class WindowStore {
   }
   // seq + 1 of the newest event in a cell (or stale, or kNoLink).
   std::uint64_t cell_link(std::uint64_t cell) const noexcept { return cell_head_[cell]; }
-  bool link_live(std::uint64_t link) const noexcept { return link > tail_; }  // link = seq + 1 >= tail + 1
 
   // Drops events of a time window that arrived at t0 with t0 + ticks <= t; reclaims replaced events.
   void expire(Tick t) {

@@ -7,10 +7,6 @@
 namespace swarmgrid::runtime {
 
 namespace {
-std::uint64_t cell_key(const Cell& c) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.x)) << 42) ^
-         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.y)) << 21) ^ static_cast<std::uint32_t>(c.z);
-}
 std::uint64_t pair_key(std::uint64_t a, std::uint64_t b) { return a << 32 | b; }
 }  // namespace
 
@@ -40,9 +36,9 @@ std::vector<std::size_t> Auditor::after_birds(const std::vector<Cell>& drones, c
 std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, const std::vector<Cell>& after,
                                                const std::vector<bool>& flying) {
   std::vector<std::size_t> crashed;
-  std::unordered_map<std::uint64_t, std::vector<std::size_t>> by_cell;
+  std::unordered_map<lockgrid::CellIndex, std::vector<std::size_t>> by_cell;
   for (std::size_t d = 0; d < after.size(); ++d) {
-    if (flying[d]) by_cell[cell_key(after[d])].push_back(d);
+    if (flying[d]) by_cell[world_.shape().index_of(after[d])].push_back(d);
   }
   for (const auto& [cell, here] : by_cell) {
     if (here.size() > 1) {
@@ -53,7 +49,7 @@ std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, 
   for (std::size_t a = 0; a < after.size(); ++a) {
     if (!flying[a] || before[a] == after[a]) continue;
     // swap collision: a and b exchanged cells this tick
-    auto it = by_cell.find(cell_key(before[a]));
+    auto it = by_cell.find(world_.shape().index_of(before[a]));
     if (it == by_cell.end()) continue;
     for (std::size_t b : it->second) {
       if (b > a && before[b] == after[a]) {

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <numeric>
-#include <random>
 #include <thread>
 
 #include "swarmgrid/baselines/pibt.hpp"

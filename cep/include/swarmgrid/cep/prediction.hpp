@@ -101,7 +101,6 @@ class PredictionSinks {
   struct Pending {
     NameId drone;
     Hazard hazard;
-    Tick reported;  // the tick of the entity's report (only this tick's count, but for static obstacles)
   };
   void on_drones(const MatchBatch& b);
   void on_static(const MatchBatch& b);

@@ -122,9 +122,13 @@ class BasicLockGrid {
   // marked), obstacle (already marked: idempotent) or a drone (nothing changed; the drone holding the cell
   // must learn of the obstacle through its own hazards and give the cell up).
   Owner mark_static_obstacle(CellIndex cell) {
+    Word& w = at(cell);
+    // Acquire, as owner(): an obstacle is marked once and re-reported every tick by every drone near it;
+    // seeing it held already costs a shared read instead of taking the cache line for a CAS.
+    if (const OwnerWord seen = w.load(Orders::owner_load); seen != kFreeWord) return Owner{seen};
     OwnerWord expected = kFreeWord;
     // acq_rel / acquire, as for try_acquire: the marker publishes what it recorded about the obstacle.
-    if (at(cell).compare_exchange_strong(expected, kObstacleWord, Orders::acquire_success, Orders::acquire_failure)) {
+    if (w.compare_exchange_strong(expected, kObstacleWord, Orders::acquire_success, Orders::acquire_failure)) {
       return Owner::free();
     }
     return Owner{expected};
