@@ -1,8 +1,10 @@
 // swarmgrid: the command line.
 //
-//   swarmgrid experiment paper [--seed S] [--seeds N] [--mode M] [--threads T] [--out DIR]
-//   swarmgrid run (--scenario FILE | --experiment N) [--seed S] [--seeds N] [--mode M] [--threads T]
-//                 [--out DIR] [--trajectories FILE] [--no-sensing] [--no-hazards] [--no-locks]
+//   swarmgrid experiment paper [--approaches LIST|all] [--seed S] [--seeds N] [--mode M] [--threads T] [--out DIR]
+//   swarmgrid run (--scenario FILE | --experiment N) [--approach A] [--seed S] [--seeds N] [--mode M]
+//                 [--threads T] [--out DIR] [--trajectories FILE] [--no-sensing] [--no-hazards] [--no-locks]
+//   (both: [--fail-on-collision proposed|any|none] and the baselines' --pso-iterations, --ga-generations,
+//    --rrt-iterations, --rrtstar-iterations)
 //   swarmgrid validate FILE
 //
 // Outputs are written to temporary files and renamed into place only when the whole command succeeded,
@@ -42,6 +44,8 @@ struct Common {
   unsigned threads = 2;
   std::string out;
   bool real_time = false;
+  std::string fail_on = "proposed";
+  RunConfig baselines;  // only the baselines' parameters are taken from it
 };
 
 void add_common(CLI::App* cmd, Common& c, unsigned default_seeds) {
@@ -57,10 +61,27 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds) {
       ->check(CLI::Range(1u, 1024u))
       ->capture_default_str();
   cmd->add_flag("--real-time", c.real_time, "pace the ticks on the wall clock (50 ms each) instead of back to back");
+  cmd->add_option("--fail-on-collision", c.fail_on,
+                  "exit 3 if a run of `proposed` collides (default), if any run does, or never: the baselines' "
+                  "collisions are what the comparison measures")
+      ->check(CLI::IsMember({"proposed", "any", "none"}))
+      ->capture_default_str();
+  cmd->add_option("--pso-iterations", c.baselines.pso.iterations, "PSO: iterations per plan")
+      ->check(CLI::Range(1u, 100000u))
+      ->capture_default_str();
+  cmd->add_option("--ga-generations", c.baselines.ga.generations, "greedy+GA: GA generations per plan")
+      ->check(CLI::Range(1u, 100000u))
+      ->capture_default_str();
+  cmd->add_option("--rrt-iterations", c.baselines.rrt.iterations, "RRT: at most this many iterations per plan")
+      ->check(CLI::Range(1u, 10000000u))
+      ->capture_default_str();
+  cmd->add_option("--rrtstar-iterations", c.baselines.rrt_star.iterations, "RRT*: exactly this many iterations per plan")
+      ->check(CLI::Range(1u, 10000000u))
+      ->capture_default_str();
 }
 
 RunConfig config_of(const Common& c) {
-  RunConfig r;
+  RunConfig r = c.baselines;
   r.mode = c.mode == "concurrent" ? RunMode::concurrent : RunMode::deterministic;
   r.threads = c.threads;
   r.real_time = c.real_time;
@@ -74,7 +95,7 @@ struct Row {
 
 std::string csv_header() {
   return "approach,experiment,seed,mode,threads,arl,llr,nc,t_ms,completion,lb_arl,lb_llr,u2uc,soc,moc,ahc,abc,"
-         "cat_ticks,cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches";
+         "cat_ticks,cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches,unplanned,replans";
 }
 
 std::string csv_row(const Row& r) {
@@ -84,7 +105,8 @@ std::string csv_row(const Row& r) {
     << m.threads << ',' << m.arl << ',' << m.llr << ',' << m.nc << ',' << m.t_ms << ',' << m.completion << ','
     << m.lb_arl << ',' << m.lb_llr << ',' << m.u2uc << ',' << m.soc << ',' << m.moc << ',' << m.ahc << ',' << m.abc
     << ',' << m.cat_ticks << ',' << m.cat_ms << ',' << m.u2ud << ',' << m.sod << ',' << m.mod << ',' << m.makespan << ','
-    << m.ticks << ',' << m.lock_violations << ',' << m.events << ',' << m.matches;
+    << m.ticks << ',' << m.lock_violations << ',' << m.events << ',' << m.matches << ',' << m.unplanned << ','
+    << m.replans;
   return s.str();
 }
 
@@ -112,13 +134,18 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c) {
             {"backtrack_attempts", s.navigation.backtrack_attempts},
             {"sensing", c.sensing},
             {"hazards", c.hazards},
-            {"locks", c.locks}}},
+            {"locks", c.locks},
+            {"pso", {{"particles", c.pso.particles}, {"iterations", c.pso.iterations}, {"waypoints", c.pso.waypoints}}},
+            {"ga", {{"population", c.ga.population}, {"generations", c.ga.generations}}},
+            {"rrt_iterations", c.rrt.iterations},
+            {"rrtstar_iterations", c.rrt_star.iterations}}},
           {"metrics",
            {{"arl", m.arl}, {"llr", m.llr}, {"nc", m.nc}, {"t_ms", m.t_ms}, {"completion", m.completion},
             {"lb_arl", m.lb_arl}, {"lb_llr", m.lb_llr}, {"u2uc", m.u2uc}, {"soc", m.soc}, {"moc", m.moc},
             {"ahc", m.ahc}, {"abc", m.abc}, {"cat_ticks", m.cat_ticks}, {"cat_ms", m.cat_ms}, {"u2ud", m.u2ud},
             {"sod", m.sod}, {"mod", m.mod}, {"makespan", m.makespan}, {"ticks", m.ticks},
-            {"lock_violations", m.lock_violations}, {"events", m.events}, {"matches", m.matches}}}};
+            {"lock_violations", m.lock_violations}, {"events", m.events}, {"matches", m.matches},
+            {"unplanned", m.unplanned}, {"replans", m.replans}}}};
 }
 
 struct Stat {
@@ -255,8 +282,10 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
     traj_tmp.clear();
   }
   std::uint64_t nc = 0;
-  for (const Row& r : rows) nc += r.m.nc;
-  return nc == 0 ? 0 : 3;  // collisions are a failure of the run, reported, never hidden
+  for (const Row& r : rows) {
+    if (c.fail_on == "any" || (c.fail_on == "proposed" && r.m.approach == "proposed")) nc += r.m.nc;
+  }
+  return nc == 0 ? 0 : 3;  // collisions of the system under test fail the command, reported, never hidden
 }
 
 }  // namespace
@@ -277,10 +306,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> approaches{"proposed"};
   experiment
       ->add_option("--approaches", approaches,
-                   "comma list of approaches, as named in runs.csv: proposed (the paper's), pibt (PIBT, Okumura et al.); "
+                   "comma list of approaches, as named in runs.csv: proposed (the paper's), pso (Sujit & Beard), "
+                   "ga (greedy + GA, Silva Arantes et al.), rrt, rrtstar (OMPL), pibt (PIBT, Okumura et al.); "
                    "`all` for every one")
       ->delimiter(',')
-      ->check(CLI::IsMember({"proposed", "pibt", "all"}))
+      ->check(CLI::IsMember({"proposed", "pso", "ga", "rrt", "rrtstar", "pibt", "all"}))
       ->capture_default_str();
 
   auto* run = app.add_subcommand("run", "run one scenario file or one of the paper's experiments");
@@ -295,8 +325,8 @@ int main(int argc, char** argv) {
   std::string trajectories;
   run->add_option("--trajectories", trajectories, "record every entity's position per tick (JSON lines) to FILE");
   std::string run_approach_name = "proposed";
-  run->add_option("--approach", run_approach_name, "proposed (the paper's) or pibt")
-      ->check(CLI::IsMember({"proposed", "pibt"}))
+  run->add_option("--approach", run_approach_name, "one of proposed (the paper's), pso, ga, rrt, rrtstar, pibt")
+      ->check(CLI::IsMember({"proposed", "pso", "ga", "rrt", "rrtstar", "pibt"}))
       ->capture_default_str();
   bool no_sensing = false, no_hazards = false, no_locks = false;
   run->add_flag("--no-sensing", no_sensing, "ablation: no obstacle is ever reported to the CEP stage");
@@ -312,7 +342,7 @@ int main(int argc, char** argv) {
     if (*experiment) {
       std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
       for (int e = 1; e <= 4; ++e) set.emplace_back(std::to_string(e), [e](std::uint64_t seed) { return paper_experiment(e, seed); });
-      if (std::find(approaches.begin(), approaches.end(), "all") != approaches.end()) approaches = {"proposed", "pibt"};
+      if (std::find(approaches.begin(), approaches.end(), "all") != approaches.end()) approaches.assign(std::begin(kApproaches), std::end(kApproaches));
       return run_all(set, exp_common, config_of(exp_common), "", approaches);
     }
     if (*run) {

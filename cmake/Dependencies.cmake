@@ -12,3 +12,13 @@ find_path(CONCURRENTQUEUE_INCLUDE_DIR concurrentqueue/concurrentqueue.h REQUIRED
 add_library(concurrentqueue INTERFACE)
 add_library(moodycamel::concurrentqueue ALIAS concurrentqueue)
 target_include_directories(concurrentqueue SYSTEM INTERFACE ${CONCURRENTQUEUE_INCLUDE_DIR})
+
+# OMPL (libompl-dev) has a CMake config with variables only, and its OMPL_LIBRARIES names Boost libraries
+# Debian does not install unversioned: wrap the headers and libompl.so itself (which pulls Boost in) in a
+# target (NOTES-toolchain.md).
+find_package(ompl REQUIRED)
+find_library(OMPL_SHARED_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIRS} REQUIRED)
+add_library(ompl_shared INTERFACE)
+add_library(ompl::ompl ALIAS ompl_shared)
+target_include_directories(ompl_shared SYSTEM INTERFACE ${OMPL_INCLUDE_DIR})
+target_link_libraries(ompl_shared INTERFACE ${OMPL_SHARED_LIBRARY})

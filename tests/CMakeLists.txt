@@ -24,5 +24,5 @@ swarmgrid_add_gtest(epl_fuzz_test LABEL fuzz
   LIBS swarmgrid::cep swarmgrid::testsupport)
 
 swarmgrid_add_gtest(baselines_test LABEL unit
-  SOURCES baselines_test.cpp
+  SOURCES baselines_test.cpp offline_planners_test.cpp
   LIBS swarmgrid::baselines swarmgrid::runtime swarmgrid::testsupport)

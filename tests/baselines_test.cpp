@@ -95,7 +95,7 @@ TEST(Pibt, ASeededRunInTheWorldRepeatsAndPassesTheOfflineJudge) {
   std::ostringstream report;
   EXPECT_EQ(ma.nc, 0u);
   EXPECT_EQ(runtime::validate_recording(recording, "pibt", report).problems, 0u) << report.str();
-  EXPECT_THROW((void)runtime::run_approach("rrt", s, ca), std::invalid_argument);
+  EXPECT_THROW((void)runtime::run_approach("astar", s, ca), std::invalid_argument);
 }
 
 }  // namespace

@@ -19,6 +19,9 @@
 #include <ostream>
 #include <string>
 
+#include "swarmgrid/baselines/greedy_ga.hpp"
+#include "swarmgrid/baselines/pso.hpp"
+#include "swarmgrid/baselines/sampling.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
 
 namespace swarmgrid::runtime {
@@ -37,6 +40,11 @@ struct RunConfig {
   // Clock: simulated time by default (ticks back to back); real_time paces each tick on the wall clock at
   // the scenario's tick_ms (the paper's 50 ms). T counts compute only, never the waiting.
   bool real_time = false;
+  // The offline baselines' parameters (docs/baselines.md).
+  baselines::PsoParams pso;
+  baselines::GaParams ga;
+  baselines::SamplingParams rrt{baselines::SamplingPlanner::rrt, 5000};
+  baselines::SamplingParams rrt_star{baselines::SamplingPlanner::rrt_star, 1500};
 };
 
 struct RunMetrics {
@@ -63,6 +71,8 @@ struct RunMetrics {
   double t_ms = 0;             // wall-clock compute of the run, scenario generation and output excluded
   std::uint64_t lock_violations = 0;
   std::uint64_t events = 0, matches = 0;
+  std::uint32_t unplanned = 0;  // offline baselines: drones that found no plan at takeoff and stayed on the ground
+  std::uint64_t replans = 0;    // PSO: plans made again on detecting a moving obstacle
 };
 
 RunMetrics run_proposed(const Scenario& s, const RunConfig& config);
@@ -72,7 +82,19 @@ RunMetrics run_proposed(const Scenario& s, const RunConfig& config);
 // lock table and its checks.
 RunMetrics run_pibt(const Scenario& s, const RunConfig& config);
 
-// By name, as the `approach` column of runs.csv: proposed, pibt. Throws std::invalid_argument otherwise.
+// The offline baselines (baselines/): every drone plans its route at takeoff on the static obstacles,
+// all of them known (a generous assumption: the proposed system and PIBT learn them by sensing), knowing
+// nothing of the other drones' plans, and flies it one cell per tick, in the same World with the same
+// auditor; no lock table, no CEP stage. PSO plans again when the drone detects a moving obstacle (its
+// paper's rule); the others never replan. A drone that finds no plan stays on the ground (counted in
+// `unplanned`; it does not arrive). Deterministic, 1 thread.
+//   approach: "pso", "ga" (greedy + GA), "rrt", "rrtstar".
+RunMetrics run_planned(const std::string& approach, const Scenario& s, const RunConfig& config);
+
+// The approaches by name, as the `approach` column of runs.csv.
+inline constexpr const char* kApproaches[] = {"proposed", "pso", "ga", "rrt", "rrtstar", "pibt"};
+
+// By name (kApproaches). Throws std::invalid_argument otherwise.
 RunMetrics run_approach(const std::string& approach, const Scenario& s, const RunConfig& config);
 
 }  // namespace swarmgrid::runtime
