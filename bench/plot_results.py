@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""A PNG comparing the approaches of a runs.csv: ARL (with the lower bound), LLR, collisions and T per
-experiment, means over the seeds with their standard deviation.
+"""A PNG comparing the approaches of a runs.csv: ARL (with the lower bound), LLR, collisions, completion
+and T (log scale) per experiment, means over the seeds with their standard deviation.
 
 Usage: MPLBACKEND=Agg /usr/bin/python3 bench/plot_results.py out/paper-all/runs.csv docs/results.png
 """
@@ -17,10 +17,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 def main(path, png):
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    approaches = sorted({r["approach"] for r in rows})
+    order = ["proposed", "pso", "ga", "rrt", "rrtstar", "pibt"]
+    present = {r["approach"] for r in rows}
+    approaches = [a for a in order if a in present] + sorted(present - set(order))
     experiments = sorted({r["experiment"] for r in rows})
-    panels = [("arl", "ARL (moves)"), ("llr", "LLR (moves)"), ("nc", "NC (collisions, total)"), ("t_ms", "T (ms)")]
-    fig, axes = plt.subplots(1, len(panels), figsize=(16, 4))
+    panels = [("arl", "ARL (moves)"), ("llr", "LLR (moves)"), ("nc", "NC (collisions, total)"),
+              ("completion", "completion"), ("t_ms", "T (ms, log scale)")]
+    fig, axes = plt.subplots(1, len(panels), figsize=(22, 4.5))
     width = 0.8 / len(approaches)
     for ax, (key, title) in zip(axes, panels):
         for k, a in enumerate(approaches):
@@ -39,7 +42,10 @@ def main(path, png):
             bound = "lb_" + key
             lbs = [statistics.mean(float(r[bound]) for r in rows if r["experiment"] == e) for e in experiments]
             ax.scatter(range(len(experiments)), lbs, marker="_", s=400, color="black", zorder=3, label="lower bound")
-        ax.set_ylim(bottom=0, top=None if ax.get_ylim()[1] > 0.5 else 1)
+        if key == "t_ms":
+            ax.set_yscale("log")
+        else:
+            ax.set_ylim(bottom=0, top=None if ax.get_ylim()[1] > 0.5 else 1)
         ax.set_xticks(range(len(experiments)))
         ax.set_xticklabels([f"exp. {e}" for e in experiments])
         ax.set_title(title)

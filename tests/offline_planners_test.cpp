@@ -193,8 +193,14 @@ TEST_P(Sampling, PathsToGridNeverEnterABlockedCell) {
     KnownMap map(shape);
     std::uniform_int_distribution<int> u(0, 9);
     for (int k = 0; k < 250; ++k) map.block({u(rng), u(rng), u(rng)});
-    Cell start{u(rng), u(rng), u(rng)}, goal{u(rng), u(rng), u(rng)};
-    if (map.blocked(start) || map.blocked(goal) || start == goal) continue;
+    auto free_cell = [&] {
+      for (;;) {
+        const Cell c{u(rng), u(rng), u(rng)};
+        if (map.free(c)) return c;
+      }
+    };
+    const Cell start = free_cell(), goal = free_cell();
+    if (start == goal) continue;
     const SamplingResult r = plan_sampling(map, start, goal, params, seed + static_cast<std::uint64_t>(m));
     if (!r.exact) {
       EXPECT_TRUE(r.path.empty()) << "an approximate solution is a failure, never a plan";
