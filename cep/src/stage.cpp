@@ -88,6 +88,11 @@ class WindowStore {
   void clear_occupied(std::uint64_t cell) noexcept {
     occupied_[cell >> 3] = static_cast<std::uint8_t>(occupied_[cell >> 3] & ~(1u << (cell & 7)));
   }
+  // Clears the cell's bit unless `keep` (for a cell whose bit is set), with a store either way.
+  void keep_occupied_if(std::uint64_t cell, bool keep) noexcept {
+    const unsigned drop = (keep ? 0u : 1u) << (cell & 7);
+    occupied_[cell >> 3] = static_cast<std::uint8_t>(occupied_[cell >> 3] & ~drop);
+  }
 
   std::uint64_t cell_of(const Event& e) const noexcept {
     return static_cast<std::uint64_t>(e.x - zone_.x0) +
@@ -775,7 +780,10 @@ struct CepStage::Impl {
   // chains are in flight at once instead of one dependent load after another (the chains are linked lists
   // through the window's history, and walking them one by one is bound by memory latency).
   // The paper's shape: no residual condition but `A.name != B.name` (or none), the window's arrays and the
-  // match buffer held in locals, two match slots reserved per candidate.
+  // match buffer held in locals. The inner loop has no data-dependent branch: both match slots are written
+  // for every candidate and the cursor advances by the number that count (0, 1 or 2), and a chain stays
+  // active by a conditional increment. Whether a candidate is taken (another drone or the same one, a
+  // chain that ends or not) is what a branch would mispredict, and it is random here.
   template <bool kMirrored, bool kDistinctNames>
   void walk_chains_fast(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other) {
     const std::uint64_t tail_link = other.tail();
@@ -786,30 +794,34 @@ struct CepStage::Impl {
     const Tick my_tick = me.tick;
     const bool skip_self = o.skip_self;
     const bool arrive_first = o.arrive == 0;
-    Match* out = c.batch.reserve_more(2 * chains.size() + 64);
-    Match* limit = c.batch.end_of_capacity();
+    std::uint64_t* const ch = chains.data();
     std::size_t active = chains.size();
+    Match* out = c.batch.reserve_more(2 * active + 64);
+    Match* limit = c.batch.end_of_capacity();
     while (active > 0) {
+      if (static_cast<std::size_t>(limit - out) < 2 * active) {
+        c.batch.commit(out);
+        out = c.batch.reserve_more(2 * active + 64);
+        limit = c.batch.end_of_capacity();
+      }
       std::size_t kept = 0;
       for (std::size_t i = 0; i < active; ++i) {
-        const std::uint64_t seq = (chains[i] - 1) & mask;
+        const std::uint64_t seq = (ch[i] - 1) & mask;
         const Link cand = links[seq];
-        if (cand.previous_in_cell > tail_link) chains[kept++] = cand.previous_in_cell;
-        if (cand.tick == kReplaced) continue;
-        const bool itself = cand.name == my_name && cand.tick == my_tick;
-        if (kDistinctNames && cand.name == my_name) continue;
-        if (!kMirrored && skip_self && itself) continue;
-        if (limit - out < 2) {
-          c.batch.commit(out);
-          out = c.batch.reserve_more(2 * active + 64);
-          limit = c.batch.end_of_capacity();
-        }
+        ch[kept] = cand.previous_in_cell;  // kept <= i: ch[i] was read already
+        kept += cand.previous_in_cell > tail_link ? 1u : 0u;
+        const bool itself = (cand.name == my_name) & (cand.tick == my_tick);
+        bool take = cand.tick != kReplaced;
+        if (kDistinctNames) take &= cand.name != my_name;
+        if (!kMirrored) take &= !(skip_self & itself);
         const Event* found = events + seq;  // its address; the event itself is read by the sink, if at all
         if (kMirrored) {
-          *out++ = {&me, found};
-          if (!itself) *out++ = {found, &me};
+          out[0] = {&me, found};
+          out[1] = {found, &me};
+          out += take ? (itself ? 1 : 2) : 0;  // (e, e) once
         } else {
-          *out++ = arrive_first ? Match{&me, found} : Match{found, &me};
+          out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
+          out += take ? 1 : 0;
         }
       }
       active = kept;
@@ -851,6 +863,22 @@ struct CepStage::Impl {
     }
   }
 
+  // The same for a row's occupied cells, without a data-dependent branch: the head is appended and kept by
+  // a conditional increment, and the occupancy bit is cleared (or kept) by a store either way.
+  static std::size_t start_row_chains(WindowStore& other, std::uint64_t start, std::uint64_t bits, std::uint64_t* out,
+                                      std::size_t n) {
+    const std::uint64_t tail = other.tail();
+    for (; bits != 0; bits &= bits - 1) {
+      const std::uint64_t cell = start + static_cast<std::uint64_t>(std::countr_zero(bits));
+      const std::uint64_t link = other.cell_link(cell);
+      const bool live = link > tail;
+      out[n] = link;
+      n += live ? 1u : 0u;
+      other.keep_occupied_if(cell, live);  // a cell whose events have all expired is cleared
+    }
+    return n;
+  }
+
   void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& e) {
     WindowStore& other = *stores[o.other_store];
     const Zone& z = config.zone;
@@ -859,12 +887,13 @@ struct CepStage::Impl {
                           z.contains(e.x + o.hi[0], e.y + o.hi[1], e.z + o.hi[2]);
     chains.clear();
     if (interior && !o.rows.empty()) {
+      chains.resize(o.offsets.size());  // at most one chain per offset
+      std::size_t n = 0;
       for (const Orientation::Row& row : o.rows) {
         const auto start = static_cast<std::uint64_t>(base + row.delta);
-        for (std::uint64_t bits = other.bits_from(start) & row.mask; bits != 0; bits &= bits - 1) {
-          start_chain(other, start + static_cast<std::uint64_t>(std::countr_zero(bits)));
-        }
+        n = start_row_chains(other, start, other.bits_from(start) & row.mask, chains.data(), n);
       }
+      chains.resize(n);
     } else {
       for (const Offset& off : o.offsets) {
         if (!interior && !z.contains(e.x + off.dx, e.y + off.dy, e.z + off.dz)) continue;
