@@ -453,7 +453,10 @@ struct CepStage::Impl {
   std::vector<std::size_t> stores_by_stream[kStreamTypes];
   std::vector<QueryId> queries_by_stream[kStreamTypes];
   std::vector<const Event*> inserted;  // per store: its copy of the event arriving now
-  std::vector<std::uint64_t> chains;   // the chains a probe is walking (links: seq + 1)
+  // The chains a probe is walking (links: seq + 1): chains[0, chain_count). Sized once to the most offsets
+  // a probe has (never shrunk, so that a probe does not pay for initialising it).
+  std::vector<std::uint64_t> chains;
+  std::size_t chain_count = 0;
   std::vector<Event> drained;
   std::vector<Event> pending;         // early events, for later ticks
   std::vector<Event> admitted;
@@ -795,7 +798,7 @@ struct CepStage::Impl {
     const bool skip_self = o.skip_self;
     const bool arrive_first = o.arrive == 0;
     std::uint64_t* const ch = chains.data();
-    std::size_t active = chains.size();
+    std::size_t active = chain_count;
     Match* out = c.batch.reserve_more(2 * active + 64);
     Match* limit = c.batch.end_of_capacity();
     while (active > 0) {
@@ -840,7 +843,7 @@ struct CepStage::Impl {
       return;
     }
     const std::uint64_t tail_link = other.tail();  // a link is live if > tail (links are seq + 1)
-    std::size_t active = chains.size();
+    std::size_t active = chain_count;
     while (active > 0) {
       std::size_t kept = 0;
       for (std::size_t i = 0; i < active; ++i) {
@@ -857,7 +860,7 @@ struct CepStage::Impl {
   void start_chain(WindowStore& other, std::uint64_t cell) {
     const std::uint64_t link = other.cell_link(cell);
     if (link > other.tail()) {
-      chains.push_back(link);
+      chains[chain_count++] = link;
     } else {
       other.clear_occupied(cell);  // everything in this cell has expired
     }
@@ -885,15 +888,15 @@ struct CepStage::Impl {
     const auto base = static_cast<std::int64_t>(other.cell_of(e));
     const bool interior = z.contains(e.x + o.lo[0], e.y + o.lo[1], e.z + o.lo[2]) &&
                           z.contains(e.x + o.hi[0], e.y + o.hi[1], e.z + o.hi[2]);
-    chains.clear();
+    if (chains.size() < o.offsets.size()) chains.resize(o.offsets.size());  // at most one chain per offset
+    chain_count = 0;
     if (interior && !o.rows.empty()) {
-      chains.resize(o.offsets.size());  // at most one chain per offset
       std::size_t n = 0;
       for (const Orientation::Row& row : o.rows) {
         const auto start = static_cast<std::uint64_t>(base + row.delta);
         n = start_row_chains(other, start, other.bits_from(start) & row.mask, chains.data(), n);
       }
-      chains.resize(n);
+      chain_count = n;
     } else {
       for (const Offset& off : o.offsets) {
         if (!interior && !z.contains(e.x + off.dx, e.y + off.dy, e.z + off.dz)) continue;
