@@ -337,7 +337,14 @@ int main(int argc, char** argv) {
   std::string recording;
   validate_cmd->add_option("file", recording, "a file written by --trajectories")->required()->check(CLI::ExistingFile);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; a bad flag or value exits 2 like every other bad input, with CLI11's
+    // message naming the option.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
   try {
     if (*experiment) {
       std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
@@ -370,7 +377,7 @@ int main(int argc, char** argv) {
     const RecordingCheck check = validate_recording(in, recording, std::cout);
     return check.problems == 0 ? 0 : 4;
   } catch (const CLI::Error& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarmgrid: error: %s\n", e.what());
     return 2;

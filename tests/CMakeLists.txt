@@ -26,3 +26,7 @@ swarmgrid_add_gtest(epl_fuzz_test LABEL fuzz
 swarmgrid_add_gtest(baselines_test LABEL unit
   SOURCES baselines_test.cpp offline_planners_test.cpp
   LIBS swarmgrid::baselines swarmgrid::runtime swarmgrid::testsupport)
+
+# The command line's exit codes and messages (tests/cli_test.sh).
+add_test(NAME unit.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${SWARMGRID_TEST_LAUNCHER} $<TARGET_FILE:swarmgrid>)
+set_tests_properties(unit.cli PROPERTIES LABELS unit)

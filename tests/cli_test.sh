@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The command line's contract (label unit): bad input exits 2 with a message naming the option or the
+# file and field and leaves no output behind; a baseline run writes its rows; collisions of the system
+# under test exit 3 (and of any approach with --fail-on-collision any); a recording with problems exits 4.
+# Usage: cli_test.sh [launcher ...] path/to/swarmgrid
+set -uo pipefail
+swarmgrid=("$@")
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+expect() {  # expect NAME WANT_RC PATTERN -- command...
+  local name=$1 want=$2 pattern=$3
+  shift 4
+  "$@" > "$work/out" 2> "$work/err"
+  local rc=$?
+  if [[ $rc -ne $want ]]; then
+    echo "FAIL $name: exit $rc, expected $want"; cat "$work/err"; failures=$((failures + 1)); return
+  fi
+  if [[ -n $pattern ]] && ! grep -q -e "$pattern" "$work/out" "$work/err"; then
+    echo "FAIL $name: no '$pattern' in the output"; cat "$work/out" "$work/err"; failures=$((failures + 1)); return
+  fi
+  echo "ok   $name"
+}
+
+expect bad_flag_value 2 "--rrtstar-iterations" -- "${swarmgrid[@]}" run --experiment 1 --rrtstar-iterations 0
+expect unknown_approach 2 "bogus" -- "${swarmgrid[@]}" experiment paper --approaches pso,bogus --out "$work/none"
+[[ -e $work/none ]] && { echo "FAIL unknown_approach: left $work/none behind"; failures=$((failures + 1)); }
+
+cat > "$work/bad.json" <<'JSON'
+{"zone": [6, 6, 3], "drones": [{"start": [0, 0, 0], "destination": [9, 0, 0]}]}
+JSON
+expect bad_scenario 2 "bad.json: drones\[0\].destination" -- "${swarmgrid[@]}" run --scenario "$work/bad.json" --out "$work/bad"
+[[ -e $work/bad/runs.csv ]] && { echo "FAIL bad_scenario: left runs.csv behind"; failures=$((failures + 1)); }
+
+expect baseline_rows 0 "" -- "${swarmgrid[@]}" run --experiment 1 --approach ga --out "$work/ga"
+if ! head -1 "$work/ga/runs.csv" | grep -q "unplanned,replans" || ! grep -q "^ga,1,1," "$work/ga/runs.csv"; then
+  echo "FAIL baseline_rows: runs.csv lacks the ga row or the baseline columns"; failures=$((failures + 1))
+fi
+
+# RRT on experiment 1, seed 1 collides (its drones fly blind): measured, not a failure by default.
+expect baseline_collisions_measured 0 "rrt" -- "${swarmgrid[@]}" run --experiment 1 --approach rrt --trajectories "$work/rrt.jsonl"
+expect baseline_collisions_fail_on_any 3 "" -- "${swarmgrid[@]}" run --experiment 1 --approach rrt --fail-on-collision any
+expect recording_with_collisions 4 "problem" -- "${swarmgrid[@]}" validate "$work/rrt.jsonl"
+
+exit $((failures > 0))
