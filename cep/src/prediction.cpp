@@ -59,12 +59,28 @@ void PredictionSinks::publish() {
   // One hazard per (drone, kind, entity): pending holds this tick's reports (one per entity) and static
   // obstacles (one cell each), so duplicates are equal and any one of them will do. Sorting by a packed
   // key also groups the hazards by drone, in drone order.
-  auto key = [](const Pending& p) {
-    return (static_cast<std::uint64_t>(p.drone) << 35) | (static_cast<std::uint64_t>(p.hazard.kind) << 32) | p.hazard.entity;
-  };
-  std::sort(pending_.begin(), pending_.end(), [&](const Pending& l, const Pending& r) { return key(l) < key(r); });
-  pending_.erase(std::unique(pending_.begin(), pending_.end(), [&](const Pending& l, const Pending& r) { return key(l) == key(r); }),
-                 pending_.end());
+  // The order is (drone, kind, entity): a counting sort by drone (there are as many drones as names,
+  // and most have a few hazards), then each drone's short run sorted by (kind, entity) and deduplicated.
+  auto key = [](const Pending& p) { return (static_cast<std::uint64_t>(p.hazard.kind) << 32) | p.hazard.entity; };
+  NameId most = 0;
+  for (const Pending& p : pending_) most = std::max(most, p.drone);
+  const std::size_t runs = pending_.empty() ? 0 : static_cast<std::size_t>(most) + 1;
+  run_start_.assign(runs + 1, 0);
+  for (const Pending& p : pending_) ++run_start_[static_cast<std::size_t>(p.drone) + 1];
+  for (std::size_t d = 0; d < runs; ++d) run_start_[d + 1] += run_start_[d];
+  sorted_.resize(pending_.size());
+  {
+    std::vector<std::uint32_t>& next = run_fill_;
+    next.assign(run_start_.begin(), run_start_.end());
+    for (const Pending& p : pending_) sorted_[next[p.drone]++] = p;
+  }
+  pending_.clear();
+  for (std::size_t d = 0; d < runs; ++d) {
+    const auto first = sorted_.begin() + run_start_[d], last = sorted_.begin() + run_start_[d + 1];
+    std::sort(first, last, [&](const Pending& l, const Pending& r) { return key(l) < key(r); });
+    pending_.insert(pending_.end(), first,
+                    std::unique(first, last, [&](const Pending& l, const Pending& r) { return key(l) == key(r); }));
+  }
   auto snapshot = std::make_shared<HazardSnapshot>();
   snapshot->tick_ = tick_;
   counts_ = {};

@@ -97,18 +97,74 @@ std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const std::v
   return violations;
 }
 
+// Pairs within sensing range (L-inf <= range) are found through a coarse grid of buckets range + 1 cells
+// wide, so that a drone's partners lie in the 27 buckets around its own: the cost follows the pairs near
+// each other, not all pairs. The sets record the same pairs as a loop over every pair would.
+void Auditor::Buckets::build(const lockgrid::GridShape& shape, std::int32_t width, const std::vector<Cell>& cells,
+                             const std::vector<bool>* present) {
+  w = width;
+  nx = static_cast<std::int32_t>(shape.x()) / w + 1;
+  ny = static_cast<std::int32_t>(shape.y()) / w + 1;
+  nz = static_cast<std::int32_t>(shape.z()) / w + 1;
+  const auto buckets = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
+  start.assign(buckets + 1, 0);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (!present || (*present)[i]) ++start[bucket_of(cells[i]) + 1];
+  }
+  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  members.resize(start[buckets]);
+  fill.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (!present || (*present)[i]) members[fill[bucket_of(cells[i])]++] = static_cast<std::uint32_t>(i);
+  }
+}
+
+std::size_t Auditor::Buckets::bucket_of(const Cell& c) const noexcept {
+  // Cells outside the zone (arriving birds wait just outside) are clamped into the border buckets; the
+  // range test below is exact, so clamping only widens what is looked at.
+  auto clamp = [](std::int32_t v, std::int32_t n) { return std::clamp(v, 0, n - 1); };
+  const std::int32_t bx = clamp(c.x >= 0 ? c.x / w : 0, nx), by = clamp(c.y >= 0 ? c.y / w : 0, ny),
+                     bz = clamp(c.z >= 0 ? c.z / w : 0, nz);
+  return static_cast<std::size_t>(bx) +
+         static_cast<std::size_t>(nx) * (static_cast<std::size_t>(by) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(bz));
+}
+
+template <class F>
+void Auditor::Buckets::near(const Cell& c, F&& visit) const {
+  const auto b = bucket_of(c);
+  const auto bx = static_cast<std::int32_t>(b % static_cast<std::size_t>(nx));
+  const auto by = static_cast<std::int32_t>(b / static_cast<std::size_t>(nx) % static_cast<std::size_t>(ny));
+  const auto bz = static_cast<std::int32_t>(b / (static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)));
+  for (std::int32_t z = std::max(bz - 1, 0); z <= std::min(bz + 1, nz - 1); ++z) {
+    for (std::int32_t y = std::max(by - 1, 0); y <= std::min(by + 1, ny - 1); ++y) {
+      for (std::int32_t x = std::max(bx - 1, 0); x <= std::min(bx + 1, nx - 1); ++x) {
+        const std::size_t k = static_cast<std::size_t>(x) +
+                              static_cast<std::size_t>(nx) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(z));
+        for (std::uint32_t i = start[k]; i < start[k + 1]; ++i) visit(members[i]);
+      }
+    }
+  }
+}
+
 void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool>& flying) {
+  const lockgrid::GridShape& shape = world_.shape();
+  if (static_buckets_.start.empty()) static_buckets_.build(shape, range_ + 1, statics_, nullptr);
+  drone_buckets_.build(shape, range_ + 1, drones, &flying);
+  bird_cells_.clear();
+  for (const Bird& b : world_.birds()) bird_cells_.push_back(b.position);
+  bird_buckets_.build(shape, range_ + 1, bird_cells_, nullptr);
   for (std::size_t a = 0; a < drones.size(); ++a) {
     if (!flying[a]) continue;
-    for (std::size_t b = a + 1; b < drones.size(); ++b) {
-      if (flying[b] && within(drones[a], drones[b])) drone_pairs_.insert(pair_key(a, b));
-    }
-    for (std::size_t o = 0; o < statics_.size(); ++o) {
+    drone_buckets_.near(drones[a], [&](std::uint32_t b) {
+      if (b > a && within(drones[a], drones[b])) drone_pairs_.insert(pair_key(a, b));
+    });
+    static_buckets_.near(drones[a], [&](std::uint32_t o) {
       if (within(drones[a], statics_[o])) static_pairs_.insert(pair_key(a, o));
-    }
-    for (const Bird& b : world_.birds()) {
+    });
+    bird_buckets_.near(drones[a], [&](std::uint32_t i) {
+      const Bird& b = world_.birds()[i];
       if (within(drones[a], b.position)) bird_pairs_.insert(pair_key(a, b.name));
-    }
+    });
   }
 }
 

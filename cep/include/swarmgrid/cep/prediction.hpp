@@ -108,6 +108,8 @@ class PredictionSinks {
 
   const IntentSource* intents_;
   std::vector<Pending> pending_;
+  std::vector<Pending> sorted_;             // publish's scratch: pending_ grouped by drone
+  std::vector<std::uint32_t> run_start_, run_fill_;  // publish's scratch: where each drone's run begins
   Tick tick_ = 0;
   Counts counts_;
   mutable std::mutex mutex_;

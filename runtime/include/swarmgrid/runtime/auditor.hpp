@@ -53,6 +53,18 @@ class Auditor {
   CollisionCounts collisions_;
   std::uint64_t lock_violations_ = 0;
   std::unordered_set<std::uint64_t> drone_pairs_, static_pairs_, bird_pairs_;
+  // detections(): entities bucketed by a coarse grid (buckets range + 1 cells wide), in CSR form.
+  struct Buckets {
+    std::int32_t w = 1, nx = 1, ny = 1, nz = 1;
+    std::vector<std::uint32_t> start, fill, members;
+    void build(const lockgrid::GridShape& shape, std::int32_t width, const std::vector<Cell>& cells,
+               const std::vector<bool>* present);
+    std::size_t bucket_of(const Cell& c) const noexcept;
+    template <class F>
+    void near(const Cell& c, F&& visit) const;
+  };
+  Buckets static_buckets_, drone_buckets_, bird_buckets_;
+  std::vector<Cell> bird_cells_;
 };
 
 }  // namespace swarmgrid::runtime
