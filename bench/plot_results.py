@@ -40,8 +40,15 @@ def main(path, png):
             ax.bar(xs, means, width, yerr=sds, capsize=2, label=a)
         if key in ("arl", "llr"):
             bound = "lb_" + key
-            lbs = [statistics.mean(float(r[bound]) for r in rows if r["experiment"] == e) for e in experiments]
-            ax.scatter(range(len(experiments)), lbs, marker="_", s=400, color="black", zorder=3, label="lower bound")
+            # The bound over every drone: from runs in which every drone arrived (the baselines' bounds are
+            # over their survivors only, and differ from run to run).
+            lbs = []
+            for e in experiments:
+                full = [float(r[bound]) for r in rows if r["experiment"] == e and float(r["completion"]) == 1.0]
+                some = full or [float(r[bound]) for r in rows if r["experiment"] == e]
+                lbs.append(statistics.mean(some))
+            ax.scatter(range(len(experiments)), lbs, marker="_", s=400, color="black", zorder=3,
+                       label="lower bound (all drones)")
         if key == "t_ms":
             ax.set_yscale("log")
         else:
