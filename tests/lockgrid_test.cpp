@@ -46,6 +46,31 @@ TEST(GridShape, NeighbourStopsAtTheBoundary) {
   EXPECT_FALSE(shape.neighbour({0, 0, 0}, kFaceSteps[2]).has_value());
 }
 
+TEST(GridShape, BreadthFirstDistancesAreFaceMovesAroundBlockedCells) {
+  const GridShape shape(4, 3, 2);
+  std::vector<std::uint8_t> blocked(shape.cell_count(), 0);
+  std::vector<std::uint32_t> dist;
+  bfs_distances(shape, blocked, {0, 0, 0}, dist);
+  for (std::uint32_t i = 0; i < shape.cell_count(); ++i) {  // no obstacle: the Manhattan distance
+    const Cell c = shape.cell_of(i);
+    EXPECT_EQ(dist[i], static_cast<std::uint32_t>(c.x + c.y + c.z)) << to_string(c);
+  }
+  // A wall at x = 1 with one gap at (1, 2, 1): (2, 0, 0) is reached through it.
+  for (int y = 0; y < 3; ++y) {
+    for (int z = 0; z < 2; ++z) blocked[shape.index_of({1, y, z})] = 1;
+  }
+  blocked[shape.index_of({1, 2, 1})] = 0;
+  bfs_distances(shape, blocked, {0, 0, 0}, dist);
+  EXPECT_EQ(dist[shape.index_of({2, 0, 0})], 8u);  // to (0,2,1): 3, through the gap to (2,2,1): 5, down: 8
+  EXPECT_EQ(dist[shape.index_of({1, 0, 0})], kUnreachable);  // blocked
+  blocked[shape.index_of({1, 2, 1})] = 1;
+  bfs_distances(shape, blocked, {0, 0, 0}, dist);
+  EXPECT_EQ(dist[shape.index_of({3, 2, 1})], kUnreachable);  // walled off
+  bfs_distances(shape, blocked, {1, 0, 0}, dist);              // a blocked start reaches nothing
+  EXPECT_EQ(dist[shape.index_of({1, 0, 0})], kUnreachable);
+  EXPECT_THROW(bfs_distances(shape, blocked, {4, 0, 0}, dist), std::out_of_range);
+}
+
 template <class Table>
 class LockTableTest : public ::testing::Test {
  protected:

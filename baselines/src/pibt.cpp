@@ -8,9 +8,7 @@
 
 namespace swarmgrid::baselines {
 
-namespace {
-constexpr std::uint32_t kUnreachable = std::numeric_limits<std::uint32_t>::max() / 2;
-}
+using lockgrid::kUnreachable;
 
 Pibt::Pibt(const GridShape& shape, std::vector<Cell> starts, std::vector<Cell> goals, std::uint64_t seed)
     : shape_(shape),
@@ -48,23 +46,7 @@ void Pibt::set_blocked_this_tick(const std::vector<Cell>& cells) {
 }
 
 void Pibt::refresh_distances(std::size_t i) {
-  auto& d = dist_[i];
-  d.assign(shape_.cell_count(), kUnreachable);
-  std::deque<Cell> queue{goals_[i]};
-  d[shape_.index_of(goals_[i])] = 0;
-  while (!queue.empty()) {
-    const Cell c = queue.front();
-    queue.pop_front();
-    const std::uint32_t here = d[shape_.index_of(c)];
-    for (const Cell& step : lockgrid::kFaceSteps) {
-      const auto n = shape_.neighbour(c, step);
-      if (!n) continue;
-      const auto k = shape_.index_of(*n);
-      if (static_[k] || d[k] != kUnreachable) continue;
-      d[k] = here + 1;
-      queue.push_back(*n);
-    }
-  }
+  lockgrid::bfs_distances(shape_, static_, goals_[i], dist_[i]);
   applied_[i] = new_obstacles_.size();
 }
 

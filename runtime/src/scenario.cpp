@@ -32,24 +32,10 @@ std::int64_t shortest_path_length(const Scenario& s, const Cell& a, const Cell& 
     if (shape.contains(o)) blocked[shape.index_of(o)] = 1;
   }
   if (blocked[shape.index_of(a)] || blocked[shape.index_of(b)]) return -1;
-  std::vector<std::int32_t> dist(shape.cell_count(), -1);
-  std::deque<Cell> queue{a};
-  dist[shape.index_of(a)] = 0;
-  while (!queue.empty()) {
-    const Cell c = queue.front();
-    queue.pop_front();
-    const std::int32_t d = dist[shape.index_of(c)];
-    if (c == b) return d;
-    for (const Cell& step : lockgrid::kFaceSteps) {
-      const auto n = shape.neighbour(c, step);
-      if (!n) continue;
-      const auto i = shape.index_of(*n);
-      if (blocked[i] || dist[i] >= 0) continue;
-      dist[i] = d + 1;
-      queue.push_back(*n);
-    }
-  }
-  return -1;
+  std::vector<std::uint32_t> dist;
+  lockgrid::bfs_distances(shape, blocked, a, dist, b);
+  const std::uint32_t d = dist[shape.index_of(b)];
+  return d == lockgrid::kUnreachable ? -1 : static_cast<std::int64_t>(d);
 }
 
 Scenario paper_experiment(int experiment, std::uint64_t seed) {

@@ -10,6 +10,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace swarmgrid::lockgrid {
 
@@ -68,5 +69,14 @@ class GridShape {
   std::uint32_t y_;
   std::uint32_t z_;
 };
+
+// Breadth-first distances in face moves from `from` to every cell reachable without entering a blocked
+// cell (`blocked`: one byte per cell by CellIndex, non-zero = blocked); kUnreachable elsewhere. If
+// `stop_at` is given, the search stops once that cell's distance is known (other cells may then be left
+// kUnreachable). `from` must be inside the zone (std::out_of_range otherwise); a blocked `from` reaches
+// nothing. Used by the planners and by the lower bounds of the metrics.
+inline constexpr std::uint32_t kUnreachable = 0x7FFFFFFFu;
+void bfs_distances(const GridShape& shape, const std::vector<std::uint8_t>& blocked, const Cell& from,
+                   std::vector<std::uint32_t>& dist, std::optional<Cell> stop_at = std::nullopt);
 
 }  // namespace swarmgrid::lockgrid
