@@ -315,7 +315,7 @@ class PlannedPilot final : public Pilot {
     for (std::size_t d = 0; d < positions.size(); ++d) {
       if (!flying[d] || positions[d] == s_.destinations[d]) continue;
       // What drone d detects itself: the birds within its sensing range. A new detection (a bird it did
-      // not see, or saw elsewhere, when it last planned) makes it plan again with PSO.
+      // not see at the previous tick, or saw in another cell) makes it plan again with PSO.
       std::vector<SensedBird> mine;
       for (const SensedBird& b : birds_) {
         if (std::max({std::abs(b.at.x - positions[d].x), std::abs(b.at.y - positions[d].y),
