@@ -7,11 +7,14 @@
 
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "swarmgrid/runtime/scenario.hpp"
 #include "swarmgrid/runtime/simulation.hpp"
 #include "swarmgrid/runtime/validate.hpp"
+#include "swarmgrid/runtime/world.hpp"
 #include "swarmgrid/testing/seed.hpp"
 
 namespace swarmgrid::runtime {
@@ -180,6 +183,34 @@ TEST(Scenario, ImpossibleScenariosAreRefusedNamingTheField) {
   walled.birds.initial.clear();
   walled.static_obstacles = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   refused(walled, "drones[0].destination");
+  Scenario crowded = s;  // 10^3 cells: 20 statics, 20 starts and their neighbours leave fewer than 900
+  crowded.birds.initial.clear();
+  crowded.birds.count = 900;
+  refused(crowded, "moving_obstacles.count");
+}
+
+TEST(Birds, DrawnBirdsStartNeitherOnNorNextToADronesStart) {
+  // A scenario that leaves the birds to the seed (no `initial`): dense drones, many birds. No bird may
+  // start on a start or next to one (it could hit the drone before it has sensed anything), none on a
+  // static obstacle, no two in one cell; and the takeoff is collision-free.
+  const auto seed = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  Scenario s = paper_experiment(1, seed % 1000 + 1);
+  s.birds.initial.clear();
+  s.birds.count = 300;
+  validate(s, "drawn birds");
+  World world(s);
+  std::set<std::tuple<int, int, int>> near, birds;
+  for (const Cell& start : s.starts) {
+    near.insert({start.x, start.y, start.z});
+    for (const Cell& step : lockgrid::kFaceSteps) near.insert({start.x + step.x, start.y + step.y, start.z + step.z});
+  }
+  for (const Bird& b : world.birds()) {
+    EXPECT_FALSE(near.count({b.position.x, b.position.y, b.position.z})) << to_string(b.position);
+    EXPECT_FALSE(world.is_static(b.position)) << to_string(b.position);
+    EXPECT_TRUE(birds.insert({b.position.x, b.position.y, b.position.z}).second) << "two birds in " << to_string(b.position);
+  }
+  EXPECT_EQ(world.birds().size(), 300u);
 }
 
 TEST(Scenario, FilesAreReadAndMalformedOnesNamed) {

@@ -121,6 +121,24 @@ void validate(const Scenario& s, const std::string& source) {
     if (statics.count(key_of(c))) fail(f, "cell " + lockgrid::to_string(c) + " is a static obstacle");
     if (starts.count(key_of(c))) fail(f, "cell " + lockgrid::to_string(c) + " is a drone's start");
   }
+  if (s.birds.count > s.birds.initial.size()) {
+    // The birds drawn from the seed go to cells that are neither a static obstacle, nor a drone's start or
+    // next to one, nor an initial bird's (World): there must be enough of them.
+    std::unordered_set<std::uint64_t> taken(statics);
+    for (const Cell& start : s.starts) {
+      taken.insert(key_of(start));
+      for (const Cell& step : lockgrid::kFaceSteps) {
+        if (auto n = shape.neighbour(start, step)) taken.insert(key_of(*n));
+      }
+    }
+    for (const Cell& c : s.birds.initial) taken.insert(key_of(c));
+    const std::uint64_t room = shape.cell_count() - taken.size();
+    if (room < s.birds.count - s.birds.initial.size()) {
+      fail("moving_obstacles.count", std::to_string(s.birds.count - s.birds.initial.size()) +
+                                         " birds to draw, but only " + std::to_string(room) +
+                                         " cells are neither a static obstacle, nor a drone's start or next to one, nor an initial bird's");
+    }
+  }
   for (std::size_t i = 0; i < s.starts.size(); ++i) {
     if (shortest_path_length(s, s.starts[i], s.destinations[i]) < 0) {
       fail("drones[" + std::to_string(i) + "].destination",

@@ -19,22 +19,37 @@ World::World(const Scenario& s)
     static_[c] = 1;
     static_name_[c] = static_cast<std::uint32_t>(i);
   }
-  auto free_for_bird = [&](const Cell& c) {
-    if (is_static(c)) return false;
-    for (const Bird& b : birds_) {
-      if (b.position == c) return false;
+  // Birds not placed by the scenario are drawn from the seed among the cells that are neither a static
+  // obstacle, nor a drone's start or next to one (as paper_experiment places them: a bird that could step
+  // onto a drone before it has sensed anything would make the takeoff itself a collision), nor taken by
+  // another bird. validate() checks that there are enough such cells.
+  std::vector<lockgrid::CellIndex> allowed;
+  if (s.birds.count > s.birds.initial.size()) {
+    std::vector<std::uint8_t> taken(static_);
+    for (const Cell& start : s.starts) {
+      taken[shape_.index_of(start)] = 1;
+      for (const Cell& step : lockgrid::kFaceSteps) {
+        if (auto n = shape_.neighbour(start, step)) taken[shape_.index_of(*n)] = 1;
+      }
     }
-    return true;
-  };
+    for (const Cell& c : s.birds.initial) taken[shape_.index_of(c)] = 1;
+    for (lockgrid::CellIndex i = 0; i < shape_.cell_count(); ++i) {
+      if (!taken[i]) allowed.push_back(i);
+    }
+    if (allowed.size() < s.birds.count - s.birds.initial.size()) {
+      throw ScenarioError(s.name + ": moving_obstacles.count: " + std::to_string(s.birds.count) +
+                          " birds do not fit the cells away from the static obstacles and the drones' starts");
+    }
+  }
   for (std::uint32_t i = 0; i < s.birds.count; ++i) {
     Cell c;
     if (i < s.birds.initial.size()) {
       c = s.birds.initial[i];
     } else {
-      do {
-        c = Cell{static_cast<std::int32_t>(rng_() % s.x), static_cast<std::int32_t>(rng_() % s.y),
-                 static_cast<std::int32_t>(rng_() % s.z)};
-      } while (!free_for_bird(c));
+      const std::size_t k = static_cast<std::size_t>(rng_() % allowed.size());
+      c = shape_.cell_of(allowed[k]);
+      allowed[k] = allowed.back();  // a cell holds one bird
+      allowed.pop_back();
     }
     birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_), false, c});
   }
