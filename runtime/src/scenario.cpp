@@ -1,6 +1,6 @@
 #include "swarmgrid/runtime/scenario.hpp"
 
-#include <deque>
+#include <queue>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -24,18 +24,81 @@ std::uint64_t key_of(const Cell& c) {
 
 }  // namespace
 
-std::int64_t shortest_path_length(const Scenario& s, const Cell& a, const Cell& b) {
-  const lockgrid::GridShape shape = s.shape();
-  if (!shape.contains(a) || !shape.contains(b)) return -1;
-  std::vector<std::uint8_t> blocked(shape.cell_count(), 0);
+StaticMap::StaticMap(const Scenario& s)
+    : shape_(s.shape()), blocked_(shape_.cell_count(), 0), component_(shape_.cell_count(), 0) {
   for (const Cell& o : s.static_obstacles) {
-    if (shape.contains(o)) blocked[shape.index_of(o)] = 1;
+    if (shape_.contains(o)) blocked_[shape_.index_of(o)] = 1;
   }
-  if (blocked[shape.index_of(a)] || blocked[shape.index_of(b)]) return -1;
-  std::vector<std::uint32_t> dist;
-  lockgrid::bfs_distances(shape, blocked, a, dist, b);
-  const std::uint32_t d = dist[shape.index_of(b)];
-  return d == lockgrid::kUnreachable ? -1 : static_cast<std::int64_t>(d);
+  // Components: a flood fill from every free cell not yet labelled.
+  std::vector<Cell> queue;
+  std::uint32_t label = 0;
+  for (lockgrid::CellIndex i = 0; i < shape_.cell_count(); ++i) {
+    if (blocked_[i] || component_[i]) continue;
+    ++label;
+    component_[i] = label;
+    queue.assign(1, shape_.cell_of(i));
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const Cell c = queue[head];
+      for (const Cell& step : lockgrid::kFaceSteps) {
+        const auto n = shape_.neighbour(c, step);
+        if (!n) continue;
+        const auto k = shape_.index_of(*n);
+        if (blocked_[k] || component_[k]) continue;
+        component_[k] = label;
+        queue.push_back(*n);
+      }
+    }
+  }
+}
+
+bool StaticMap::reachable(const Cell& a, const Cell& b) const noexcept {
+  if (!shape_.contains(a) || !shape_.contains(b)) return false;
+  const std::uint32_t ca = component_[shape_.index_of(a)];
+  return ca != 0 && ca == component_[shape_.index_of(b)];
+}
+
+std::int64_t StaticMap::shortest_path_length(const Cell& a, const Cell& b) {
+  if (!reachable(a, b)) return -1;
+  if (g_.empty()) {
+    g_.assign(shape_.cell_count(), 0);
+    seen_.assign(shape_.cell_count(), 0);
+  }
+  if (++search_ == 0) {  // the stamps wrapped: forget them all
+    std::fill(seen_.begin(), seen_.end(), 0);
+    search_ = 1;
+  }
+  auto h = [&](const Cell& c) {
+    return static_cast<std::uint32_t>(std::abs(c.x - b.x) + std::abs(c.y - b.y) + std::abs(c.z - b.z));
+  };
+  using Entry = std::pair<std::uint32_t, lockgrid::CellIndex>;  // (g + h, cell)
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  const auto start = shape_.index_of(a), goal = shape_.index_of(b);
+  g_[start] = 0;
+  seen_[start] = search_;
+  open.push({h(a), start});
+  while (!open.empty()) {
+    const auto [f, i] = open.top();
+    open.pop();
+    const Cell c = shape_.cell_of(i);
+    if (f != g_[i] + h(c)) continue;  // a stale entry: the cell was reached more cheaply since
+    if (i == goal) return g_[i];
+    for (const Cell& step : lockgrid::kFaceSteps) {
+      const auto n = shape_.neighbour(c, step);
+      if (!n) continue;
+      const auto k = shape_.index_of(*n);
+      if (blocked_[k]) continue;
+      const std::uint32_t g = g_[i] + 1;
+      if (seen_[k] == search_ && g_[k] <= g) continue;
+      seen_[k] = search_;
+      g_[k] = g;
+      open.push({g + h(*n), k});
+    }
+  }
+  return -1;  // not reached: the components say otherwise, so this does not happen
+}
+
+std::int64_t shortest_path_length(const Scenario& s, const Cell& a, const Cell& b) {
+  return StaticMap(s).shortest_path_length(a, b);
 }
 
 Scenario paper_experiment(int experiment, std::uint64_t seed) {
@@ -70,9 +133,8 @@ Scenario paper_experiment(int experiment, std::uint64_t seed) {
     }
     for (std::uint32_t i = 0; i < e.birds; ++i) s.birds.initial.push_back(draw());
     bool reachable = true;
-    for (std::size_t i = 0; i < s.starts.size() && reachable; ++i) {
-      reachable = shortest_path_length(s, s.starts[i], s.destinations[i]) >= 0;
-    }
+    const StaticMap map(s);
+    for (std::size_t i = 0; i < s.starts.size() && reachable; ++i) reachable = map.reachable(s.starts[i], s.destinations[i]);
     if (reachable || attempt > 1000) return s;  // validate() refuses the (never seen) unreachable case
   }
 }
@@ -139,8 +201,9 @@ void validate(const Scenario& s, const std::string& source) {
                                          " cells are neither a static obstacle, nor a drone's start or next to one, nor an initial bird's");
     }
   }
+  const StaticMap map(s);
   for (std::size_t i = 0; i < s.starts.size(); ++i) {
-    if (shortest_path_length(s, s.starts[i], s.destinations[i]) < 0) {
+    if (!map.reachable(s.starts[i], s.destinations[i])) {
       fail("drones[" + std::to_string(i) + "].destination",
            "not reachable from the start " + lockgrid::to_string(s.starts[i]) + " on the static map");
     }

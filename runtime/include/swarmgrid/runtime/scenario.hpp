@@ -67,7 +67,27 @@ void validate(const Scenario& s, const std::string& source = "scenario");
 // Reads a scenario file (JSON, docs/scenario.md) and validates it.
 Scenario load_scenario(const std::string& path);
 
-// Length of the shortest face-connected path from a to b avoiding the static obstacles, or -1.
+// The static map of a scenario, built once: which cells are free, which free cells are connected to each
+// other (one flood fill), and shortest path lengths on it (A* with the Manhattan distance, which never
+// overestimates on a 6-connected grid, so the lengths are exact; an unreachable pair is answered from the
+// components without a search). Not thread-safe: the searches share scratch space.
+class StaticMap {
+ public:
+  explicit StaticMap(const Scenario& s);
+  // Both cells inside the zone, free, and connected.
+  bool reachable(const Cell& a, const Cell& b) const noexcept;
+  // Length of the shortest face-connected path from a to b avoiding the static obstacles, or -1.
+  std::int64_t shortest_path_length(const Cell& a, const Cell& b);
+
+ private:
+  lockgrid::GridShape shape_;
+  std::vector<std::uint8_t> blocked_;
+  std::vector<std::uint32_t> component_;  // per cell: 0 if blocked, else its component's number
+  std::vector<std::uint32_t> g_, seen_;   // A* scratch: cost so far, valid where seen_ == search_
+  std::uint32_t search_ = 0;
+};
+
+// StaticMap(s).shortest_path_length(a, b), for a single query.
 std::int64_t shortest_path_length(const Scenario& s, const Cell& a, const Cell& b);
 
 }  // namespace swarmgrid::runtime
