@@ -21,11 +21,9 @@ std::vector<std::size_t> Auditor::after_birds(const std::vector<Cell>& drones, c
   std::vector<std::size_t> crashed;
   for (std::size_t d = 0; d < drones.size(); ++d) {
     if (!flying[d]) continue;
-    for (const Bird& b : world_.birds()) {
-      if (b.position == drones[d]) {
-        ++collisions_.moc;  // vertex collision: a bird entered the drone's cell
-        crashed.push_back(d);
-      }
+    if (const std::uint32_t birds = world_.birds_at(drones[d])) {
+      collisions_.moc += birds;  // vertex collision: a bird entered the drone's cell
+      crashed.push_back(d);
     }
   }
   std::sort(crashed.begin(), crashed.end());
@@ -65,11 +63,9 @@ std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, 
       ++collisions_.soc;  // vertex collision with a static obstacle
       crashed.push_back(d);
     }
-    for (const Bird& b : world_.birds()) {
-      if (b.position == after[d]) {
-        ++collisions_.moc;  // vertex collision: the drone entered a bird's cell
-        crashed.push_back(d);
-      }
+    if (const std::uint32_t birds = world_.birds_at(after[d])) {
+      collisions_.moc += birds;  // vertex collision: the drone entered a bird's cell
+      crashed.push_back(d);
     }
   }
   std::sort(crashed.begin(), crashed.end());

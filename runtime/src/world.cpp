@@ -13,6 +13,8 @@ World::World(const Scenario& s)
       static_(shape_.cell_count(), 0),
       reported_(shape_.cell_count(), 0),
       static_name_(shape_.cell_count(), 0),
+      bird_count_(shape_.cell_count(), 0),
+      drone_here_(shape_.cell_count(), 0),
       rng_(s.seed ^ 0xB1DDB1DDB1DDull) {
   for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
     const auto c = shape_.index_of(s.static_obstacles[i]);
@@ -52,6 +54,7 @@ World::World(const Scenario& s)
       allowed.pop_back();
     }
     birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_), false, c});
+    ++bird_count_[shape_.index_of(c)];
   }
 }
 
@@ -77,25 +80,27 @@ void World::arrive_from_outside(Bird& b) {
 void World::step_birds(std::uint32_t tick) {
   for (Bird& b : birds_) {
     if ((tick + b.phase) % move_every_ != 0) continue;
-    const auto taken = [&](const Cell& to) {
-      return is_static(to) || std::any_of(birds_.begin(), birds_.end(), [&](const Bird& o) { return o.position == to; });
-    };
+    const auto taken = [&](const Cell& to) { return is_static(to) || birds_at(to) > 0; };
     if (b.arriving) {
       // Enters its boundary cell (waits outside while another bird is there).
       if (!taken(b.entry)) {
         b.position = b.entry;
         b.arriving = false;
+        ++bird_count_[shape_.index_of(b.position)];
       }
       continue;
     }
     const Cell& step = lockgrid::kFaceSteps[rng_() % lockgrid::kFaceSteps.size()];
     const Cell to{b.position.x + step.x, b.position.y + step.y, b.position.z + step.z};
     if (!shape_.contains(to)) {
+      --bird_count_[shape_.index_of(b.position)];
       arrive_from_outside(b);  // it left the zone; a new bird arrives from outside
       continue;
     }
     if (taken(to)) continue;  // never into a static obstacle or another bird
+    --bird_count_[shape_.index_of(b.position)];
     b.position = to;
+    ++bird_count_[shape_.index_of(b.position)];
   }
 }
 
@@ -121,9 +126,29 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
         }
       }
     }
+  }
+  // A bird is reported if a flying drone is within range: each bird looks at the cells of its box (the
+  // drones' cells marked in a scratch array), rather than every drone at every bird.
+  if (sensing_enabled) {
+    for (std::size_t d = 0; d < drones.size(); ++d) {
+      if (flying[d]) drone_here_[shape_.index_of(drones[d])] = 1;
+    }
     for (std::size_t b = 0; b < birds_.size(); ++b) {
       const Cell& q = birds_[b].position;
-      if (std::abs(q.x - p.x) <= range_ && std::abs(q.y - p.y) <= range_ && std::abs(q.z - p.z) <= range_) bird_seen[b] = 1;
+      for (std::int32_t dz = -range_; dz <= range_ && !bird_seen[b]; ++dz) {
+        for (std::int32_t dy = -range_; dy <= range_ && !bird_seen[b]; ++dy) {
+          for (std::int32_t dx = -range_; dx <= range_; ++dx) {
+            const Cell c{q.x + dx, q.y + dy, q.z + dz};
+            if (shape_.contains(c) && drone_here_[shape_.index_of(c)]) {
+              bird_seen[b] = 1;
+              break;
+            }
+          }
+        }
+      }
+    }
+    for (std::size_t d = 0; d < drones.size(); ++d) {
+      if (flying[d]) drone_here_[shape_.index_of(drones[d])] = 0;
     }
   }
   for (std::size_t b = 0; b < birds_.size(); ++b) {

@@ -39,6 +39,10 @@ class World {
   const lockgrid::GridShape& shape() const noexcept { return shape_; }
   bool is_static(const Cell& c) const { return static_[shape_.index_of(c)] != 0; }
   const std::vector<Bird>& birds() const noexcept { return birds_; }
+  // How many birds are in cell c (0 outside the zone: arriving birds wait there).
+  std::uint32_t birds_at(const Cell& c) const noexcept {
+    return shape_.contains(c) ? bird_count_[shape_.index_of(c)] : 0u;
+  }
   // Ticks every bird whose turn it is (phase 1 of a tick).
   void step_birds(std::uint32_t tick);
   // Phase 2: the events of this tick, given the drones still flying and where they truly are.
@@ -55,6 +59,8 @@ class World {
   std::vector<std::uint8_t> reported_;      // per cell: static obstacle already reported
   std::vector<std::uint32_t> static_name_;  // per cell: the obstacle's name
   std::vector<Bird> birds_;
+  std::vector<std::uint8_t> bird_count_;    // per cell: birds in it (one at most: birds never share a cell)
+  std::vector<std::uint8_t> drone_here_;    // sense()'s scratch: a flying drone is in the cell
   std::uint32_t next_bird_name_ = 0;
   std::mt19937_64 rng_;                     // the birds' own random stream
 };
