@@ -70,14 +70,22 @@ std::int64_t StaticMap::shortest_path_length(const Cell& a, const Cell& b) {
   auto h = [&](const Cell& c) {
     return static_cast<std::uint32_t>(std::abs(c.x - b.x) + std::abs(c.y - b.y) + std::abs(c.z - b.z));
   };
-  using Entry = std::pair<std::uint32_t, lockgrid::CellIndex>;  // (g + h, cell)
+  // Ordered by f = g + h, and among equal f by the larger g: the Manhattan distance leaves whole boxes of
+  // cells with equal f, and preferring the deeper ones walks straight to the goal instead of filling them.
+  struct Entry {
+    std::uint32_t f, g;
+    lockgrid::CellIndex cell;
+    bool operator>(const Entry& o) const noexcept { return f != o.f ? f > o.f : g < o.g; }
+  };
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   const auto start = shape_.index_of(a), goal = shape_.index_of(b);
   g_[start] = 0;
   seen_[start] = search_;
-  open.push({h(a), start});
+  open.push({h(a), 0, start});
   while (!open.empty()) {
-    const auto [f, i] = open.top();
+    const Entry top = open.top();
+    const std::uint32_t f = top.f;
+    const lockgrid::CellIndex i = top.cell;
     open.pop();
     const Cell c = shape_.cell_of(i);
     if (f != g_[i] + h(c)) continue;  // a stale entry: the cell was reached more cheaply since
@@ -91,7 +99,7 @@ std::int64_t StaticMap::shortest_path_length(const Cell& a, const Cell& b) {
       if (seen_[k] == search_ && g_[k] <= g) continue;
       seen_[k] = search_;
       g_[k] = g;
-      open.push({g + h(*n), k});
+      open.push({g + h(*n), g, k});
     }
   }
   return -1;  // not reached: the components say otherwise, so this does not happen
