@@ -245,11 +245,7 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
       const Scenario s = make(seed);
       validate(s, s.name);
       if (traj.is_open()) {
-        nlohmann::json header = {{"experiment", name}, {"seed", seed}, {"zone", {s.x, s.y, s.z}}, {"static_obstacles", nlohmann::json::array()},
-                                 {"destinations", nlohmann::json::array()}};
-        for (const Cell& o : s.static_obstacles) header["static_obstacles"].push_back({o.x, o.y, o.z});
-        for (const Cell& d : s.destinations) header["destinations"].push_back({d.x, d.y, d.z});
-        traj << header.dump() << '\n';
+        write_recording_header(traj, s, name);
         config.trajectories = &traj;
       }
       Row row{name, run_approach(approach, s, config)};

@@ -86,12 +86,9 @@ TEST(Pibt, ASeededRunInTheWorldRepeatsAndPassesTheOfflineJudge) {
   EXPECT_EQ(a.str(), b.str());
   EXPECT_EQ(ma.arl, mb.arl);
   EXPECT_EQ(ma.approach, "pibt");
-  std::string header = "{\"zone\":[10,10,10],\"static_obstacles\":[";
-  for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
-    const Cell& o = s.static_obstacles[i];
-    header += (i ? "," : "") + std::string("[") + std::to_string(o.x) + "," + std::to_string(o.y) + "," + std::to_string(o.z) + "]";
-  }
-  std::istringstream recording(header + "]}\n" + a.str());
+  std::ostringstream header;
+  runtime::write_recording_header(header, s, "test");
+  std::istringstream recording(header.str() + a.str());
   std::ostringstream report;
   EXPECT_EQ(ma.nc, 0u);
   EXPECT_EQ(runtime::validate_recording(recording, "pibt", report).problems, 0u) << report.str();

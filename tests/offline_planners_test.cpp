@@ -253,12 +253,9 @@ TEST_P(OfflineRun, ASeededRunRepeatsAndTheJudgeSeesTheCollisionsTheAuditorCounts
   EXPECT_EQ(ma.soc, 0u) << "every static obstacle was known at takeoff";
   EXPECT_GT(ma.arrived, 0u);
   EXPECT_GE(ma.arl, ma.lb_arl);
-  std::string header = "{\"zone\":[10,10,10],\"static_obstacles\":[";
-  for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
-    const Cell& o = s.static_obstacles[i];
-    header += (i ? "," : "") + std::string("[") + std::to_string(o.x) + "," + std::to_string(o.y) + "," + std::to_string(o.z) + "]";
-  }
-  std::istringstream recording(header + "]}\n" + a.str());
+  std::ostringstream header;
+  runtime::write_recording_header(header, s, "test");
+  std::istringstream recording(header.str() + a.str());
   std::ostringstream report;
   // No illegal move: every problem the judge finds is one of the collisions the auditor counted.
   EXPECT_EQ(runtime::validate_recording(recording, GetParam(), report).problems, ma.nc) << report.str();

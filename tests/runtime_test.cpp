@@ -123,12 +123,9 @@ TEST(Ablation, WithoutTheLockTableDronesCollideWithEachOther) {
 
 TEST(Validate, ARecordedRunPassesTheOfflineJudgeAndADoctoredOneFails) {
   const Scenario s = paper_experiment(2, 3);
-  std::string text = "{\"zone\":[20,20,20],\"static_obstacles\":[";
-  for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
-    const Cell& o = s.static_obstacles[i];
-    text += (i ? "," : "") + std::string("[") + std::to_string(o.x) + "," + std::to_string(o.y) + "," + std::to_string(o.z) + "]";
-  }
-  text += "]}\n" + recording(s, RunConfig{});
+  std::ostringstream header;
+  write_recording_header(header, s, "test");
+  std::string text = header.str() + recording(s, RunConfig{});
   std::ostringstream report;
   std::istringstream good(text);
   const RecordingCheck ok = validate_recording(good, "good", report);

@@ -36,11 +36,6 @@ Genes genes_of(const Path& p) {
   return g;
 }
 
-std::size_t index_of(const KnownMap& map, const Cell& c) {
-  const GridShape& s = map.shape();
-  return static_cast<std::size_t>(c.x) + s.x() * (static_cast<std::size_t>(c.y) + std::size_t{s.y()} * static_cast<std::size_t>(c.z));
-}
-
 // A random walk that prefers moves towards the goal: an initial chromosome.
 Genes goal_biased_walk(const KnownMap& map, const Cell& start, const Cell& goal, std::size_t max_len, std::mt19937_64& rng) {
   Genes g;
@@ -72,7 +67,7 @@ Path greedy_plan(const KnownMap& map, const Cell& start, const Cell& goal, std::
   if (map.blocked(start) || map.blocked(goal)) return {};
   std::vector<std::uint8_t> visited(map.shape().cell_count(), 0);
   Path stack{start};
-  visited[index_of(map, start)] = 1;
+  visited[map.shape().index_of(start)] = 1;
   std::uniform_real_distribution<double> tie(0.0, 1.0);
   while (!stack.empty() && stack.back() != goal) {
     const Cell at = stack.back();
@@ -80,7 +75,7 @@ Path greedy_plan(const KnownMap& map, const Cell& start, const Cell& goal, std::
     double best_d = std::numeric_limits<double>::infinity(), best_tie = 0;
     for (const Cell& s : lockgrid::kFaceSteps) {
       const Cell n = add(at, s);
-      if (map.blocked(n) || visited[index_of(map, n)]) continue;
+      if (map.blocked(n) || visited[map.shape().index_of(n)]) continue;  // free: inside the zone
       const double d = euclid2(n, goal), t = tie(rng);
       if (d < best_d || (d == best_d && t < best_tie)) {
         best = n;
@@ -92,11 +87,10 @@ Path greedy_plan(const KnownMap& map, const Cell& start, const Cell& goal, std::
       stack.pop_back();  // dead end: back up
       continue;
     }
-    visited[index_of(map, best)] = 1;
+    visited[map.shape().index_of(best)] = 1;
     stack.push_back(best);
   }
-  remove_loops(stack);  // a DFS stack has no loops; kept for symmetry with the GA's decoding
-  return stack;
+  return stack;  // a DFS stack visits no cell twice: no loop to cut
 }
 
 GreedyGa::Decoded GreedyGa::decode(const KnownMap& map, const Cell& start, const Cell& goal, const Genes& genes) const {

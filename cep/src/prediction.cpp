@@ -69,11 +69,8 @@ void PredictionSinks::publish() {
   for (const Pending& p : pending_) ++run_start_[static_cast<std::size_t>(p.drone) + 1];
   for (std::size_t d = 0; d < runs; ++d) run_start_[d + 1] += run_start_[d];
   sorted_.resize(pending_.size());
-  {
-    std::vector<std::uint32_t>& next = run_fill_;
-    next.assign(run_start_.begin(), run_start_.end());
-    for (const Pending& p : pending_) sorted_[next[p.drone]++] = p;
-  }
+  run_fill_.assign(run_start_.begin(), run_start_.end());
+  for (const Pending& p : pending_) sorted_[run_fill_[p.drone]++] = p;
   pending_.clear();
   for (std::size_t d = 0; d < runs; ++d) {
     const auto first = sorted_.begin() + run_start_[d], last = sorted_.begin() + run_start_[d + 1];

@@ -11,7 +11,9 @@ std::uint64_t pair_key(std::uint64_t a, std::uint64_t b) { return a << 32 | b; }
 }  // namespace
 
 Auditor::Auditor(const Scenario& s, const World& world)
-    : world_(world), range_(s.sensing_range), statics_(s.static_obstacles) {}
+    : world_(world), range_(s.sensing_range), statics_(s.static_obstacles) {
+  static_buckets_.build(world_.shape(), range_ + 1, statics_, nullptr);  // static obstacles never move
+}
 
 bool Auditor::within(const Cell& a, const Cell& b) const noexcept {
   return std::abs(a.x - b.x) <= range_ && std::abs(a.y - b.y) <= range_ && std::abs(a.z - b.z) <= range_;
@@ -144,7 +146,6 @@ void Auditor::Buckets::near(const Cell& c, F&& visit) const {
 
 void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool>& flying) {
   const lockgrid::GridShape& shape = world_.shape();
-  if (static_buckets_.start.empty()) static_buckets_.build(shape, range_ + 1, statics_, nullptr);
   drone_buckets_.build(shape, range_ + 1, drones, &flying);
   bird_cells_.clear();
   for (const Bird& b : world_.birds()) bird_cells_.push_back(b.position);

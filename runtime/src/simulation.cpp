@@ -6,6 +6,8 @@
 #include <random>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "swarmgrid/baselines/pibt.hpp"
 #include "swarmgrid/runtime/auditor.hpp"
 #include "swarmgrid/runtime/swarm.hpp"
@@ -36,6 +38,21 @@ void write_trajectory(std::ostream& out, std::uint32_t tick, const std::vector<C
   }
   out << "]}\n";
 }
+
+}  // namespace
+
+void write_recording_header(std::ostream& out, const Scenario& s, const std::string& experiment) {
+  nlohmann::json header = {{"experiment", experiment},
+                           {"seed", s.seed},
+                           {"zone", {s.x, s.y, s.z}},
+                           {"static_obstacles", nlohmann::json::array()},
+                           {"destinations", nlohmann::json::array()}};
+  for (const Cell& o : s.static_obstacles) header["static_obstacles"].push_back({o.x, o.y, o.z});
+  for (const Cell& d : s.destinations) header["destinations"].push_back({d.x, d.y, d.z});
+  out << header.dump() << '\n';
+}
+
+namespace {
 
 struct DroneTally {
   std::uint64_t moves = 0, hovers = 0, backtrack_episodes = 0, avoidance_ticks = 0;
@@ -269,20 +286,14 @@ class PibtPilot final : public Pilot {
     }
     planner_.set_blocked_this_tick(birds_reach_);
     planner_.set_positions(positions, flying);
-    flying_ = &flying;
   }
-  void decide(std::uint32_t, std::vector<Cell>& next) override {
-    const std::vector<Cell>& planned = planner_.step();
-    for (std::size_t i = 0; i < next.size(); ++i) {
-      if ((*flying_)[i]) next[i] = planned[i];
-    }
-  }
+  // The loop moves only the flying drones; PIBT leaves the others where they are anyway.
+  void decide(std::uint32_t, std::vector<Cell>& next) override { next = planner_.step(); }
   void finish(RunMetrics& m, std::vector<DroneTally>&) override { m.approach = "pibt"; }
 
  private:
   baselines::Pibt planner_;
   std::vector<Cell> birds_reach_;
-  const std::vector<bool>* flying_ = nullptr;
 };
 
 std::uint64_t drone_seed(std::uint64_t seed, std::size_t drone, std::uint64_t tag) {
@@ -317,7 +328,8 @@ class PlannedPilot final : public Pilot {
       if (!flying[d] || positions[d] == s_.destinations[d]) continue;
       // What drone d detects itself: the birds within its sensing range. A new detection (a bird it did
       // not see at the previous tick, or saw in another cell) makes it plan again with PSO.
-      std::vector<SensedBird> mine;
+      std::vector<SensedBird>& mine = mine_;
+      mine.clear();
       for (const SensedBird& b : birds_) {
         if (std::max({std::abs(b.at.x - positions[d].x), std::abs(b.at.y - positions[d].y),
                       std::abs(b.at.z - positions[d].z)}) <= s_.sensing_range) {
@@ -325,7 +337,7 @@ class PlannedPilot final : public Pilot {
         }
       }
       if (mine.empty() || mine == sensed_birds_[d]) {
-        sensed_birds_[d] = std::move(mine);
+        sensed_birds_[d].swap(mine);
         continue;
       }
       KnownMap map = known_;
@@ -340,7 +352,7 @@ class PlannedPilot final : public Pilot {
         plans_[d] = std::move(fresh);
         at_[d] = 0;
       }
-      sensed_birds_[d] = std::move(mine);
+      sensed_birds_[d].swap(mine);
     }
   }
   void decide(std::uint32_t, std::vector<Cell>& next) override {
@@ -385,7 +397,8 @@ class PlannedPilot final : public Pilot {
   std::vector<Path> plans_;
   std::vector<std::size_t> at_;  // per drone: its index in its plan
   std::vector<std::vector<SensedBird>> sensed_birds_;
-  std::vector<SensedBird> birds_;
+  std::vector<SensedBird> birds_;  // this tick's sensed birds
+  std::vector<SensedBird> mine_;   // sensed()'s scratch: the birds one drone detects
   std::uint32_t unplanned_ = 0;
   std::uint64_t replans_ = 0;
 };

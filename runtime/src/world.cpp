@@ -133,20 +133,18 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
     for (std::size_t d = 0; d < drones.size(); ++d) {
       if (flying[d]) drone_here_[shape_.index_of(drones[d])] = 1;
     }
-    for (std::size_t b = 0; b < birds_.size(); ++b) {
-      const Cell& q = birds_[b].position;
-      for (std::int32_t dz = -range_; dz <= range_ && !bird_seen[b]; ++dz) {
-        for (std::int32_t dy = -range_; dy <= range_ && !bird_seen[b]; ++dy) {
+    auto drone_within_range = [&](const Cell& q) {
+      for (std::int32_t dz = -range_; dz <= range_; ++dz) {
+        for (std::int32_t dy = -range_; dy <= range_; ++dy) {
           for (std::int32_t dx = -range_; dx <= range_; ++dx) {
             const Cell c{q.x + dx, q.y + dy, q.z + dz};
-            if (shape_.contains(c) && drone_here_[shape_.index_of(c)]) {
-              bird_seen[b] = 1;
-              break;
-            }
+            if (shape_.contains(c) && drone_here_[shape_.index_of(c)]) return true;
           }
         }
       }
-    }
+      return false;
+    };
+    for (std::size_t b = 0; b < birds_.size(); ++b) bird_seen[b] = drone_within_range(birds_[b].position) ? 1 : 0;
     for (std::size_t d = 0; d < drones.size(); ++d) {
       if (flying[d]) drone_here_[shape_.index_of(drones[d])] = 0;
     }

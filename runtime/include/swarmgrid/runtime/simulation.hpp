@@ -75,6 +75,10 @@ struct RunMetrics {
   std::uint64_t replans = 0;    // PSO: plans made again on detecting a moving obstacle
 };
 
+// The header line of a run in a recording (RunConfig::trajectories, read by validate_recording): the
+// experiment's name, the seed, the zone, the static obstacles and the destinations, as one JSON line.
+void write_recording_header(std::ostream& out, const Scenario& s, const std::string& experiment);
+
 RunMetrics run_proposed(const Scenario& s, const RunConfig& config);
 
 // PIBT (baselines/pibt.hpp) in the same World, with the same sensing and the same auditor; it plans
