@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
@@ -36,26 +37,97 @@ std::size_t MatchBatch::column(std::string_view name) const {
 
 namespace {
 
-constexpr std::uint64_t kNoLink = 0;  // links and cell heads store seq + 1; 0 means none
-constexpr Tick kReplaced = std::numeric_limits<Tick>::max();  // Link::tick of an event a unique window replaced
+constexpr std::uint64_t kNoSeq = 0;  // latest_by_name_ and latest_by_value_ store seq + 1; 0 means none
+constexpr Tick kReplaced = std::numeric_limits<Tick>::max();  // Meta::tick of an event a unique window replaced
+constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();  // "no seq": not a copy of me
 
-// What a probe reads of a candidate, 16 bytes, kept apart from the 32-byte events so that a chain walk
-// touches four candidates per cache line: the previous event in the same cell, and the candidate's name
-// and tick (enough for the paper's residual `A.droneName != B.droneName` and for recognising an event
-// itself: one entity reports once per tick, so (name, tick) identifies an event of a stream).
-struct Link {
-  std::uint64_t previous_in_cell = kNoLink;
+// Per event, beside the 32-byte event: its name and tick (the general path's and the unique window's view;
+// (name, tick) identifies an event of a stream, since one entity is admitted once per tick).
+struct Meta {
   NameId name = 0;
   Tick tick = 0;  // kReplaced: no longer in the window
 };
-static_assert(sizeof(Link) == 16);
+
+// The spatial index of a window: the zone cut into blocks of 4 x 4 x 4 cells, and per block a bucket of
+// the window's events in that block, in arrival (seq) order, each as a 16-byte entry: its seq (which locates
+// the event in the ring and identifies it), its name (for the residual `A.droneName != B.droneName`
+// without touching the event) and its cell within the block (0..63, x fastest). A probe reads a few whole
+// buckets, each a contiguous array, and tests each entry's cell against a 64-bit mask of the cells it
+// wants in that block; arrivals are processed block by block, so the buckets a probe reads were mostly
+// read by the previous probe and are still in cache. (Before: per-cell chains through the window's history,
+// one scattered load per candidate, bound by memory latency above ~10^4 live drones.)
+//
+// Invariant: a bucket holds exactly the window's live events in its block, oldest first: an event enters
+// its bucket when it enters the window, and leaves it when it expires (the front of the bucket, since the
+// ring and every bucket are in seq order) or when a unique window replaces it (found and erased).
+constexpr std::int32_t kBlockSide = 4;
+constexpr std::int32_t kBlockShift = 2;
+
+struct BlockEntry {
+  std::uint64_t seq;
+  NameId name;
+  std::uint32_t cell;  // within the block: lx + 4 * (ly + 4 * lz)
+};
+static_assert(sizeof(BlockEntry) == 16);
+
+class Bucket {
+ public:
+  const BlockEntry* begin() const noexcept { return items_.data() + first_; }
+  const BlockEntry* end() const noexcept { return items_.data() + items_.size(); }
+  std::size_t size() const noexcept { return items_.size() - first_; }
+  void push_back(const BlockEntry& e) {
+    // Reuse the expired prefix before growing, so a bucket's storage stays within its peak live size.
+    if (items_.size() == items_.capacity() && first_ > 0) {
+      items_.erase(items_.begin(), items_.begin() + static_cast<std::ptrdiff_t>(first_));
+      first_ = 0;
+    }
+    items_.push_back(e);
+  }
+  // Drops the oldest entry, which must be seq (time windows expire in seq order).
+  void pop_front([[maybe_unused]] std::uint64_t seq) noexcept {
+    assert(first_ < items_.size() && items_[first_].seq == seq);
+    if (++first_ == items_.size()) {
+      items_.clear();
+      first_ = 0;
+    }
+  }
+  void erase(std::uint64_t seq) noexcept {
+    for (std::size_t i = first_; i < items_.size(); ++i) {
+      if (items_[i].seq == seq) {
+        items_.erase(items_.begin() + static_cast<std::ptrdiff_t>(i));
+        break;
+      }
+    }
+    if (first_ == items_.size()) {
+      items_.clear();
+      first_ = 0;
+    }
+  }
+  void clear() noexcept {
+    items_.clear();
+    first_ = 0;
+  }
+
+ private:
+  std::vector<BlockEntry> items_;
+  std::size_t first_ = 0;
+};
+
+struct BlockGrid {
+  std::int32_t bx = 1, by = 1, bz = 1;  // blocks per axis
+  explicit BlockGrid(const Zone& z = {})
+      : bx((z.x + kBlockSide - 1) / kBlockSide), by((z.y + kBlockSide - 1) / kBlockSide), bz((z.z + kBlockSide - 1) / kBlockSide) {}
+  std::uint64_t blocks() const noexcept {
+    return static_cast<std::uint64_t>(bx) * static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(bz);
+  }
+};
 
 // One window over one stream: a ring of events in arrival order (sequence numbers tail .. head-1 are live
-// or replaced), plus, when a spatial query uses it, a per-cell chain from the newest event to the oldest.
+// or replaced), plus, when a spatial query uses it, the block index above.
 class WindowStore {
  public:
   WindowStore(StreamType stream, const WindowSpec& spec, std::int64_t ticks, const Zone& zone)
-      : stream_(stream), spec_(spec), ticks_(ticks), zone_(zone), events_(64), links_(64), mask_(63) {}
+      : stream_(stream), spec_(spec), ticks_(ticks), zone_(zone), grid_(zone), events_(64), meta_(64), mask_(63) {}
 
   StreamType stream() const noexcept { return stream_; }
   const WindowSpec& spec() const noexcept { return spec_; }
@@ -63,54 +135,45 @@ class WindowStore {
   std::uint64_t tail() const noexcept { return tail_; }
   std::uint64_t head() const noexcept { return head_; }
   const Event& event(std::uint64_t seq) const noexcept { return events_[seq & mask_]; }
-  const Link& link(std::uint64_t seq) const noexcept { return links_[seq & mask_]; }
+  const Meta& meta(std::uint64_t seq) const noexcept { return meta_[seq & mask_]; }
   const Event* events_data() const noexcept { return events_.data(); }
-  const Link* links_data() const noexcept { return links_.data(); }
   std::uint64_t mask() const noexcept { return mask_; }
-  bool spatial() const noexcept { return !cell_head_.empty(); }
+  bool spatial() const noexcept { return !buckets_.empty(); }
+  const BlockGrid& grid() const noexcept { return grid_; }
+  const Bucket& bucket(std::uint64_t block) const noexcept { return buckets_[block]; }
 
   void make_spatial() {
     if (spatial()) return;
-    cell_head_.assign(zone_.cells(), kNoLink);
-    occupied_.assign(zone_.cells() / 8 + 16, 0);  // + padding for the 8-byte loads of bits_from
-    for (std::uint64_t s = tail_; s < head_; ++s) chain(s);
+    buckets_.resize(grid_.blocks());
+    for (std::uint64_t s = tail_; s < head_; ++s) {
+      if (meta(s).tick != kReplaced) index(s);
+    }
   }
 
-  // Occupancy bitmap, one bit per cell: set when an event enters the cell, cleared lazily by a probe that
-  // finds the cell's chain expired. A clear bit means the cell holds no event of the window.
-  // bits_from(c): bit k is cell c + k's bit, for k < 57.
-  std::uint64_t bits_from(std::uint64_t cell) const noexcept {
-    std::uint64_t w;
-    std::memcpy(&w, occupied_.data() + (cell >> 3), sizeof w);
-    return w >> (cell & 7);
+  // The event's block (x fastest) and its cell within the block.
+  std::uint64_t block_of(const Event& e) const noexcept {
+    const auto x = static_cast<std::uint32_t>(e.x - zone_.x0) >> kBlockShift;
+    const auto y = static_cast<std::uint32_t>(e.y - zone_.y0) >> kBlockShift;
+    const auto z = static_cast<std::uint32_t>(e.z - zone_.z0) >> kBlockShift;
+    return x + static_cast<std::uint64_t>(grid_.bx) * (y + static_cast<std::uint64_t>(grid_.by) * z);
   }
-  bool maybe_occupied(std::uint64_t cell) const noexcept { return (occupied_[cell >> 3] >> (cell & 7)) & 1u; }
-  void clear_occupied(std::uint64_t cell) noexcept {
-    occupied_[cell >> 3] = static_cast<std::uint8_t>(occupied_[cell >> 3] & ~(1u << (cell & 7)));
+  static std::uint32_t cell_in_block(std::int32_t lx, std::int32_t ly, std::int32_t lz) noexcept {
+    return static_cast<std::uint32_t>(lx + kBlockSide * (ly + kBlockSide * lz));
   }
-  // Clears the cell's bit unless `keep` (for a cell whose bit is set), with a store either way.
-  void keep_occupied_if(std::uint64_t cell, bool keep) noexcept {
-    const unsigned drop = (keep ? 0u : 1u) << (cell & 7);
-    occupied_[cell >> 3] = static_cast<std::uint8_t>(occupied_[cell >> 3] & ~drop);
+  std::uint32_t cell_in_block(const Event& e) const noexcept {
+    return cell_in_block((e.x - zone_.x0) & (kBlockSide - 1), (e.y - zone_.y0) & (kBlockSide - 1), (e.z - zone_.z0) & (kBlockSide - 1));
   }
-
-  std::uint64_t cell_of(const Event& e) const noexcept {
-    return static_cast<std::uint64_t>(e.x - zone_.x0) +
-           static_cast<std::uint64_t>(zone_.x) * (static_cast<std::uint64_t>(e.y - zone_.y0) +
-                                                  static_cast<std::uint64_t>(zone_.y) * static_cast<std::uint64_t>(e.z - zone_.z0));
-  }
-  // seq + 1 of the newest event in a cell (or stale, or kNoLink).
-  std::uint64_t cell_link(std::uint64_t cell) const noexcept { return cell_head_[cell]; }
 
   // Drops events of a time window that arrived at t0 with t0 + ticks <= t; reclaims replaced events.
   void expire(Tick t) {
     if (spec_.kind == WindowKind::time) {
       while (tail_ < head_ && static_cast<std::int64_t>(event(tail_).tick) + ticks_ <= static_cast<std::int64_t>(t)) {
+        if (spatial()) buckets_[block_of(event(tail_))].pop_front(tail_);
         --live_;
         ++tail_;
       }
     } else {
-      while (tail_ < head_ && link(tail_).tick == kReplaced) ++tail_;
+      while (tail_ < head_ && meta(tail_).tick == kReplaced) ++tail_;
       if (head_ - tail_ > 2 * live_ + 1024) compact();
     }
   }
@@ -122,54 +185,53 @@ class WindowStore {
     std::size_t cap = events_.size();
     while (cap < need) cap *= 2;
     std::vector<Event> more_events(cap);
-    std::vector<Link> more_links(cap);
+    std::vector<Meta> more_meta(cap);
     const std::uint64_t new_mask = cap - 1;
     for (std::uint64_t s = tail_; s < head_; ++s) {
       more_events[s & new_mask] = events_[s & mask_];
-      more_links[s & new_mask] = links_[s & mask_];
+      more_meta[s & new_mask] = meta_[s & mask_];
     }
     events_ = std::move(more_events);
-    links_ = std::move(more_links);
+    meta_ = std::move(more_meta);
     mask_ = new_mask;
   }
 
-  // Returns the stored copy of e (stable until the next tick's reserve).
-  const Event& insert(const Event& e) {
+  // Stores e; returns its seq (its copy, event(seq), is stable until the next tick's reserve).
+  std::uint64_t insert(const Event& e) {
     assert(head_ - tail_ < events_.size());
     if (spec_.kind == WindowKind::unique) replace_previous(e);
     const std::uint64_t seq = head_++;
     events_[seq & mask_] = e;
-    links_[seq & mask_] = Link{kNoLink, e.name, e.tick};
+    meta_[seq & mask_] = Meta{e.name, e.tick};
     ++live_;
     if (spec_.kind == WindowKind::unique) remember(e, seq);
-    if (spatial()) chain(seq);
-    return events_[seq & mask_];
+    if (spatial()) index(seq);
+    return seq;
   }
 
  private:
-  void chain(std::uint64_t seq) {
-    const std::uint64_t cell = cell_of(events_[seq & mask_]);
-    links_[seq & mask_].previous_in_cell = cell_head_[cell];
-    cell_head_[cell] = seq + 1;
-    occupied_[cell >> 3] = static_cast<std::uint8_t>(occupied_[cell >> 3] | (1u << (cell & 7)));
+  void index(std::uint64_t seq) {
+    const Event& e = events_[seq & mask_];
+    buckets_[block_of(e)].push_back(BlockEntry{seq, e.name, cell_in_block(e)});
   }
 
   std::int64_t key_of(const Event& e) const noexcept { return property_value(e, spec_.unique_key); }
 
   void replace_previous(const Event& e) {
     const std::int64_t key = key_of(e);
-    std::uint64_t previous = kNoLink;
+    std::uint64_t previous = kNoSeq;
     if (spec_.unique_key == Property::name) {
       const auto k = static_cast<std::size_t>(key);
       if (k < latest_by_name_.size()) previous = latest_by_name_[k];
     } else if (auto it = latest_by_value_.find(key); it != latest_by_value_.end()) {
       previous = it->second;
     }
-    if (previous != kNoLink && previous > tail_) {
-      Link& old = links_[(previous - 1) & mask_];
+    if (previous != kNoSeq && previous > tail_) {
+      Meta& old = meta_[(previous - 1) & mask_];
       if (old.tick != kReplaced) {
         old.tick = kReplaced;
         --live_;
+        if (spatial()) buckets_[block_of(events_[(previous - 1) & mask_])].erase(previous - 1);
       }
     }
   }
@@ -178,25 +240,26 @@ class WindowStore {
     const std::int64_t key = key_of(e);
     if (spec_.unique_key == Property::name) {
       const auto k = static_cast<std::size_t>(key);
-      if (k >= latest_by_name_.size()) latest_by_name_.resize(std::max<std::size_t>(k + 1, latest_by_name_.size() * 2), kNoLink);
+      if (k >= latest_by_name_.size()) latest_by_name_.resize(std::max<std::size_t>(k + 1, latest_by_name_.size() * 2), kNoSeq);
       latest_by_name_[k] = seq + 1;
     } else {
       latest_by_value_[key] = seq + 1;
     }
   }
 
-  // Unique windows only: copies the live events to fresh sequence numbers (all above the old ones, so every
-  // old link and cell head becomes stale at once) and relinks them.
+  // Unique windows only: copies the live events to fresh sequence numbers (all above the old ones) and
+  // re-indexes them.
   void compact() {
     std::vector<Event> keep;
     keep.reserve(live_);
     for (std::uint64_t s = tail_; s < head_; ++s) {
-      if (link(s).tick != kReplaced) keep.push_back(event(s));
+      if (meta(s).tick != kReplaced) keep.push_back(event(s));
     }
     tail_ = head_;
     live_ = 0;
-    latest_by_name_.assign(latest_by_name_.size(), kNoLink);
+    latest_by_name_.assign(latest_by_name_.size(), kNoSeq);
     latest_by_value_.clear();
+    for (Bucket& b : buckets_) b.clear();
     reserve(keep.size());
     for (const Event& e : keep) insert(e);
   }
@@ -205,21 +268,24 @@ class WindowStore {
   WindowSpec spec_;
   std::int64_t ticks_;
   Zone zone_;
+  BlockGrid grid_;
   std::vector<Event> events_;  // ring, by seq & mask_
-  std::vector<Link> links_;    // ring, parallel to events_
+  std::vector<Meta> meta_;     // ring, parallel to events_
   std::uint64_t mask_;
   std::uint64_t tail_ = 0;
   std::uint64_t head_ = 0;
   std::size_t live_ = 0;
-  std::vector<std::uint64_t> cell_head_;        // spatial only: seq + 1 of the newest event per cell
-  std::vector<std::uint8_t> occupied_;          // spatial only: the occupancy bitmap
+  std::vector<Bucket> buckets_;                 // spatial only: one per block
   std::vector<std::uint64_t> latest_by_name_;   // unique by a name: seq + 1 per name id
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
 
-struct Offset {
-  std::int32_t dx, dy, dz;
-  std::int64_t delta;  // dx + X * (dy + Y * dz)
+// What one orientation probes from an arriving event at one position within its block: a neighbouring
+// block (as a block offset) and the 64-bit mask of that block's cells that the query's offsets reach.
+struct BlockProbe {
+  std::int32_t dbx, dby, dbz;
+  std::int64_t delta;   // dbx + BX * (dby + BY * dbz)
+  std::uint64_t mask;   // bit k: cell k of that block is at a kept offset from the arriving event
 };
 
 // One way an arriving event takes part in a query: it fills position `arrive` (0 = first stream item,
@@ -231,16 +297,11 @@ struct Orientation {
   // A self-join over one shared window whose offsets and residual are symmetric: both orientations find
   // the same candidates, so one probe emits (e, f) and (f, e), and (e, e) once.
   bool mirrored = false;
-  std::vector<Offset> offsets;
-  // The offsets grouped into x-rows (same dy, dz): an interior probe loads the occupancy bits of a row at
-  // once and visits only the occupied cells among the row's offsets.
-  struct Row {
-    std::int64_t delta;   // linear offset of the row's first cell (dx = dx_min)
-    std::uint64_t mask;   // bit k: the offset dx_min + k is in the set
-  };
-  std::vector<Row> rows;  // empty if a row is wider than 57 cells (then the offsets are probed one by one)
-  std::int32_t lo[3] = {0, 0, 0};  // the offsets' bounding box, for the boundary fast path
-  std::int32_t hi[3] = {0, 0, 0};
+  std::size_t offsets = 0;  // cell offsets kept
+  // Spatial: for each position of the arriving event within its block (0..63), the blocks to read,
+  // probes[probe_start[p] .. probe_start[p + 1]).
+  std::vector<BlockProbe> probes;
+  std::uint32_t probe_start[kBlockSide * kBlockSide * kBlockSide + 1] = {};
 };
 
 // The matches of one query in one tick: a plain growable buffer of trivially copyable pairs, written
@@ -452,26 +513,27 @@ struct CepStage::Impl {
   std::vector<std::unique_ptr<CompiledQuery>> queries;
   std::vector<std::size_t> stores_by_stream[kStreamTypes];
   std::vector<QueryId> queries_by_stream[kStreamTypes];
-  std::vector<const Event*> inserted;  // per store: its copy of the event arriving now
-  // The chains a probe is walking (links: seq + 1): chains[0, chain_count). Sized once to the most offsets
-  // a probe has (never shrunk, so that a probe does not pay for initialising it).
-  std::vector<std::uint64_t> chains;
-  std::size_t chain_count = 0;
+  std::vector<std::uint64_t> inserted;  // per store: the seq of its copy of the event arriving now
   std::vector<Event> drained;
   std::vector<Event> pending;         // early events, for later ticks
   std::vector<Event> admitted;
   struct Key {
-    std::uint64_t primary;  // stream order << 61 | block_key
-    NameId name;
-    std::uint32_t index;
+    std::uint64_t primary;    // stream order << 62 | Morton code of the event's block
+    std::uint64_t secondary;  // cell within the block << 32 | name id
+    std::uint32_t index;      // into admitted
   };
   std::vector<Key> keys;
+  std::vector<Event> ordered;  // the admitted events in processing order, contiguous
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
   std::optional<Tick> last_tick;
 
   explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
       throw std::invalid_argument("CEP stage: every side of the zone must be at least 1 cell");
+    }
+    constexpr std::int32_t kMaxSide = kBlockSide << 20;  // the processing order's Morton code has 20 bits per axis
+    if (c.zone.x > kMaxSide || c.zone.y > kMaxSide || c.zone.z > kMaxSide) {
+      throw std::invalid_argument("CEP stage: a side of the zone exceeds " + std::to_string(kMaxSide) + " cells");
     }
     if (c.tick_ms <= 0) throw std::invalid_argument("CEP stage: tick_ms must be positive");
   }
@@ -482,7 +544,7 @@ struct CepStage::Impl {
     }
     stores.push_back(std::make_unique<WindowStore>(s, w, ticks_of(w, config.tick_ms), config.zone));
     stores_by_stream[static_cast<std::size_t>(s)].push_back(stores.size() - 1);
-    inserted.push_back(nullptr);
+    inserted.push_back(0);
     return stores.size() - 1;
   }
 
@@ -579,42 +641,35 @@ struct CepStage::Impl {
       }
     }
     for (auto* s : {&stores[c.store[0]], &stores[c.store[1]]}) (*s)->make_spatial();
-    const std::int64_t X = config.zone.x, Y = config.zone.y;
+    const BlockGrid grid(config.zone);
+    const std::int64_t BX = grid.bx, BY = grid.by;
+    auto floor_div = [](std::int32_t v) { return v >= 0 ? v / kBlockSide : -((-v + kBlockSide - 1) / kBlockSide); };
     for (auto& list : c.by_stream) {
       for (Orientation& o : list) {
         const int sign = o.arrive == 0 ? 1 : -1;  // arriving second: candidates at -d
-        for (int a = 0; a < 3; ++a) {
-          o.lo[a] = std::numeric_limits<std::int32_t>::max();
-          o.hi[a] = std::numeric_limits<std::int32_t>::min();
-        }
-        for (const auto& d : kept) {
-          Offset off{sign * d[0], sign * d[1], sign * d[2], 0};
-          off.delta = off.dx + X * (off.dy + Y * static_cast<std::int64_t>(off.dz));
-          const std::int32_t v[3] = {off.dx, off.dy, off.dz};
-          for (int a = 0; a < 3; ++a) {
-            o.lo[a] = std::min(o.lo[a], v[a]);
-            o.hi[a] = std::max(o.hi[a], v[a]);
+        o.offsets = kept.size();
+        o.probes.clear();
+        // For each position p of the arriving event in its block, the candidate cells p + d, grouped by the
+        // block they fall in (a std::map keeps the blocks in memory order, so a probe reads forwards).
+        for (std::int32_t lz = 0; lz < kBlockSide; ++lz) {
+          for (std::int32_t ly = 0; ly < kBlockSide; ++ly) {
+            for (std::int32_t lx = 0; lx < kBlockSide; ++lx) {
+              const std::uint32_t p = WindowStore::cell_in_block(lx, ly, lz);
+              std::map<std::array<std::int32_t, 3>, std::uint64_t> by_block;  // (dbz, dby, dbx) -> mask
+              for (const auto& d : kept) {
+                const std::int32_t cx = lx + sign * d[0], cy = ly + sign * d[1], cz = lz + sign * d[2];
+                const std::int32_t dbx = floor_div(cx), dby = floor_div(cy), dbz = floor_div(cz);
+                by_block[{dbz, dby, dbx}] |= std::uint64_t{1} << WindowStore::cell_in_block(
+                                                 cx - dbx * kBlockSide, cy - dby * kBlockSide, cz - dbz * kBlockSide);
+              }
+              o.probe_start[p] = static_cast<std::uint32_t>(o.probes.size());
+              for (const auto& [b, mask] : by_block) {
+                o.probes.push_back({b[2], b[1], b[0], b[2] + BX * (b[1] + BY * static_cast<std::int64_t>(b[0])), mask});
+              }
+            }
           }
-          o.offsets.push_back(off);
         }
-        // Probe in memory order, so consecutive probes walk the cell array forwards.
-        std::sort(o.offsets.begin(), o.offsets.end(), [](const Offset& l, const Offset& r) { return l.delta < r.delta; });
-        // Rows: offsets with the same (dy, dz), as a bit mask over dx from the row's smallest dx.
-        bool narrow = true;
-        for (std::size_t i = 0; i < o.offsets.size() && narrow;) {
-          std::size_t j = i;
-          while (j < o.offsets.size() && o.offsets[j].dy == o.offsets[i].dy && o.offsets[j].dz == o.offsets[i].dz) ++j;
-          const std::int32_t dx_min = o.offsets[i].dx;  // sorted by delta: dx increases along the row
-          Orientation::Row row{o.offsets[i].delta, 0};
-          for (std::size_t k = i; k < j; ++k) {
-            const std::int32_t bit = o.offsets[k].dx - dx_min;
-            if (bit >= 57) narrow = false;
-            else row.mask |= std::uint64_t{1} << bit;
-          }
-          o.rows.push_back(row);
-          i = j;
-        }
-        if (!narrow) o.rows.clear();
+        o.probe_start[kBlockSide * kBlockSide * kBlockSide] = static_cast<std::uint32_t>(o.probes.size());
       }
     }
     if (c.residual.size() == 1) {
@@ -661,7 +716,7 @@ struct CepStage::Impl {
     for (const Event& e : admitted) ++per_stream[static_cast<std::size_t>(e.type)];
     for (auto& store : stores) store->reserve(per_stream[static_cast<std::size_t>(store->stream())]);
     for (auto& q : queries) q->batch.clear();
-    for (const Key& k : keys) arrive(admitted[k.index]);
+    for (const Event& e : ordered) arrive(e);
     for (auto& q : queries) {
       counters.matches += q->batch.size();
       if (q->sink) q->sink(MatchBatch(q->query, t, q->batch.view()));
@@ -714,41 +769,58 @@ struct CepStage::Impl {
     counters.held = pending.size();
   }
 
-  // The processing order's spatial key: 8x8x8 blocks in row-major order, then the cell within its block.
-  // Consecutive arrivals then probe overlapping neighbourhoods, so the cells and window entries a probe
-  // touches are mostly still in cache from the previous one.
-  std::uint64_t block_key(const Event& e) const noexcept {
-    const auto bx_count = static_cast<std::uint64_t>((config.zone.x + 7) / 8);
-    const auto by_count = static_cast<std::uint64_t>((config.zone.y + 7) / 8);
-    const auto x = static_cast<std::uint64_t>(e.x - config.zone.x0), y = static_cast<std::uint64_t>(e.y - config.zone.y0),
-               z = static_cast<std::uint64_t>(e.z - config.zone.z0);
-    const std::uint64_t block = (z / 8 * by_count + y / 8) * bx_count + x / 8;
-    return block << 9 | (z % 8) << 6 | (y % 8) << 3 | (x % 8);
+  // The processing order: stream, then the block index's 4x4x4 blocks along a Morton (Z-order) curve,
+  // then the cell within the block, then the name. Along a Z-order curve the blocks around a block were
+  // mostly visited just before it, so the buckets a probe reads are still in cache from the probes before
+  // it (in plain x-fastest order the block above was visited a whole layer of blocks earlier, and at 10^5
+  // drones a quarter of the time went to reloading buckets from memory).
+  static std::uint64_t spread_bits(std::uint64_t v) noexcept {  // bit i of v to bit 3i, for v < 2^20
+    v &= 0xfffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
   }
 
   void order() {
     keys.resize(admitted.size());
+    const Zone& z = config.zone;
     for (std::size_t i = 0; i < admitted.size(); ++i) {
       const Event& e = admitted[i];
-      keys[i] = {(static_cast<std::uint64_t>(stream_order(e.type)) << 61) | block_key(e), e.name, static_cast<std::uint32_t>(i)};
+      const auto x = static_cast<std::uint64_t>(e.x - z.x0), y = static_cast<std::uint64_t>(e.y - z.y0),
+                 w = static_cast<std::uint64_t>(e.z - z.z0);
+      const std::uint64_t morton = spread_bits(x >> kBlockShift) | spread_bits(y >> kBlockShift) << 1 | spread_bits(w >> kBlockShift) << 2;
+      const std::uint64_t cell = WindowStore::cell_in_block(static_cast<std::int32_t>(x % kBlockSide), static_cast<std::int32_t>(y % kBlockSide),
+                                                            static_cast<std::int32_t>(w % kBlockSide));
+      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) << 62 | morton, cell << 32 | e.name, static_cast<std::uint32_t>(i)};
     }
     std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-      return a.primary != b.primary ? a.primary < b.primary : a.name < b.name;
+      return a.primary != b.primary ? a.primary < b.primary : a.secondary < b.secondary;
     });
+    // One gather, so that the probes read their events in order instead of each waiting on a random load.
+    ordered.resize(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) ordered[i] = admitted[keys[i].index];
   }
 
   void arrive(const Event& e) {
     const auto s = static_cast<std::size_t>(e.type);
-    for (std::size_t store : stores_by_stream[s]) inserted[store] = &stores[store]->insert(e);
+    for (std::size_t store : stores_by_stream[s]) inserted[store] = stores[store]->insert(e);
     for (QueryId id : queries_by_stream[s]) {
       CompiledQuery& c = *queries[id];
       for (const Orientation& o : c.by_stream[s]) {
-        const Event& me = *inserted[c.store[o.arrive]];
+        const WindowStore& mine = *stores[c.store[o.arrive]];
+        const Event& me = mine.event(inserted[c.store[o.arrive]]);
         if (c.query.streams.size() == 1) {
           const Event* tuple[2] = {&me, nullptr};
           if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({&me, nullptr});
         } else if (c.plan.kind == PlanKind::spatial) {
-          probe_spatial(c, o, me);
+          // My own copy in the other window, if that window is over my stream (a self-join): the candidate
+          // that is this very event.
+          const WindowStore& other = *stores[o.other_store];
+          const std::uint64_t my_seq = other.stream() == e.type ? inserted[o.other_store] : kNotInStore;
+          probe_spatial(c, o, me, my_seq);
         } else {
           probe_general(c, o, me);
         }
@@ -756,21 +828,19 @@ struct CepStage::Impl {
     }
   }
 
-  // One candidate found by a probe: emits the match(es) if the residual conditions hold.
-  void consider(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other, std::uint64_t seq,
-                const Link& cand) {
-    if (cand.tick == kReplaced) return;
-    const bool itself = cand.name == me.name && cand.tick == me.tick;
+  // One candidate found by a probe (general residual conditions): emits the match(es) if they hold.
+  void consider(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other, const BlockEntry& cand,
+                bool itself) {
     if (o.skip_self && itself) return;
+    const Event* found = &other.event(cand.seq);
     if (c.residual_is_distinct_names) {
       if (cand.name == me.name) return;
     } else if (!c.residual.empty()) {
-      const Event* tuple[2] = {o.arrive == 0 ? &me : &other.event(seq), o.arrive == 0 ? &other.event(seq) : &me};
+      const Event* tuple[2] = {o.arrive == 0 ? &me : found, o.arrive == 0 ? found : &me};
       for (std::int32_t r : c.residual) {
         if (evaluate(c.query, r, tuple) == 0) return;
       }
     }
-    const Event* found = &other.event(seq);  // its address; the event itself is read by the sink, if at all
     if (o.mirrored) {
       c.batch.push_back({&me, found});
       if (!itself) c.batch.push_back({found, &me});
@@ -779,138 +849,100 @@ struct CepStage::Impl {
     }
   }
 
-  // Walks the chains of the probed cells together, one step of each in turn, so that the loads of several
-  // chains are in flight at once instead of one dependent load after another (the chains are linked lists
-  // through the window's history, and walking them one by one is bound by memory latency).
-  // The paper's shape: no residual condition but `A.name != B.name` (or none), the window's arrays and the
-  // match buffer held in locals. The inner loop has no data-dependent branch: both match slots are written
-  // for every candidate and the cursor advances by the number that count (0, 1 or 2), and a chain stays
-  // active by a conditional increment. Whether a candidate is taken (another drone or the same one, a
-  // chain that ends or not) is what a branch would mispredict, and it is random here.
+  // The paper's shape: no residual condition but `A.name != B.name` (or none). A bucket is a contiguous
+  // array read front to back; the inner loop has no data-dependent branch: both match slots are written for
+  // every entry and the cursor advances by the number that count (0, 1 or 2). Whether an entry is taken
+  // (its cell in the mask, another drone or the same one) is random here, and a branch would mispredict.
   template <bool kMirrored, bool kDistinctNames>
-  void walk_chains_fast(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other) {
-    const std::uint64_t tail_link = other.tail();
-    const Link* const links = other.links_data();
+  static void scan_fast(MatchBuffer& batch, const Orientation& o, const Event& me, std::uint64_t my_seq,
+                        const WindowStore& other, const BlockProbe* probe, const BlockProbe* last, const std::int32_t b[3],
+                        std::uint64_t block) {
     const Event* const events = other.events_data();
-    const std::uint64_t mask = other.mask();
+    const std::uint64_t ring = other.mask();
     const NameId my_name = me.name;
-    const Tick my_tick = me.tick;
-    const bool skip_self = o.skip_self;
+    const std::uint64_t skip_self = o.skip_self ? 1u : 0u;
     const bool arrive_first = o.arrive == 0;
-    std::uint64_t* const ch = chains.data();
-    std::size_t active = chain_count;
-    Match* out = c.batch.reserve_more(2 * active + 64);
-    Match* limit = c.batch.end_of_capacity();
-    while (active > 0) {
-      if (static_cast<std::size_t>(limit - out) < 2 * active) {
-        c.batch.commit(out);
-        out = c.batch.reserve_more(2 * active + 64);
-        limit = c.batch.end_of_capacity();
+    const BlockGrid& g = other.grid();
+    for (; probe != last; ++probe) {
+      if (static_cast<std::uint32_t>(b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
+          static_cast<std::uint32_t>(b[1] + probe->dby) >= static_cast<std::uint32_t>(g.by) ||
+          static_cast<std::uint32_t>(b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
+        continue;  // beyond the zone
       }
-      std::size_t kept = 0;
-      for (std::size_t i = 0; i < active; ++i) {
-        const std::uint64_t seq = (ch[i] - 1) & mask;
-        const Link cand = links[seq];
-        ch[kept] = cand.previous_in_cell;  // kept <= i: ch[i] was read already
-        kept += cand.previous_in_cell > tail_link ? 1u : 0u;
-        const bool itself = (cand.name == my_name) & (cand.tick == my_tick);
-        bool take = cand.tick != kReplaced;
-        if (kDistinctNames) take &= cand.name != my_name;
-        if (!kMirrored) take &= !(skip_self & itself);
-        const Event* found = events + seq;  // its address; the event itself is read by the sink, if at all
-        if (kMirrored) {
-          out[0] = {&me, found};
-          out[1] = {found, &me};
-          out += take ? (itself ? 1 : 2) : 0;  // (e, e) once
-        } else {
-          out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
-          out += take ? 1 : 0;
+      const Bucket& bucket = other.bucket(static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta));
+      const BlockEntry* const entries = bucket.begin();
+      const std::size_t n = bucket.size();
+      const std::uint64_t mask = probe->mask;
+      Match* out = batch.reserve_more(2 * n);
+      // In chunks of 64 entries: first the hit bits, with no branch and no store (the loop's trip count is
+      // the bucket's size, known before it starts); then one iteration per hit. A branch per entry on
+      // whether it is taken would mispredict on this data, and writing match slots for every entry costs
+      // stores for entries that are mostly not taken (at the paper's density a probe reads ~128 entries for
+      // ~15 hits).
+      for (std::size_t chunk = 0; chunk < n; chunk += 64) {
+        const std::size_t count = std::min<std::size_t>(64, n - chunk);
+        const BlockEntry* const e = entries + chunk;
+        std::uint64_t hits = 0;
+        for (std::size_t i = 0; i < count; ++i) {
+          std::uint64_t take = (mask >> e[i].cell) & 1u;
+          if (kDistinctNames) take &= static_cast<std::uint64_t>(e[i].name != my_name);
+          hits |= take << i;
+        }
+        for (; hits != 0; hits &= hits - 1) {
+          const BlockEntry& cand = e[std::countr_zero(hits)];
+          const auto itself = static_cast<std::uint64_t>(cand.seq == my_seq);
+          const Event* found = events + (cand.seq & ring);  // its address; the event itself is read by the sink, if at all
+          if (kMirrored) {
+            out[0] = {&me, found};
+            out[1] = {found, &me};
+            out += 2 - itself;  // (e, e) once
+          } else {
+            out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
+            out += 1 - (skip_self & itself);
+          }
         }
       }
-      active = kept;
+      batch.commit(out);
     }
-    c.batch.commit(out);
   }
 
-  void walk_chains(CompiledQuery& c, const Orientation& o, const Event& me, WindowStore& other) {
+  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq) {
+    const WindowStore& other = *stores[o.other_store];
+    const Zone& z = config.zone;
+    const std::int32_t b[3] = {(me.x - z.x0) >> kBlockShift, (me.y - z.y0) >> kBlockShift, (me.z - z.z0) >> kBlockShift};
+    const std::uint64_t block = other.block_of(me);
+    const std::uint32_t p = other.cell_in_block(me);
+    const BlockProbe* first = o.probes.data() + o.probe_start[p];
+    const BlockProbe* last = o.probes.data() + o.probe_start[p + 1];
     if (c.residual_is_distinct_names || c.residual.empty()) {
       const bool names = c.residual_is_distinct_names;
       if (o.mirrored) {
-        names ? walk_chains_fast<true, true>(c, o, me, other) : walk_chains_fast<true, false>(c, o, me, other);
+        names ? scan_fast<true, true>(c.batch, o, me, my_seq, other, first, last, b, block)
+              : scan_fast<true, false>(c.batch, o, me, my_seq, other, first, last, b, block);
       } else {
-        names ? walk_chains_fast<false, true>(c, o, me, other) : walk_chains_fast<false, false>(c, o, me, other);
+        names ? scan_fast<false, true>(c.batch, o, me, my_seq, other, first, last, b, block)
+              : scan_fast<false, false>(c.batch, o, me, my_seq, other, first, last, b, block);
       }
       return;
     }
-    const std::uint64_t tail_link = other.tail();  // a link is live if > tail (links are seq + 1)
-    std::size_t active = chain_count;
-    while (active > 0) {
-      std::size_t kept = 0;
-      for (std::size_t i = 0; i < active; ++i) {
-        const std::uint64_t seq = chains[i] - 1;
-        const Link& cand = other.link(seq);
-        const std::uint64_t next = cand.previous_in_cell;
-        consider(c, o, me, other, seq, cand);
-        if (next > tail_link) chains[kept++] = next;
+    const BlockGrid& g = other.grid();
+    for (const BlockProbe* probe = first; probe != last; ++probe) {
+      if (static_cast<std::uint32_t>(b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
+          static_cast<std::uint32_t>(b[1] + probe->dby) >= static_cast<std::uint32_t>(g.by) ||
+          static_cast<std::uint32_t>(b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
+        continue;
       }
-      active = kept;
-    }
-  }
-
-  void start_chain(WindowStore& other, std::uint64_t cell) {
-    const std::uint64_t link = other.cell_link(cell);
-    if (link > other.tail()) {
-      chains[chain_count++] = link;
-    } else {
-      other.clear_occupied(cell);  // everything in this cell has expired
-    }
-  }
-
-  // The same for a row's occupied cells, without a data-dependent branch: the head is appended and kept by
-  // a conditional increment, and the occupancy bit is cleared (or kept) by a store either way.
-  static std::size_t start_row_chains(WindowStore& other, std::uint64_t start, std::uint64_t bits, std::uint64_t* out,
-                                      std::size_t n) {
-    const std::uint64_t tail = other.tail();
-    for (; bits != 0; bits &= bits - 1) {
-      const std::uint64_t cell = start + static_cast<std::uint64_t>(std::countr_zero(bits));
-      const std::uint64_t link = other.cell_link(cell);
-      const bool live = link > tail;
-      out[n] = link;
-      n += live ? 1u : 0u;
-      other.keep_occupied_if(cell, live);  // a cell whose events have all expired is cleared
-    }
-    return n;
-  }
-
-  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& e) {
-    WindowStore& other = *stores[o.other_store];
-    const Zone& z = config.zone;
-    const auto base = static_cast<std::int64_t>(other.cell_of(e));
-    const bool interior = z.contains(e.x + o.lo[0], e.y + o.lo[1], e.z + o.lo[2]) &&
-                          z.contains(e.x + o.hi[0], e.y + o.hi[1], e.z + o.hi[2]);
-    if (chains.size() < o.offsets.size()) chains.resize(o.offsets.size());  // at most one chain per offset
-    chain_count = 0;
-    if (interior && !o.rows.empty()) {
-      std::size_t n = 0;
-      for (const Orientation::Row& row : o.rows) {
-        const auto start = static_cast<std::uint64_t>(base + row.delta);
-        n = start_row_chains(other, start, other.bits_from(start) & row.mask, chains.data(), n);
-      }
-      chain_count = n;
-    } else {
-      for (const Offset& off : o.offsets) {
-        if (!interior && !z.contains(e.x + off.dx, e.y + off.dy, e.z + off.dz)) continue;
-        const auto cell = static_cast<std::uint64_t>(base + off.delta);
-        if (other.maybe_occupied(cell)) start_chain(other, cell);
+      const Bucket& bucket = other.bucket(static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta));
+      for (const BlockEntry* it = bucket.begin(); it != bucket.end(); ++it) {
+        if ((probe->mask >> it->cell) & 1u) consider(c, o, me, other, *it, it->seq == my_seq);
       }
     }
-    walk_chains(c, o, e, other);
   }
 
   void probe_general(CompiledQuery& c, const Orientation& o, const Event& me) {
     const WindowStore& other = *stores[o.other_store];
     for (std::uint64_t s = other.tail(); s < other.head(); ++s) {
-      const Link& cand = other.link(s);
+      const Meta& cand = other.meta(s);
       if (cand.tick == kReplaced || (o.skip_self && cand.name == me.name && cand.tick == me.tick)) continue;
       const Event* tuple[2] = {o.arrive == 0 ? &me : &other.event(s), o.arrive == 0 ? &other.event(s) : &me};
       if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({tuple[0], tuple[1]});

@@ -13,11 +13,13 @@
 //        - duplicate:     a second DroneLocEvent or MObsEvent of the same entity in the same tick, or a second
 //                         SObsEvent of the same static obstacle ever (a static obstacle is reported once):
 //                         the first one drained is kept (for one producer, the first pushed).
-//   3. order: the admitted events by (stream: SObsEvent, MObsEvent, DroneLocEvent; 8x8x8 block of the zone,
-//      blocks in x-fastest order; cell within the block, x fastest; name id). The set of matches a tick emits
-//      does not depend on this order (a pair is emitted when its later event arrives, whichever that is);
-//      the order makes the emission sequence deterministic and walks the zone block by block, which keeps
-//      consecutive spatial probes in cache.
+//   3. order: the admitted events by (stream: SObsEvent, MObsEvent, DroneLocEvent; 4x4x4 block of the zone,
+//      from its corner, blocks in x-fastest order; cell within the block, x fastest; name id). Over time
+//      windows the set of matches a tick emits does not depend on this order (a pair is emitted when its
+//      later event arrives, whichever that is); over a std:unique window it does (an arrival replaces its
+//      key's previous event, which the tick's earlier arrivals saw and its later ones do not), which is why
+//      the order is a rule and the reference evaluator follows it. It also makes the emission sequence
+//      deterministic and walks the zone block by block, so consecutive probes read the same buckets.
 //   4. expire: a win:time(d) window drops the events that arrived at t0 with t0 + d <= t (d in ticks,
 //      duration / tick length, rounded up), before any event of tick t is matched.
 //   5. arrive, one event at a time: it enters every window over its stream, then every query over its stream
@@ -28,16 +30,21 @@
 //
 // QUERIES: a two-stream query whose where clause bounds the two events' x, y and z differences with range
 // tests (x in [B.x - 2 : B.x + 2], or equalities A.x = B.x) compiles to a SPATIAL join: both windows keep a
-// per-cell index, the compiler enumerates the cell offsets that satisfy every coordinate-only condition
-// (e.g. the paper's `A.x = B.x or A.y = B.y or A.z = B.z` keeps 61 of the 125 offsets in a 5x5x5 box), and
-// an arriving event probes exactly those cells. The remaining conditions (A.droneName != B.droneName) are
-// checked per candidate. Every other shape (one stream, no where clause, a condition on absolute values
-// only, an unbounded box) runs on the GENERAL path: a nested loop over the other window. plan() says which.
+// block index (the zone in 4x4x4-cell blocks, per block a contiguous bucket of its live events), the
+// compiler enumerates the cell offsets that satisfy every coordinate-only condition (e.g. the paper's
+// `A.x = B.x or A.y = B.y or A.z = B.z` keeps 61 of the 125 offsets in a 5x5x5 box) and turns them, for each
+// position of an arriving event within its block, into the blocks to read and a 64-bit mask of their cells,
+// so an arriving event reads a few whole buckets (8 for the paper's 5x5x5 box) and keeps the entries whose
+// cell is in the mask. The remaining conditions (A.droneName != B.droneName) are checked per candidate.
+// Every other shape (one stream, no where clause, a condition on absolute values only, an unbounded box)
+// runs on the GENERAL path: a nested loop over the other window. plan() says which.
 //
 // MEMORY: a win:time window over live entities holds at most (entities) x (window length in ticks) events;
 // the SObsEvent window holds one event per detected static obstacle (duplicates are refused), whatever its
 // length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
-// compaction). Each spatial window also keeps one 8-byte cell head per zone cell.
+// compaction). An event costs 48 bytes (its copy and its name and tick) per window, and 16 more in each
+// spatial window's block index, plus 32 bytes per 64 zone cells for the buckets' headers; a bucket's storage
+// stays within the most events its block held at once.
 //
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
 // multi-producer side and may be used from any thread concurrently with process_tick.
