@@ -518,11 +518,13 @@ struct CepStage::Impl {
   std::vector<Event> pending;         // early events, for later ticks
   std::vector<Event> admitted;
   struct Key {
-    std::uint64_t primary;    // stream order << 62 | Morton code of the event's block
+    std::uint64_t primary;    // stream order * (Morton codes in the zone) + Morton code of the event's block
     std::uint64_t secondary;  // cell within the block << 32 | name id
     std::uint32_t index;      // into admitted
   };
   std::vector<Key> keys;
+  std::vector<Key> sorted_keys;               // order()'s scratch
+  std::vector<std::uint32_t> key_counts;      // order()'s counting sort
   std::vector<Event> ordered;  // the admitted events in processing order, contiguous
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
   std::optional<Tick> last_tick;
@@ -785,23 +787,50 @@ struct CepStage::Impl {
   }
 
   void order() {
-    keys.resize(admitted.size());
+    const std::size_t n = admitted.size();
+    keys.resize(n);
     const Zone& z = config.zone;
-    for (std::size_t i = 0; i < admitted.size(); ++i) {
+    auto morton_of = [](std::uint64_t x, std::uint64_t y, std::uint64_t w) {
+      return spread_bits(x >> kBlockShift) | spread_bits(y >> kBlockShift) << 1 | spread_bits(w >> kBlockShift) << 2;
+    };
+    // Morton codes are monotone in each coordinate: the zone's far corner has the largest.
+    const std::uint64_t codes = morton_of(static_cast<std::uint64_t>(z.x - 1), static_cast<std::uint64_t>(z.y - 1),
+                                          static_cast<std::uint64_t>(z.z - 1)) + 1;
+    for (std::size_t i = 0; i < n; ++i) {
       const Event& e = admitted[i];
       const auto x = static_cast<std::uint64_t>(e.x - z.x0), y = static_cast<std::uint64_t>(e.y - z.y0),
                  w = static_cast<std::uint64_t>(e.z - z.z0);
-      const std::uint64_t morton = spread_bits(x >> kBlockShift) | spread_bits(y >> kBlockShift) << 1 | spread_bits(w >> kBlockShift) << 2;
       const std::uint64_t cell = WindowStore::cell_in_block(static_cast<std::int32_t>(x % kBlockSide), static_cast<std::int32_t>(y % kBlockSide),
                                                             static_cast<std::int32_t>(w % kBlockSide));
-      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) << 62 | morton, cell << 32 | e.name, static_cast<std::uint32_t>(i)};
+      // primary: stream rank, then the block's Morton code, as one number below 3 * codes.
+      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * codes + morton_of(x, y, w), cell << 32 | e.name,
+                 static_cast<std::uint32_t>(i)};
     }
-    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-      return a.primary != b.primary ? a.primary < b.primary : a.secondary < b.secondary;
-    });
+    auto by_secondary = [](const Key& a, const Key& b) { return a.secondary < b.secondary; };
+    const std::uint64_t range = 3 * codes;
+    if (range <= 16 * static_cast<std::uint64_t>(n) + 65536) {
+      // Counting sort by primary (linear in the events and the blocks), then each block's few events by
+      // (cell, name). std::sort of the keys was 13% of a tick at 10^5 drones, and grows with log n.
+      key_counts.assign(range + 1, 0);
+      for (const Key& k : keys) ++key_counts[k.primary + 1];
+      for (std::uint64_t c = 1; c <= range; ++c) key_counts[c] += key_counts[c - 1];
+      sorted_keys.resize(n);
+      for (const Key& k : keys) sorted_keys[key_counts[k.primary]++] = k;
+      keys.swap(sorted_keys);
+      for (std::size_t i = 0; i < n;) {
+        std::size_t j = i + 1;
+        while (j < n && keys[j].primary == keys[i].primary) ++j;
+        if (j - i > 1) std::sort(keys.begin() + static_cast<std::ptrdiff_t>(i), keys.begin() + static_cast<std::ptrdiff_t>(j), by_secondary);
+        i = j;
+      }
+    } else {  // few events in a large zone: the counts would cost more than a comparison sort
+      std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+        return a.primary != b.primary ? a.primary < b.primary : a.secondary < b.secondary;
+      });
+    }
     // One gather, so that the probes read their events in order instead of each waiting on a random load.
-    ordered.resize(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) ordered[i] = admitted[keys[i].index];
+    ordered.resize(n);
+    for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[keys[i].index];
   }
 
   void arrive(const Event& e) {
