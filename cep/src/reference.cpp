@@ -53,21 +53,12 @@ std::vector<ReferenceMatch> ReferenceEvaluator::process_tick(Tick t, std::span<c
     seen[e.name] = t + 1;
     admitted.push_back(e);
   }
-  // Order: stream (SObsEvent, MObsEvent, DroneLocEvent), then 4x4x4 block of the zone (from its corner)
-  // along the Morton curve (block coordinates' bits interleaved, x lowest), then cell in the block (z, y,
-  // x), then name: the stage's rule (stage.hpp).
+  // Order: stream (SObsEvent, MObsEvent, DroneLocEvent), then 4x4x4 block of the zone (z, y, x, from the
+  // zone's corner), then cell in the block (z, y, x), then name: the stage's rule (stage.hpp).
   auto rank = [](StreamType s) { return s == StreamType::SObsEvent ? 0 : s == StreamType::MObsEvent ? 1 : 2; };
-  auto morton = [](std::uint64_t bx, std::uint64_t by, std::uint64_t bz) {
-    std::uint64_t code = 0;
-    for (int bit = 0; bit < 20; ++bit) {
-      code |= ((bx >> bit) & 1u) << (3 * bit) | ((by >> bit) & 1u) << (3 * bit + 1) | ((bz >> bit) & 1u) << (3 * bit + 2);
-    }
-    return code;
-  };
   auto order_key = [&](const Event& e) {
     const std::int32_t x = e.x - config_.zone.x0, y = e.y - config_.zone.y0, z = e.z - config_.zone.z0;
-    return std::make_tuple(rank(e.type), morton(static_cast<std::uint64_t>(x / 4), static_cast<std::uint64_t>(y / 4), static_cast<std::uint64_t>(z / 4)),
-                           z % 4, y % 4, x % 4, e.name);
+    return std::make_tuple(rank(e.type), z / 4, y / 4, x / 4, z % 4, y % 4, x % 4, e.name);
   };
   std::stable_sort(admitted.begin(), admitted.end(), [&](const Event& a, const Event& b) { return order_key(a) < order_key(b); });
   // Expiry before the tick's arrivals.

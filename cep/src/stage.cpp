@@ -39,27 +39,38 @@ namespace {
 
 constexpr std::uint64_t kNoSeq = 0;  // latest_by_name_ and latest_by_value_ store seq + 1; 0 means none
 constexpr Tick kReplaced = std::numeric_limits<Tick>::max();  // Meta::tick of an event a unique window replaced
+constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();  // replaced_by of a live event
 constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();  // "no seq": not a copy of me
 
 // Per event, beside the 32-byte event: its name and tick (the general path's and the unique window's view;
 // (name, tick) identifies an event of a stream, since one entity is admitted once per tick).
 struct Meta {
   NameId name = 0;
-  Tick tick = 0;  // kReplaced: no longer in the window
+  Tick tick = 0;  // kReplaced: replaced (by the event replaced_by names, in a unique window)
 };
 
-// The spatial index of a window: the zone cut into blocks of 4 x 4 x 4 cells, and per block a bucket of
-// the window's events in that block, in arrival (seq) order, each as a 16-byte entry: its seq (which locates
-// the event in the ring and identifies it), its name (for the residual `A.droneName != B.droneName`
-// without touching the event) and its cell within the block (0..63, x fastest). A probe reads a few whole
-// buckets, each a contiguous array, and tests each entry's cell against a 64-bit mask of the cells it
-// wants in that block; arrivals are processed block by block, so the buckets a probe reads were mostly
-// read by the previous probe and are still in cache. (Before: per-cell chains through the window's history,
-// one scattered load per candidate, bound by memory latency above ~10^4 live drones.)
+// THE SPATIAL INDEX of a window: the zone cut into blocks of 4 x 4 x 4 cells (x fastest), and the window's
+// events as one array of 16-byte entries sorted by block, and within a block by seq (block_start_[b] ..
+// block_start_[b + 1] are block b's). An entry has the event's seq (which locates it in the ring and
+// identifies it), its name (for the residual `A.droneName != B.droneName` without touching the event) and
+// its cell within the block (0..63, x fastest). A probe reads a few blocks' entries, each a contiguous run,
+// and keeps those whose cell is in a 64-bit mask of the cells it wants in that block.
 //
-// Invariant: a bucket holds exactly the window's live events in its block, oldest first: an event enters
-// its bucket when it enters the window, and leaves it when it expires (the front of the bucket, since the
-// ring and every bucket are in seq order) or when a unique window replaces it (found and erased).
+// The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by one
+// sequential merge: each block's surviving entries, then its new ones (the arrivals are sorted by block,
+// so they come in block order). That costs a copy of the window per tick (16 bytes per live event), and it
+// buys what a per-block growable bucket did not: the window in one array, neighbouring blocks next to each
+// other, no header to chase, and probes in block order that stream through it.
+//
+// VISIBILITY within a tick: the index holds the whole tick's arrivals while they are matched, and Esper's
+// rule is that an arrival matches what arrived before it (and itself). Arrivals are processed in the
+// order of stage.hpp and enter every store in that order, so for the event being matched, a store's events
+// that arrived before it are exactly those with seq < its horizon in that store (stage.cpp: horizon()). A
+// unique window's event replaced during this tick stays visible to the arrivals before its replacement:
+// visible iff seq < horizon <= replaced_by.
+//
+// INVARIANT (after rebuild, during a tick): the index holds exactly the live events of the window plus
+// those a unique window replaced during this tick, in (block, seq) order.
 constexpr std::int32_t kBlockSide = 4;
 constexpr std::int32_t kBlockShift = 2;
 
@@ -69,49 +80,6 @@ struct BlockEntry {
   std::uint32_t cell;  // within the block: lx + 4 * (ly + 4 * lz)
 };
 static_assert(sizeof(BlockEntry) == 16);
-
-class Bucket {
- public:
-  const BlockEntry* begin() const noexcept { return items_.data() + first_; }
-  const BlockEntry* end() const noexcept { return items_.data() + items_.size(); }
-  std::size_t size() const noexcept { return items_.size() - first_; }
-  void push_back(const BlockEntry& e) {
-    // Reuse the expired prefix before growing, so a bucket's storage stays within its peak live size.
-    if (items_.size() == items_.capacity() && first_ > 0) {
-      items_.erase(items_.begin(), items_.begin() + static_cast<std::ptrdiff_t>(first_));
-      first_ = 0;
-    }
-    items_.push_back(e);
-  }
-  // Drops the oldest entry, which must be seq (time windows expire in seq order).
-  void pop_front([[maybe_unused]] std::uint64_t seq) noexcept {
-    assert(first_ < items_.size() && items_[first_].seq == seq);
-    if (++first_ == items_.size()) {
-      items_.clear();
-      first_ = 0;
-    }
-  }
-  void erase(std::uint64_t seq) noexcept {
-    for (std::size_t i = first_; i < items_.size(); ++i) {
-      if (items_[i].seq == seq) {
-        items_.erase(items_.begin() + static_cast<std::ptrdiff_t>(i));
-        break;
-      }
-    }
-    if (first_ == items_.size()) {
-      items_.clear();
-      first_ = 0;
-    }
-  }
-  void clear() noexcept {
-    items_.clear();
-    first_ = 0;
-  }
-
- private:
-  std::vector<BlockEntry> items_;
-  std::size_t first_ = 0;
-};
 
 struct BlockGrid {
   std::int32_t bx = 1, by = 1, bz = 1;  // blocks per axis
@@ -127,27 +95,32 @@ struct BlockGrid {
 class WindowStore {
  public:
   WindowStore(StreamType stream, const WindowSpec& spec, std::int64_t ticks, const Zone& zone)
-      : stream_(stream), spec_(spec), ticks_(ticks), zone_(zone), grid_(zone), events_(64), meta_(64), mask_(63) {}
+      : stream_(stream), spec_(spec), ticks_(ticks), zone_(zone), grid_(zone), events_(64), meta_(64),
+        replaced_by_(spec.kind == WindowKind::unique ? 64 : 0, kNever), mask_(63) {}
 
   StreamType stream() const noexcept { return stream_; }
   const WindowSpec& spec() const noexcept { return spec_; }
+  bool unique() const noexcept { return spec_.kind == WindowKind::unique; }
   std::size_t live() const noexcept { return live_; }
   std::uint64_t tail() const noexcept { return tail_; }
   std::uint64_t head() const noexcept { return head_; }
+  std::uint64_t tick_first() const noexcept { return tick_first_; }  // the first seq of this tick's arrivals
   const Event& event(std::uint64_t seq) const noexcept { return events_[seq & mask_]; }
   const Meta& meta(std::uint64_t seq) const noexcept { return meta_[seq & mask_]; }
+  // Unique windows: the seq of the event that replaced this one (kNever if none).
+  std::uint64_t replaced_by(std::uint64_t seq) const noexcept { return replaced_by_[seq & mask_]; }
   const Event* events_data() const noexcept { return events_.data(); }
+  const std::uint64_t* replaced_by_data() const noexcept { return replaced_by_.data(); }
   std::uint64_t mask() const noexcept { return mask_; }
-  bool spatial() const noexcept { return !buckets_.empty(); }
+  bool spatial() const noexcept { return !block_start_.empty(); }
   const BlockGrid& grid() const noexcept { return grid_; }
-  const Bucket& bucket(std::uint64_t block) const noexcept { return buckets_[block]; }
+  const BlockEntry* entries() const noexcept { return entries_.data(); }
+  const std::uint32_t* block_start() const noexcept { return block_start_.data(); }
 
   void make_spatial() {
     if (spatial()) return;
-    buckets_.resize(grid_.blocks());
-    for (std::uint64_t s = tail_; s < head_; ++s) {
-      if (meta(s).tick != kReplaced) index(s);
-    }
+    block_start_.assign(grid_.blocks() + 1, 0);
+    rebuild_from_ring();
   }
 
   // The event's block (x fastest) and its cell within the block.
@@ -164,11 +137,11 @@ class WindowStore {
     return cell_in_block((e.x - zone_.x0) & (kBlockSide - 1), (e.y - zone_.y0) & (kBlockSide - 1), (e.z - zone_.z0) & (kBlockSide - 1));
   }
 
-  // Drops events of a time window that arrived at t0 with t0 + ticks <= t; reclaims replaced events.
+  // Start of tick t: drops events of a time window that arrived at t0 with t0 + ticks <= t; a unique
+  // window reclaims the events replaced in earlier ticks.
   void expire(Tick t) {
     if (spec_.kind == WindowKind::time) {
       while (tail_ < head_ && static_cast<std::int64_t>(event(tail_).tick) + ticks_ <= static_cast<std::int64_t>(t)) {
-        if (spatial()) buckets_[block_of(event(tail_))].pop_front(tail_);
         --live_;
         ++tail_;
       }
@@ -176,6 +149,7 @@ class WindowStore {
       while (tail_ < head_ && meta(tail_).tick == kReplaced) ++tail_;
       if (head_ - tail_ > 2 * live_ + 1024) compact();
     }
+    tick_first_ = head_;
   }
 
   // Makes room for `incoming` more events without moving any during the tick (matches point into them).
@@ -186,38 +160,95 @@ class WindowStore {
     while (cap < need) cap *= 2;
     std::vector<Event> more_events(cap);
     std::vector<Meta> more_meta(cap);
+    std::vector<std::uint64_t> more_replaced(unique() ? cap : 0, kNever);
     const std::uint64_t new_mask = cap - 1;
     for (std::uint64_t s = tail_; s < head_; ++s) {
       more_events[s & new_mask] = events_[s & mask_];
       more_meta[s & new_mask] = meta_[s & mask_];
+      if (unique()) more_replaced[s & new_mask] = replaced_by_[s & mask_];
     }
     events_ = std::move(more_events);
     meta_ = std::move(more_meta);
+    replaced_by_ = std::move(more_replaced);
     mask_ = new_mask;
   }
 
-  // Stores e; returns its seq (its copy, event(seq), is stable until the next tick's reserve).
+  // Appends e to the ring (not yet to the index: rebuild_index() does that for the whole tick); returns
+  // its seq. Its copy, event(seq), is stable until the next tick's reserve.
   std::uint64_t insert(const Event& e) {
     assert(head_ - tail_ < events_.size());
-    if (spec_.kind == WindowKind::unique) replace_previous(e);
     const std::uint64_t seq = head_++;
+    if (unique()) replace_previous(e, seq);
     events_[seq & mask_] = e;
     meta_[seq & mask_] = Meta{e.name, e.tick};
+    if (unique()) replaced_by_[seq & mask_] = kNever;
     ++live_;
-    if (spec_.kind == WindowKind::unique) remember(e, seq);
-    if (spatial()) index(seq);
+    if (unique()) remember(e, seq);
     return seq;
   }
 
+  // After this tick's inserts: merges them (in block order, as the arrivals are sorted) into the index,
+  // dropping what expired or was replaced in an earlier tick.
+  void rebuild_index() {
+    if (!spatial()) return;
+    if (rebuild_from_ring_pending_) {
+      rebuild_from_ring();
+      return;
+    }
+    const std::uint64_t blocks = grid_.blocks();
+    next_.resize(entries_.size() + (head_ - tick_first_));
+    BlockEntry* out = next_.data();
+    const BlockEntry* in = entries_.data();
+    std::uint64_t fresh = tick_first_;
+    const std::uint64_t tail = tail_;
+    const std::uint64_t first = tick_first_;
+    const bool unique_window = unique();
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      const BlockEntry* const end = entries_.data() + block_start_[b + 1];
+      block_start_[b] = static_cast<std::uint32_t>(out - next_.data());
+      // Survivors, without a data-dependent branch: every entry is copied and the cursor advances if it is
+      // still in the window (time: seq >= tail; unique: not replaced before this tick).
+      for (; in != end; ++in) {
+        *out = *in;
+        bool keep = in->seq >= tail;
+        if (unique_window) keep = keep && replaced_by_[in->seq & mask_] >= first;
+        out += keep ? 1 : 0;
+      }
+      for (; fresh < head_ && block_of(events_[fresh & mask_]) == b; ++fresh) *out++ = entry_of(fresh);
+    }
+    assert(fresh == head_);
+    block_start_[blocks] = static_cast<std::uint32_t>(out - next_.data());
+    next_.resize(static_cast<std::size_t>(out - next_.data()));
+    entries_.swap(next_);
+  }
+
  private:
-  void index(std::uint64_t seq) {
+  BlockEntry entry_of(std::uint64_t seq) const noexcept {
     const Event& e = events_[seq & mask_];
-    buckets_[block_of(e)].push_back(BlockEntry{seq, e.name, cell_in_block(e)});
+    return BlockEntry{seq, e.name, cell_in_block(e)};
+  }
+
+  // The index from the ring's events in [tail, head) that are live or replaced this tick (a counting
+  // sort by block; used when the index is made and after a unique window renumbered its events).
+  void rebuild_from_ring() {
+    rebuild_from_ring_pending_ = false;
+    const std::uint64_t blocks = grid_.blocks();
+    std::fill(block_start_.begin(), block_start_.end(), 0);
+    auto visible = [&](std::uint64_t s) { return !unique() || replaced_by_[s & mask_] >= tick_first_; };
+    for (std::uint64_t s = tail_; s < head_; ++s) {
+      if (visible(s)) ++block_start_[block_of(event(s)) + 1];
+    }
+    for (std::uint64_t b = 0; b < blocks; ++b) block_start_[b + 1] += block_start_[b];
+    entries_.resize(block_start_[blocks]);
+    std::vector<std::uint32_t> fill(block_start_.begin(), block_start_.end() - 1);
+    for (std::uint64_t s = tail_; s < head_; ++s) {
+      if (visible(s)) entries_[fill[block_of(event(s))]++] = entry_of(s);
+    }
   }
 
   std::int64_t key_of(const Event& e) const noexcept { return property_value(e, spec_.unique_key); }
 
-  void replace_previous(const Event& e) {
+  void replace_previous(const Event& e, std::uint64_t seq) {
     const std::int64_t key = key_of(e);
     std::uint64_t previous = kNoSeq;
     if (spec_.unique_key == Property::name) {
@@ -230,8 +261,8 @@ class WindowStore {
       Meta& old = meta_[(previous - 1) & mask_];
       if (old.tick != kReplaced) {
         old.tick = kReplaced;
+        replaced_by_[(previous - 1) & mask_] = seq;
         --live_;
-        if (spatial()) buckets_[block_of(events_[(previous - 1) & mask_])].erase(previous - 1);
       }
     }
   }
@@ -247,8 +278,8 @@ class WindowStore {
     }
   }
 
-  // Unique windows only: copies the live events to fresh sequence numbers (all above the old ones) and
-  // re-indexes them.
+  // Unique windows only, at the start of a tick: copies the live events to fresh sequence numbers (all
+  // above the old ones) and marks the index for a rebuild from the ring.
   void compact() {
     std::vector<Event> keep;
     keep.reserve(live_);
@@ -259,9 +290,9 @@ class WindowStore {
     live_ = 0;
     latest_by_name_.assign(latest_by_name_.size(), kNoSeq);
     latest_by_value_.clear();
-    for (Bucket& b : buckets_) b.clear();
     reserve(keep.size());
     for (const Event& e : keep) insert(e);
+    rebuild_from_ring_pending_ = true;
   }
 
   StreamType stream_;
@@ -271,11 +302,15 @@ class WindowStore {
   BlockGrid grid_;
   std::vector<Event> events_;  // ring, by seq & mask_
   std::vector<Meta> meta_;     // ring, parallel to events_
+  std::vector<std::uint64_t> replaced_by_;  // ring, parallel to events_; unique windows only
   std::uint64_t mask_;
   std::uint64_t tail_ = 0;
   std::uint64_t head_ = 0;
+  std::uint64_t tick_first_ = 0;
   std::size_t live_ = 0;
-  std::vector<Bucket> buckets_;                 // spatial only: one per block
+  std::vector<std::uint32_t> block_start_;      // spatial only: blocks + 1 offsets into entries_
+  std::vector<BlockEntry> entries_, next_;      // spatial only: the index, and the rebuild's target
+  bool rebuild_from_ring_pending_ = false;
   std::vector<std::uint64_t> latest_by_name_;   // unique by a name: seq + 1 per name id
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
@@ -513,12 +548,13 @@ struct CepStage::Impl {
   std::vector<std::unique_ptr<CompiledQuery>> queries;
   std::vector<std::size_t> stores_by_stream[kStreamTypes];
   std::vector<QueryId> queries_by_stream[kStreamTypes];
-  std::vector<std::uint64_t> inserted;  // per store: the seq of its copy of the event arriving now
+  std::size_t stream_count[kStreamTypes] = {0, 0, 0};  // this tick's admitted events per stream
+  std::size_t stream_begin[kStreamTypes] = {0, 0, 0};  // where each stream's run starts in `ordered`
   std::vector<Event> drained;
   std::vector<Event> pending;         // early events, for later ticks
   std::vector<Event> admitted;
   struct Key {
-    std::uint64_t primary;    // stream order * (Morton codes in the zone) + Morton code of the event's block
+    std::uint64_t primary;    // stream order * (blocks in the zone) + the event's block
     std::uint64_t secondary;  // cell within the block << 32 | name id
     std::uint32_t index;      // into admitted
   };
@@ -533,10 +569,6 @@ struct CepStage::Impl {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
       throw std::invalid_argument("CEP stage: every side of the zone must be at least 1 cell");
     }
-    constexpr std::int32_t kMaxSide = kBlockSide << 20;  // the processing order's Morton code has 20 bits per axis
-    if (c.zone.x > kMaxSide || c.zone.y > kMaxSide || c.zone.z > kMaxSide) {
-      throw std::invalid_argument("CEP stage: a side of the zone exceeds " + std::to_string(kMaxSide) + " cells");
-    }
     if (c.tick_ms <= 0) throw std::invalid_argument("CEP stage: tick_ms must be positive");
   }
 
@@ -546,7 +578,6 @@ struct CepStage::Impl {
     }
     stores.push_back(std::make_unique<WindowStore>(s, w, ticks_of(w, config.tick_ms), config.zone));
     stores_by_stream[static_cast<std::size_t>(s)].push_back(stores.size() - 1);
-    inserted.push_back(0);
     return stores.size() - 1;
   }
 
@@ -714,11 +745,18 @@ struct CepStage::Impl {
     order();
     for (std::size_t s = 0; s < stores.size(); ++s) stores[s]->expire(t);
     // Reserve room for this tick's arrivals so that no slot moves while matches point into the windows.
-    std::size_t per_stream[kStreamTypes] = {0, 0, 0};
-    for (const Event& e : admitted) ++per_stream[static_cast<std::size_t>(e.type)];
-    for (auto& store : stores) store->reserve(per_stream[static_cast<std::size_t>(store->stream())]);
+    for (auto& store : stores) store->reserve(stream_count[static_cast<std::size_t>(store->stream())]);
     for (auto& q : queries) q->batch.clear();
-    for (const Event& e : ordered) arrive(e);
+    // Every arrival enters its stores in processing order, then the indexes are rebuilt, then each arrival
+    // is matched against what arrived before it (its horizon; see the spatial index's comment).
+    for (const Event& e : ordered) {
+      for (std::size_t store : stores_by_stream[static_cast<std::size_t>(e.type)]) stores[store]->insert(e);
+    }
+    for (auto& store : stores) store->rebuild_index();
+    for (std::size_t i = 0; i < ordered.size(); ++i) {
+      const Event& e = ordered[i];
+      arrive(e, i - stream_begin[static_cast<std::size_t>(e.type)]);
+    }
     for (auto& q : queries) {
       counters.matches += q->batch.size();
       if (q->sink) q->sink(MatchBatch(q->query, t, q->batch.view()));
@@ -771,46 +809,29 @@ struct CepStage::Impl {
     counters.held = pending.size();
   }
 
-  // The processing order: stream, then the block index's 4x4x4 blocks along a Morton (Z-order) curve,
-  // then the cell within the block, then the name. Along a Z-order curve the blocks around a block were
-  // mostly visited just before it, so the buckets a probe reads are still in cache from the probes before
-  // it (in plain x-fastest order the block above was visited a whole layer of blocks earlier, and at 10^5
-  // drones a quarter of the time went to reloading buckets from memory).
-  static std::uint64_t spread_bits(std::uint64_t v) noexcept {  // bit i of v to bit 3i, for v < 2^20
-    v &= 0xfffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-  }
-
+  // The processing order: stream, then the block index's 4x4x4 blocks (x fastest, the index's order), then
+  // the cell within the block, then the name, by a counting sort over (stream, block) (linear in the events
+  // and the blocks; std::sort was 13% of a tick at 10^5 drones and grows with log n) and a sort of each
+  // block's few events. Probes in block order stream through the index, and each store's arrivals come in
+  // block order, which its index rebuild relies on.
   void order() {
     const std::size_t n = admitted.size();
     keys.resize(n);
+    const BlockGrid grid(config.zone);
+    const std::uint64_t blocks = grid.blocks();
     const Zone& z = config.zone;
-    auto morton_of = [](std::uint64_t x, std::uint64_t y, std::uint64_t w) {
-      return spread_bits(x >> kBlockShift) | spread_bits(y >> kBlockShift) << 1 | spread_bits(w >> kBlockShift) << 2;
-    };
-    // Morton codes are monotone in each coordinate: the zone's far corner has the largest.
-    const std::uint64_t codes = morton_of(static_cast<std::uint64_t>(z.x - 1), static_cast<std::uint64_t>(z.y - 1),
-                                          static_cast<std::uint64_t>(z.z - 1)) + 1;
     for (std::size_t i = 0; i < n; ++i) {
       const Event& e = admitted[i];
       const auto x = static_cast<std::uint64_t>(e.x - z.x0), y = static_cast<std::uint64_t>(e.y - z.y0),
                  w = static_cast<std::uint64_t>(e.z - z.z0);
+      const std::uint64_t block = x / kBlockSide + static_cast<std::uint64_t>(grid.bx) * (y / kBlockSide + static_cast<std::uint64_t>(grid.by) * (w / kBlockSide));
       const std::uint64_t cell = WindowStore::cell_in_block(static_cast<std::int32_t>(x % kBlockSide), static_cast<std::int32_t>(y % kBlockSide),
                                                             static_cast<std::int32_t>(w % kBlockSide));
-      // primary: stream rank, then the block's Morton code, as one number below 3 * codes.
-      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * codes + morton_of(x, y, w), cell << 32 | e.name,
-                 static_cast<std::uint32_t>(i)};
+      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * blocks + block, cell << 32 | e.name, static_cast<std::uint32_t>(i)};
     }
     auto by_secondary = [](const Key& a, const Key& b) { return a.secondary < b.secondary; };
-    const std::uint64_t range = 3 * codes;
+    const std::uint64_t range = 3 * blocks;
     if (range <= 16 * static_cast<std::uint64_t>(n) + 65536) {
-      // Counting sort by primary (linear in the events and the blocks), then each block's few events by
-      // (cell, name). std::sort of the keys was 13% of a tick at 10^5 drones, and grows with log n.
       key_counts.assign(range + 1, 0);
       for (const Key& k : keys) ++key_counts[k.primary + 1];
       for (std::uint64_t c = 1; c <= range; ++c) key_counts[c] += key_counts[c - 1];
@@ -831,27 +852,39 @@ struct CepStage::Impl {
     // One gather, so that the probes read their events in order instead of each waiting on a random load.
     ordered.resize(n);
     for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[keys[i].index];
+    for (std::size_t s = 0; s < kStreamTypes; ++s) stream_count[s] = 0;
+    for (const Event& e : ordered) ++stream_count[static_cast<std::size_t>(e.type)];
+    for (std::size_t i = n; i-- > 0;) stream_begin[static_cast<std::size_t>(ordered[i].type)] = i;
   }
 
-  void arrive(const Event& e) {
+  // Where the event being matched (the k-th arrival of its stream this tick) stands in store s: the store's
+  // events with seq below this arrived before it or are it.
+  std::uint64_t horizon(const WindowStore& s, StreamType mine, std::size_t k) const noexcept {
+    if (s.stream() == mine) return s.tick_first() + k + 1;
+    return stream_order(s.stream()) < stream_order(mine) ? s.head() : s.tick_first();
+  }
+
+  void arrive(const Event& e, std::size_t k) {
     const auto s = static_cast<std::size_t>(e.type);
-    for (std::size_t store : stores_by_stream[s]) inserted[store] = stores[store]->insert(e);
     for (QueryId id : queries_by_stream[s]) {
       CompiledQuery& c = *queries[id];
       for (const Orientation& o : c.by_stream[s]) {
         const WindowStore& mine = *stores[c.store[o.arrive]];
-        const Event& me = mine.event(inserted[c.store[o.arrive]]);
+        const Event& me = mine.event(mine.tick_first() + k);
         if (c.query.streams.size() == 1) {
           const Event* tuple[2] = {&me, nullptr};
           if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({&me, nullptr});
-        } else if (c.plan.kind == PlanKind::spatial) {
-          // My own copy in the other window, if that window is over my stream (a self-join): the candidate
-          // that is this very event.
-          const WindowStore& other = *stores[o.other_store];
-          const std::uint64_t my_seq = other.stream() == e.type ? inserted[o.other_store] : kNotInStore;
-          probe_spatial(c, o, me, my_seq);
+          continue;
+        }
+        // My own copy in the other window, if that window is over my stream (a self-join): the candidate
+        // that is this very event.
+        const WindowStore& other = *stores[o.other_store];
+        const std::uint64_t my_seq = other.stream() == e.type ? other.tick_first() + k : kNotInStore;
+        const std::uint64_t h = horizon(other, e.type, k);
+        if (c.plan.kind == PlanKind::spatial) {
+          probe_spatial(c, o, me, my_seq, h);
         } else {
-          probe_general(c, o, me);
+          probe_general(c, o, me, my_seq, h);
         }
       }
     }
@@ -878,15 +911,19 @@ struct CepStage::Impl {
     }
   }
 
-  // The paper's shape: no residual condition but `A.name != B.name` (or none). A bucket is a contiguous
-  // array read front to back; the inner loop has no data-dependent branch: both match slots are written for
-  // every entry and the cursor advances by the number that count (0, 1 or 2). Whether an entry is taken
-  // (its cell in the mask, another drone or the same one) is random here, and a branch would mispredict.
+  // The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). A block's
+  // entries are a contiguous run read front to back, in chunks of 64: first the hit bits, with no branch and
+  // no store (the trip count is known before the loop starts); then one iteration per hit. A branch per
+  // entry on whether it is taken would mispredict on this data, and writing match slots for every entry
+  // costs stores for entries mostly not taken (at the paper's density a probe reads ~128 entries for ~15
+  // hits).
   template <bool kMirrored, bool kDistinctNames>
-  static void scan_fast(MatchBuffer& batch, const Orientation& o, const Event& me, std::uint64_t my_seq,
+  static void scan_fast(MatchBuffer& batch, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon,
                         const WindowStore& other, const BlockProbe* probe, const BlockProbe* last, const std::int32_t b[3],
                         std::uint64_t block) {
     const Event* const events = other.events_data();
+    const BlockEntry* const all = other.entries();
+    const std::uint32_t* const start = other.block_start();
     const std::uint64_t ring = other.mask();
     const NameId my_name = me.name;
     const std::uint64_t skip_self = o.skip_self ? 1u : 0u;
@@ -898,24 +935,19 @@ struct CepStage::Impl {
           static_cast<std::uint32_t>(b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
         continue;  // beyond the zone
       }
-      const Bucket& bucket = other.bucket(static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta));
-      const BlockEntry* const entries = bucket.begin();
-      const std::size_t n = bucket.size();
+      const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta);
+      const BlockEntry* const entries = all + start[nb];
+      const std::size_t n = start[nb + 1] - start[nb];
       const std::uint64_t mask = probe->mask;
       Match* out = batch.reserve_more(2 * n);
-      // In chunks of 64 entries: first the hit bits, with no branch and no store (the loop's trip count is
-      // the bucket's size, known before it starts); then one iteration per hit. A branch per entry on
-      // whether it is taken would mispredict on this data, and writing match slots for every entry costs
-      // stores for entries that are mostly not taken (at the paper's density a probe reads ~128 entries for
-      // ~15 hits).
       for (std::size_t chunk = 0; chunk < n; chunk += 64) {
         const std::size_t count = std::min<std::size_t>(64, n - chunk);
         const BlockEntry* const e = entries + chunk;
         std::uint64_t hits = 0;
         for (std::size_t i = 0; i < count; ++i) {
-          std::uint64_t take = (mask >> e[i].cell) & 1u;
+          std::uint64_t take = (mask >> e[i].cell) & static_cast<std::uint64_t>(e[i].seq < horizon);
           if (kDistinctNames) take &= static_cast<std::uint64_t>(e[i].name != my_name);
-          hits |= take << i;
+          hits |= (take & 1u) << i;
         }
         for (; hits != 0; hits &= hits - 1) {
           const BlockEntry& cand = e[std::countr_zero(hits)];
@@ -935,7 +967,7 @@ struct CepStage::Impl {
     }
   }
 
-  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq) {
+  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon) {
     const WindowStore& other = *stores[o.other_store];
     const Zone& z = config.zone;
     const std::int32_t b[3] = {(me.x - z.x0) >> kBlockShift, (me.y - z.y0) >> kBlockShift, (me.z - z.z0) >> kBlockShift};
@@ -943,36 +975,40 @@ struct CepStage::Impl {
     const std::uint32_t p = other.cell_in_block(me);
     const BlockProbe* first = o.probes.data() + o.probe_start[p];
     const BlockProbe* last = o.probes.data() + o.probe_start[p + 1];
-    if (c.residual_is_distinct_names || c.residual.empty()) {
+    if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
       const bool names = c.residual_is_distinct_names;
       if (o.mirrored) {
-        names ? scan_fast<true, true>(c.batch, o, me, my_seq, other, first, last, b, block)
-              : scan_fast<true, false>(c.batch, o, me, my_seq, other, first, last, b, block);
+        names ? scan_fast<true, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block)
+              : scan_fast<true, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block);
       } else {
-        names ? scan_fast<false, true>(c.batch, o, me, my_seq, other, first, last, b, block)
-              : scan_fast<false, false>(c.batch, o, me, my_seq, other, first, last, b, block);
+        names ? scan_fast<false, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block)
+              : scan_fast<false, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block);
       }
       return;
     }
     const BlockGrid& g = other.grid();
+    const BlockEntry* const all = other.entries();
+    const std::uint32_t* const start = other.block_start();
     for (const BlockProbe* probe = first; probe != last; ++probe) {
       if (static_cast<std::uint32_t>(b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
           static_cast<std::uint32_t>(b[1] + probe->dby) >= static_cast<std::uint32_t>(g.by) ||
           static_cast<std::uint32_t>(b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
         continue;
       }
-      const Bucket& bucket = other.bucket(static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta));
-      for (const BlockEntry* it = bucket.begin(); it != bucket.end(); ++it) {
-        if ((probe->mask >> it->cell) & 1u) consider(c, o, me, other, *it, it->seq == my_seq);
+      const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta);
+      for (const BlockEntry* it = all + start[nb]; it != all + start[nb + 1]; ++it) {
+        if (!((probe->mask >> it->cell) & 1u) || it->seq >= horizon) continue;
+        if (other.unique() && other.replaced_by(it->seq) < horizon) continue;  // replaced before I arrived
+        consider(c, o, me, other, *it, it->seq == my_seq);
       }
     }
   }
 
-  void probe_general(CompiledQuery& c, const Orientation& o, const Event& me) {
+  void probe_general(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon) {
     const WindowStore& other = *stores[o.other_store];
-    for (std::uint64_t s = other.tail(); s < other.head(); ++s) {
-      const Meta& cand = other.meta(s);
-      if (cand.tick == kReplaced || (o.skip_self && cand.name == me.name && cand.tick == me.tick)) continue;
+    for (std::uint64_t s = other.tail(); s < horizon; ++s) {
+      if (other.unique() && other.replaced_by(s) < horizon) continue;  // replaced before I arrived
+      if (o.skip_self && s == my_seq) continue;
       const Event* tuple[2] = {o.arrive == 0 ? &me : &other.event(s), o.arrive == 0 ? &other.event(s) : &me};
       if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({tuple[0], tuple[1]});
     }
