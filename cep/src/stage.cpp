@@ -937,7 +937,10 @@ struct CepStage::Impl {
       }
       const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta);
       const BlockEntry* const entries = all + start[nb];
-      const std::size_t n = start[nb + 1] - start[nb];
+      std::size_t n = start[nb + 1] - start[nb];
+      // A block's entries are in seq order, so those that arrived after me (this tick's, later in the
+      // processing order) are a suffix: cut it, and the loop below needs no per-entry seq test.
+      while (n > 0 && entries[n - 1].seq >= horizon) --n;
       const std::uint64_t mask = probe->mask;
       Match* out = batch.reserve_more(2 * n);
       for (std::size_t chunk = 0; chunk < n; chunk += 64) {
@@ -945,7 +948,7 @@ struct CepStage::Impl {
         const BlockEntry* const e = entries + chunk;
         std::uint64_t hits = 0;
         for (std::size_t i = 0; i < count; ++i) {
-          std::uint64_t take = (mask >> e[i].cell) & static_cast<std::uint64_t>(e[i].seq < horizon);
+          std::uint64_t take = mask >> e[i].cell;
           if (kDistinctNames) take &= static_cast<std::uint64_t>(e[i].name != my_name);
           hits |= (take & 1u) << i;
         }
