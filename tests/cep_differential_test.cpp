@@ -41,7 +41,7 @@ const char* const kQueries[] = {
 };
 
 struct World {
-  Zone zone{8, 8, 4};
+  Zone zone;
   std::vector<std::array<int, 3>> drones, birds, statics;
 };
 
@@ -50,8 +50,9 @@ std::vector<Event> random_tick(World& w, Tick t, std::mt19937_64& rng) {
   auto step = [&](std::array<int, 3>& p) {
     const int axis = static_cast<int>(rng() % 3);
     const int dir = rng() % 2 ? 1 : -1;
-    const int limit = axis == 0 ? w.zone.x : axis == 1 ? w.zone.y : w.zone.z;
-    p[static_cast<std::size_t>(axis)] = std::clamp(p[static_cast<std::size_t>(axis)] + dir, 0, limit - 1);
+    const int low = axis == 0 ? w.zone.x0 : axis == 1 ? w.zone.y0 : w.zone.z0;
+    const int side = axis == 0 ? w.zone.x : axis == 1 ? w.zone.y : w.zone.z;
+    p[static_cast<std::size_t>(axis)] = std::clamp(p[static_cast<std::size_t>(axis)] + dir, low, low + side - 1);
   };
   for (std::size_t d = 0; d < w.drones.size(); ++d) {
     if (rng() % 3 != 0) step(w.drones[d]);
@@ -78,20 +79,38 @@ std::vector<Event> random_tick(World& w, Tick t, std::mt19937_64& rng) {
   }
   if (t > 0 && rng() % 3 == 0) out.push_back(Event::of(DroneLocEvent{0, 1, 1, 1, 0}, t - 1));
   if (rng() % 4 == 0) out.push_back(Event::of(DroneLocEvent{static_cast<NameId>(w.drones.size()), 3, 3, 1, 0}, t + 1 + static_cast<Tick>(rng() % 3)));
-  if (rng() % 4 == 0) out.push_back(Event::of(MObsEvent{99, w.zone.x, 0, 0, 0}, t));
+  if (rng() % 4 == 0) out.push_back(Event::of(MObsEvent{99, w.zone.x0 + w.zone.x, w.zone.y0, w.zone.z0, 0}, t));
   std::shuffle(out.begin(), out.end(), rng);  // the queue gives no global order
   return out;
 }
 
-void run_differential(const std::string& epl, std::uint64_t seed) {
+// One world: a zone and how many entities fly in it.
+struct Setup {
+  Zone zone;
+  int drones, birds, statics;
+};
+// A small zone (every entity near every other, 2x2x1 index blocks) and a larger one whose corner is not
+// at the origin and whose sides are not multiples of the 4-cell index blocks (partial blocks, probes
+// across block boundaries and the zone's edges).
+constexpr Setup kSmall{{8, 8, 4, 0, 0, 0}, 14, 5, 10};
+constexpr Setup kLarge{{13, 11, 9, -2, -1, 3}, 45, 15, 30};
+
+void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, bool simd) {
   SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   SCOPED_TRACE(epl);
+  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : "large zone") + (simd ? ", AVX2 scan if the CPU has it" : ", portable scan"));
   std::mt19937_64 rng(seed);
   World w;
-  for (int d = 0; d < 14; ++d) w.drones.push_back({int(rng() % 8), int(rng() % 8), int(rng() % 4)});
-  for (int b = 0; b < 5; ++b) w.birds.push_back({int(rng() % 8), int(rng() % 8), int(rng() % 4)});
-  for (int s = 0; s < 10; ++s) w.statics.push_back({int(rng() % 8), int(rng() % 8), int(rng() % 4)});
-  const StageConfig config{w.zone, 50, 4096};
+  w.zone = setup.zone;
+  const Zone& z = setup.zone;
+  auto random_cell = [&] {
+    return std::array<int, 3>{z.x0 + int(rng() % unsigned(z.x)), z.y0 + int(rng() % unsigned(z.y)), z.z0 + int(rng() % unsigned(z.z))};
+  };
+  for (int d = 0; d < setup.drones; ++d) w.drones.push_back(random_cell());
+  for (int b = 0; b < setup.birds; ++b) w.birds.push_back(random_cell());
+  for (int s = 0; s < setup.statics; ++s) w.statics.push_back(random_cell());
+  StageConfig config{w.zone, 50, 4096};
+  config.simd = simd;
   CepStage stage(config);
   ReferenceEvaluator reference(config, parse_epl(epl));
   std::vector<MatchKey> fast;
@@ -127,7 +146,12 @@ TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
     if (q) queries.emplace_back(q);
   }
   for (std::size_t i = 0; i < queries.size(); ++i) {
-    for (std::uint64_t run = 0; run < 3; ++run) run_differential(queries[i], base + 1000 * i + run);
+    for (std::uint64_t run = 0; run < 2; ++run) {
+      for (bool simd : {true, false}) {
+        run_differential(queries[i], base + 1000 * i + run, kSmall, simd);
+        if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, simd);
+      }
+    }
   }
 }
 

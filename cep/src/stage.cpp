@@ -10,6 +10,13 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SWARMGRID_CEP_X86_SIMD 1
+#include <immintrin.h>
+#else
+#define SWARMGRID_CEP_X86_SIMD 0
+#endif
+
 #include "paper_queries.hpp"  // generated from cep/queries/*.epl
 
 namespace swarmgrid::cep {
@@ -74,12 +81,51 @@ struct Meta {
 constexpr std::int32_t kBlockSide = 4;
 constexpr std::int32_t kBlockShift = 2;
 
+// An entry of the index, as its three columns hold it.
 struct BlockEntry {
   std::uint64_t seq;
   NameId name;
-  std::uint32_t cell;  // within the block: lx + 4 * (ly + 4 * lz)
+  std::uint8_t cell;  // within the block: lx + 4 * (ly + 4 * lz)
 };
-static_assert(sizeof(BlockEntry) == 16);
+
+// The index's entries as columns (13 bytes an entry), so that a probe's scan reads only the cells and the
+// names, 8 at a time with AVX2, and the seqs of the hits. kPad elements past the end stay readable, for
+// the vector loads that run over the end of the last block's run.
+class IndexColumns {
+ public:
+  static constexpr std::size_t kPad = 8;
+  std::size_t size() const noexcept { return size_; }
+  void resize(std::size_t n) {
+    size_ = n;
+    seq_.resize(n + kPad, 0);
+    name_.resize(n + kPad, 0);
+    cell_.resize(n + kPad, 0);
+  }
+  void set(std::size_t i, const BlockEntry& e) noexcept {
+    seq_[i] = e.seq;
+    name_[i] = e.name;
+    cell_[i] = e.cell;
+  }
+  BlockEntry get(std::size_t i) const noexcept { return {seq_[i], name_[i], cell_[i]}; }
+  const std::uint64_t* seq() const noexcept { return seq_.data(); }
+  const NameId* name() const noexcept { return name_.data(); }
+  const std::uint8_t* cell() const noexcept { return cell_.data(); }
+  std::uint64_t* seq() noexcept { return seq_.data(); }
+  NameId* name() noexcept { return name_.data(); }
+  std::uint8_t* cell() noexcept { return cell_.data(); }
+  void swap(IndexColumns& o) noexcept {
+    std::swap(size_, o.size_);
+    seq_.swap(o.seq_);
+    name_.swap(o.name_);
+    cell_.swap(o.cell_);
+  }
+
+ private:
+  std::size_t size_ = 0;
+  std::vector<std::uint64_t> seq_;
+  std::vector<NameId> name_;
+  std::vector<std::uint8_t> cell_;
+};
 
 struct BlockGrid {
   std::int32_t bx = 1, by = 1, bz = 1;  // blocks per axis
@@ -114,7 +160,7 @@ class WindowStore {
   std::uint64_t mask() const noexcept { return mask_; }
   bool spatial() const noexcept { return !block_start_.empty(); }
   const BlockGrid& grid() const noexcept { return grid_; }
-  const BlockEntry* entries() const noexcept { return entries_.data(); }
+  const IndexColumns& entries() const noexcept { return entries_; }
   const std::uint32_t* block_start() const noexcept { return block_start_.data(); }
 
   void make_spatial() {
@@ -197,35 +243,43 @@ class WindowStore {
     }
     const std::uint64_t blocks = grid_.blocks();
     next_.resize(entries_.size() + (head_ - tick_first_));
-    BlockEntry* out = next_.data();
-    const BlockEntry* in = entries_.data();
+    const std::uint64_t* const in_seq = entries_.seq();
+    const NameId* const in_name = entries_.name();
+    const std::uint8_t* const in_cell = entries_.cell();
+    std::uint64_t* const out_seq = next_.seq();
+    NameId* const out_name = next_.name();
+    std::uint8_t* const out_cell = next_.cell();
+    std::size_t in = 0, out = 0;
     std::uint64_t fresh = tick_first_;
     const std::uint64_t tail = tail_;
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
     for (std::uint64_t b = 0; b < blocks; ++b) {
-      const BlockEntry* const end = entries_.data() + block_start_[b + 1];
-      block_start_[b] = static_cast<std::uint32_t>(out - next_.data());
+      const std::size_t end = block_start_[b + 1];
+      block_start_[b] = static_cast<std::uint32_t>(out);
       // Survivors, without a data-dependent branch: every entry is copied and the cursor advances if it is
       // still in the window (time: seq >= tail; unique: not replaced before this tick).
       for (; in != end; ++in) {
-        *out = *in;
-        bool keep = in->seq >= tail;
-        if (unique_window) keep = keep && replaced_by_[in->seq & mask_] >= first;
+        out_seq[out] = in_seq[in];
+        out_name[out] = in_name[in];
+        out_cell[out] = in_cell[in];
+        bool keep = in_seq[in] >= tail;
+        if (unique_window) keep = keep && replaced_by_[in_seq[in] & mask_] >= first;
         out += keep ? 1 : 0;
       }
-      for (; fresh < head_ && block_of(events_[fresh & mask_]) == b; ++fresh) *out++ = entry_of(fresh);
+      for (; fresh < head_ && block_of(events_[fresh & mask_]) == b; ++fresh) next_.set(out++, entry_of(fresh));
     }
     assert(fresh == head_);
-    block_start_[blocks] = static_cast<std::uint32_t>(out - next_.data());
-    next_.resize(static_cast<std::size_t>(out - next_.data()));
+    if (out > std::numeric_limits<std::uint32_t>::max()) throw std::length_error("CEP stage: a window's index exceeds 2^32 events");
+    block_start_[blocks] = static_cast<std::uint32_t>(out);
+    next_.resize(out);
     entries_.swap(next_);
   }
 
  private:
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
     const Event& e = events_[seq & mask_];
-    return BlockEntry{seq, e.name, cell_in_block(e)};
+    return BlockEntry{seq, e.name, static_cast<std::uint8_t>(cell_in_block(e))};
   }
 
   // The index from the ring's events in [tail, head) that are live or replaced this tick (a counting
@@ -242,7 +296,7 @@ class WindowStore {
     entries_.resize(block_start_[blocks]);
     std::vector<std::uint32_t> fill(block_start_.begin(), block_start_.end() - 1);
     for (std::uint64_t s = tail_; s < head_; ++s) {
-      if (visible(s)) entries_[fill[block_of(event(s))]++] = entry_of(s);
+      if (visible(s)) entries_.set(fill[block_of(event(s))]++, entry_of(s));
     }
   }
 
@@ -309,7 +363,7 @@ class WindowStore {
   std::uint64_t tick_first_ = 0;
   std::size_t live_ = 0;
   std::vector<std::uint32_t> block_start_;      // spatial only: blocks + 1 offsets into entries_
-  std::vector<BlockEntry> entries_, next_;      // spatial only: the index, and the rebuild's target
+  IndexColumns entries_, next_;                 // spatial only: the index, and the rebuild's target
   bool rebuild_from_ring_pending_ = false;
   std::vector<std::uint64_t> latest_by_name_;   // unique by a name: seq + 1 per name id
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
@@ -538,6 +592,63 @@ int stream_order(StreamType s) {
   return 3;
 }
 
+// Hit bits of one run of index entries (count <= 64): bit i is set iff cell[i] is in mask and, with
+// kDistinct, name[i] != my_name. The portable loop, and an AVX2 one (8 entries a step: the 64-bit mask as
+// two 32-bit halves shifted by each lane's cell; a count of 32 or more shifts a lane to 0), chosen at run
+// time by the CPU (StageConfig::simd). Both may read up to 7 entries past the run (IndexColumns::kPad).
+template <bool kDistinct>
+std::uint64_t hit_bits_portable(const std::uint8_t* cell, const NameId* name, std::size_t count, std::uint64_t mask,
+                                NameId my_name) noexcept {
+  std::uint64_t hits = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    std::uint64_t take = mask >> cell[i];
+    if (kDistinct) take &= static_cast<std::uint64_t>(name[i] != my_name);
+    hits |= (take & 1u) << i;
+  }
+  return hits;
+}
+
+#if SWARMGRID_CEP_X86_SIMD
+template <bool kDistinct>
+__attribute__((target("avx2"))) std::uint64_t hit_bits_avx2(const std::uint8_t* cell, const NameId* name, std::size_t count,
+                                                            std::uint64_t mask, NameId my_name) noexcept {
+  const __m256i lo = _mm256_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(mask)));
+  const __m256i hi = _mm256_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(mask >> 32)));
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256i k32 = _mm256_set1_epi32(32);
+  const __m256i me = _mm256_set1_epi32(static_cast<int>(my_name));
+  std::uint64_t hits = 0;
+  for (std::size_t i = 0; i < count; i += 8) {
+    const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cell + i)));
+    const __m256i bits = _mm256_or_si256(_mm256_srlv_epi32(lo, c), _mm256_srlv_epi32(hi, _mm256_sub_epi32(c, k32)));
+    __m256i take = _mm256_cmpeq_epi32(_mm256_and_si256(bits, one), one);
+    if (kDistinct) {
+      const __m256i n = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name + i));
+      take = _mm256_andnot_si256(_mm256_cmpeq_epi32(n, me), take);
+    }
+    hits |= static_cast<std::uint64_t>(static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(take)))) << i;
+  }
+  return count >= 64 ? hits : hits & ((std::uint64_t{1} << count) - 1);
+}
+#endif
+
+template <bool kDistinct>
+inline std::uint64_t hit_bits(const std::uint8_t* cell, const NameId* name, std::size_t count, std::uint64_t mask, NameId my_name,
+                              [[maybe_unused]] bool simd) noexcept {
+#if SWARMGRID_CEP_X86_SIMD
+  if (simd) return hit_bits_avx2<kDistinct>(cell, name, count, mask, my_name);
+#endif
+  return hit_bits_portable<kDistinct>(cell, name, count, mask, my_name);
+}
+
+bool cpu_has_avx2() noexcept {
+#if SWARMGRID_CEP_X86_SIMD
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
 }  // namespace
 
 struct CepStage::Impl {
@@ -565,7 +676,9 @@ struct CepStage::Impl {
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
   std::optional<Tick> last_tick;
 
-  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity) {
+  bool simd = false;  // the AVX2 scan (StageConfig::simd and the CPU has it)
+
+  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), simd(c.simd && cpu_has_avx2()) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
       throw std::invalid_argument("CEP stage: every side of the zone must be at least 1 cell");
     }
@@ -912,17 +1025,19 @@ struct CepStage::Impl {
   }
 
   // The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). A block's
-  // entries are a contiguous run read front to back, in chunks of 64: first the hit bits, with no branch and
-  // no store (the trip count is known before the loop starts); then one iteration per hit. A branch per
-  // entry on whether it is taken would mispredict on this data, and writing match slots for every entry
-  // costs stores for entries mostly not taken (at the paper's density a probe reads ~128 entries for ~15
-  // hits).
+  // entries are a contiguous run, read in chunks of 64: first the hit bits (hit_bits: no branch, no store,
+  // 8 entries per step with AVX2), then one iteration per hit. A branch per entry on whether it is taken
+  // would mispredict on this data, and writing match slots for every entry costs stores for entries mostly
+  // not taken (at the paper's density a probe reads ~128 entries for ~15 hits).
   template <bool kMirrored, bool kDistinctNames>
   static void scan_fast(MatchBuffer& batch, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon,
                         const WindowStore& other, const BlockProbe* probe, const BlockProbe* last, const std::int32_t b[3],
-                        std::uint64_t block) {
+                        std::uint64_t block, bool simd) {
     const Event* const events = other.events_data();
-    const BlockEntry* const all = other.entries();
+    const IndexColumns& all = other.entries();
+    const std::uint64_t* const seqs = all.seq();
+    const NameId* const names = all.name();
+    const std::uint8_t* const cells = all.cell();
     const std::uint32_t* const start = other.block_start();
     const std::uint64_t ring = other.mask();
     const NameId my_name = me.name;
@@ -936,26 +1051,20 @@ struct CepStage::Impl {
         continue;  // beyond the zone
       }
       const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta);
-      const BlockEntry* const entries = all + start[nb];
-      std::size_t n = start[nb + 1] - start[nb];
+      const std::size_t first = start[nb];
+      std::size_t end = start[nb + 1];
       // A block's entries are in seq order, so those that arrived after me (this tick's, later in the
-      // processing order) are a suffix: cut it, and the loop below needs no per-entry seq test.
-      while (n > 0 && entries[n - 1].seq >= horizon) --n;
+      // processing order) are a suffix: cut it, and the scan needs no per-entry seq test.
+      while (end > first && seqs[end - 1] >= horizon) --end;
       const std::uint64_t mask = probe->mask;
-      Match* out = batch.reserve_more(2 * n);
-      for (std::size_t chunk = 0; chunk < n; chunk += 64) {
-        const std::size_t count = std::min<std::size_t>(64, n - chunk);
-        const BlockEntry* const e = entries + chunk;
-        std::uint64_t hits = 0;
-        for (std::size_t i = 0; i < count; ++i) {
-          std::uint64_t take = mask >> e[i].cell;
-          if (kDistinctNames) take &= static_cast<std::uint64_t>(e[i].name != my_name);
-          hits |= (take & 1u) << i;
-        }
+      Match* out = batch.reserve_more(2 * (end - first));
+      for (std::size_t chunk = first; chunk < end; chunk += 64) {
+        const std::size_t count = std::min<std::size_t>(64, end - chunk);
+        std::uint64_t hits = hit_bits<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name, simd);
         for (; hits != 0; hits &= hits - 1) {
-          const BlockEntry& cand = e[std::countr_zero(hits)];
-          const auto itself = static_cast<std::uint64_t>(cand.seq == my_seq);
-          const Event* found = events + (cand.seq & ring);  // its address; the event itself is read by the sink, if at all
+          const std::uint64_t seq = seqs[chunk + static_cast<std::size_t>(std::countr_zero(hits))];
+          const auto itself = static_cast<std::uint64_t>(seq == my_seq);
+          const Event* found = events + (seq & ring);  // its address; the event itself is read by the sink, if at all
           if (kMirrored) {
             out[0] = {&me, found};
             out[1] = {found, &me};
@@ -981,16 +1090,16 @@ struct CepStage::Impl {
     if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
       const bool names = c.residual_is_distinct_names;
       if (o.mirrored) {
-        names ? scan_fast<true, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block)
-              : scan_fast<true, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block);
+        names ? scan_fast<true, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd)
+              : scan_fast<true, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd);
       } else {
-        names ? scan_fast<false, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block)
-              : scan_fast<false, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block);
+        names ? scan_fast<false, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd)
+              : scan_fast<false, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd);
       }
       return;
     }
     const BlockGrid& g = other.grid();
-    const BlockEntry* const all = other.entries();
+    const IndexColumns& all = other.entries();
     const std::uint32_t* const start = other.block_start();
     for (const BlockProbe* probe = first; probe != last; ++probe) {
       if (static_cast<std::uint32_t>(b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
@@ -999,10 +1108,11 @@ struct CepStage::Impl {
         continue;
       }
       const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta);
-      for (const BlockEntry* it = all + start[nb]; it != all + start[nb + 1]; ++it) {
-        if (!((probe->mask >> it->cell) & 1u) || it->seq >= horizon) continue;
-        if (other.unique() && other.replaced_by(it->seq) < horizon) continue;  // replaced before I arrived
-        consider(c, o, me, other, *it, it->seq == my_seq);
+      for (std::size_t i = start[nb]; i < start[nb + 1]; ++i) {
+        const BlockEntry cand = all.get(i);
+        if (!((probe->mask >> cand.cell) & 1u) || cand.seq >= horizon) continue;
+        if (other.unique() && other.replaced_by(cand.seq) < horizon) continue;  // replaced before I arrived
+        consider(c, o, me, other, cand, cand.seq == my_seq);
       }
     }
   }

@@ -79,6 +79,9 @@ struct StageConfig {
   Zone zone;
   std::int64_t tick_ms = 50;           // the paper's time interval
   std::size_t queue_capacity = 1u << 22;
+  // Scan the spatial index with AVX2 where the CPU has it (checked at run time); false forces the portable
+  // loop. The matches are the same either way (tests/cep_differential_test.cpp runs both).
+  bool simd = true;
 };
 
 struct StageCounters {
