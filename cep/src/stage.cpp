@@ -597,7 +597,7 @@ int stream_order(StreamType s) {
 // two 32-bit halves shifted by each lane's cell; a count of 32 or more shifts a lane to 0), chosen at run
 // time by the CPU (StageConfig::simd). Both may read up to 7 entries past the run (IndexColumns::kPad).
 template <bool kDistinct>
-std::uint64_t hit_bits_portable(const std::uint8_t* cell, const NameId* name, std::size_t count, std::uint64_t mask,
+[[gnu::always_inline]] inline std::uint64_t hit_bits_portable(const std::uint8_t* cell, const NameId* name, std::size_t count, std::uint64_t mask,
                                 NameId my_name) noexcept {
   std::uint64_t hits = 0;
   for (std::size_t i = 0; i < count; ++i) {
@@ -632,13 +632,101 @@ __attribute__((target("avx2"))) std::uint64_t hit_bits_avx2(const std::uint8_t* 
 }
 #endif
 
-template <bool kDistinct>
-inline std::uint64_t hit_bits(const std::uint8_t* cell, const NameId* name, std::size_t count, std::uint64_t mask, NameId my_name,
-                              [[maybe_unused]] bool simd) noexcept {
+
+// The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). A block's
+// entries are a contiguous run, read in chunks of 64: first the hit bits (no branch, no store, 8 entries a
+// step with AVX2), then one iteration per hit. A branch per entry on whether it is taken would mispredict
+// on this data, and writing match slots for every entry costs stores for entries mostly not taken (at the
+// paper's density a probe reads ~128 entries for ~15 hits). Whether a hit arrived before me (seq <
+// horizon: only this tick's later arrivals do not) is folded into the cursor's advance, not branched on.
+// Compiled twice: with the portable hit-bit loop inlined, and calling the AVX2 kernel.
+struct ScanArgs {
+  MatchBuffer* batch;
+  const Orientation* o;
+  const Event* me;
+  std::uint64_t my_seq, horizon;
+  const WindowStore* other;
+  const BlockProbe *probe, *last;
+  std::int32_t b[3];
+  std::uint64_t block;
+};
+
+template <bool kMirrored, bool kDistinctNames, bool kSimd>
+[[gnu::always_inline]] inline void scan_blocks(const ScanArgs& a) {
+  MatchBuffer& batch = *a.batch;
+  const WindowStore& other = *a.other;
+  const Event& me = *a.me;
+  const Event* const events = other.events_data();
+  const IndexColumns& all = other.entries();
+  const std::uint64_t* const seqs = all.seq();
+  const NameId* const names = all.name();
+  const std::uint8_t* const cells = all.cell();
+  const std::uint32_t* const start = other.block_start();
+  const std::uint64_t ring = other.mask();
+  const NameId my_name = me.name;
+  const std::uint64_t my_seq = a.my_seq, horizon = a.horizon;
+  const std::uint64_t skip_self = a.o->skip_self ? 1u : 0u;
+  const bool arrive_first = a.o->arrive == 0;
+  const BlockGrid& g = other.grid();
+  for (const BlockProbe* probe = a.probe; probe != a.last; ++probe) {
+    if (static_cast<std::uint32_t>(a.b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
+        static_cast<std::uint32_t>(a.b[1] + probe->dby) >= static_cast<std::uint32_t>(g.by) ||
+        static_cast<std::uint32_t>(a.b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
+      continue;  // beyond the zone
+    }
+    const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(a.block) + probe->delta);
+    const std::size_t first = start[nb], end = start[nb + 1];
+    const std::uint64_t mask = probe->mask;
+    Match* out = batch.reserve_more(2 * (end - first));
+    for (std::size_t chunk = first; chunk < end; chunk += 64) {
+      const std::size_t count = std::min<std::size_t>(64, end - chunk);
+      std::uint64_t hits;
 #if SWARMGRID_CEP_X86_SIMD
-  if (simd) return hit_bits_avx2<kDistinct>(cell, name, count, mask, my_name);
+      if constexpr (kSimd) {
+        hits = hit_bits_avx2<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name);
+      } else {
+        hits = hit_bits_portable<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name);
+      }
+#else
+      hits = hit_bits_portable<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name);
 #endif
-  return hit_bits_portable<kDistinct>(cell, name, count, mask, my_name);
+      for (; hits != 0; hits &= hits - 1) {
+        const std::uint64_t seq = seqs[chunk + static_cast<std::size_t>(std::countr_zero(hits))];
+        const auto before = static_cast<std::uint64_t>(seq < horizon);  // arrived before me, or is me
+        const auto itself = static_cast<std::uint64_t>(seq == my_seq);
+        const Event* found = events + (seq & ring);  // its address; the event itself is read by the sink, if at all
+        if (kMirrored) {
+          out[0] = {&me, found};
+          out[1] = {found, &me};
+          out += before * (2 - itself);  // (e, e) once
+        } else {
+          out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
+          out += before * (1 - (skip_self & itself));
+        }
+      }
+    }
+    batch.commit(out);
+  }
+}
+
+template <bool kMirrored, bool kDistinctNames>
+void scan_blocks_portable(const ScanArgs& a) {
+  scan_blocks<kMirrored, kDistinctNames, false>(a);
+}
+
+#if SWARMGRID_CEP_X86_SIMD
+template <bool kMirrored, bool kDistinctNames>
+__attribute__((target("avx2"))) void scan_blocks_avx2(const ScanArgs& a) {
+  scan_blocks<kMirrored, kDistinctNames, true>(a);
+}
+#endif
+
+template <bool kMirrored, bool kDistinctNames>
+void scan_fast(const ScanArgs& a, [[maybe_unused]] bool simd) {
+#if SWARMGRID_CEP_X86_SIMD
+  if (simd) return scan_blocks_avx2<kMirrored, kDistinctNames>(a);
+#endif
+  scan_blocks_portable<kMirrored, kDistinctNames>(a);
 }
 
 bool cpu_has_avx2() noexcept {
@@ -1024,61 +1112,6 @@ struct CepStage::Impl {
     }
   }
 
-  // The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). A block's
-  // entries are a contiguous run, read in chunks of 64: first the hit bits (hit_bits: no branch, no store,
-  // 8 entries per step with AVX2), then one iteration per hit. A branch per entry on whether it is taken
-  // would mispredict on this data, and writing match slots for every entry costs stores for entries mostly
-  // not taken (at the paper's density a probe reads ~128 entries for ~15 hits).
-  template <bool kMirrored, bool kDistinctNames>
-  static void scan_fast(MatchBuffer& batch, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon,
-                        const WindowStore& other, const BlockProbe* probe, const BlockProbe* last, const std::int32_t b[3],
-                        std::uint64_t block, bool simd) {
-    const Event* const events = other.events_data();
-    const IndexColumns& all = other.entries();
-    const std::uint64_t* const seqs = all.seq();
-    const NameId* const names = all.name();
-    const std::uint8_t* const cells = all.cell();
-    const std::uint32_t* const start = other.block_start();
-    const std::uint64_t ring = other.mask();
-    const NameId my_name = me.name;
-    const std::uint64_t skip_self = o.skip_self ? 1u : 0u;
-    const bool arrive_first = o.arrive == 0;
-    const BlockGrid& g = other.grid();
-    for (; probe != last; ++probe) {
-      if (static_cast<std::uint32_t>(b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
-          static_cast<std::uint32_t>(b[1] + probe->dby) >= static_cast<std::uint32_t>(g.by) ||
-          static_cast<std::uint32_t>(b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
-        continue;  // beyond the zone
-      }
-      const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta);
-      const std::size_t first = start[nb];
-      std::size_t end = start[nb + 1];
-      // A block's entries are in seq order, so those that arrived after me (this tick's, later in the
-      // processing order) are a suffix: cut it, and the scan needs no per-entry seq test.
-      while (end > first && seqs[end - 1] >= horizon) --end;
-      const std::uint64_t mask = probe->mask;
-      Match* out = batch.reserve_more(2 * (end - first));
-      for (std::size_t chunk = first; chunk < end; chunk += 64) {
-        const std::size_t count = std::min<std::size_t>(64, end - chunk);
-        std::uint64_t hits = hit_bits<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name, simd);
-        for (; hits != 0; hits &= hits - 1) {
-          const std::uint64_t seq = seqs[chunk + static_cast<std::size_t>(std::countr_zero(hits))];
-          const auto itself = static_cast<std::uint64_t>(seq == my_seq);
-          const Event* found = events + (seq & ring);  // its address; the event itself is read by the sink, if at all
-          if (kMirrored) {
-            out[0] = {&me, found};
-            out[1] = {found, &me};
-            out += 2 - itself;  // (e, e) once
-          } else {
-            out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
-            out += 1 - (skip_self & itself);
-          }
-        }
-      }
-      batch.commit(out);
-    }
-  }
-
   void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon) {
     const WindowStore& other = *stores[o.other_store];
     const Zone& z = config.zone;
@@ -1089,12 +1122,11 @@ struct CepStage::Impl {
     const BlockProbe* last = o.probes.data() + o.probe_start[p + 1];
     if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
       const bool names = c.residual_is_distinct_names;
+      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, {b[0], b[1], b[2]}, block};
       if (o.mirrored) {
-        names ? scan_fast<true, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd)
-              : scan_fast<true, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd);
+        names ? scan_fast<true, true>(args, simd) : scan_fast<true, false>(args, simd);
       } else {
-        names ? scan_fast<false, true>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd)
-              : scan_fast<false, false>(c.batch, o, me, my_seq, horizon, other, first, last, b, block, simd);
+        names ? scan_fast<false, true>(args, simd) : scan_fast<false, false>(args, simd);
       }
       return;
     }
