@@ -270,7 +270,9 @@ class WindowStore {
       for (; fresh < head_ && block_of(events_[fresh & mask_]) == b; ++fresh) next_.set(out++, entry_of(fresh));
     }
     assert(fresh == head_);
-    if (out > std::numeric_limits<std::uint32_t>::max()) throw std::length_error("CEP stage: a window's index exceeds 2^32 events");
+    if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+      throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
+    }
     block_start_[blocks] = static_cast<std::uint32_t>(out);
     next_.resize(out);
     entries_.swap(next_);
@@ -369,12 +371,15 @@ class WindowStore {
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
 
-// What one orientation probes from an arriving event at one position within its block: a neighbouring
-// block (as a block offset) and the 64-bit mask of that block's cells that the query's offsets reach.
-struct BlockProbe {
-  std::int32_t dbx, dby, dbz;
-  std::int64_t delta;   // dbx + BX * (dby + BY * dbz)
-  std::uint64_t mask;   // bit k: cell k of that block is at a kept offset from the arriving event
+// What one orientation probes from an arriving event at one position within its block: a row of up to
+// kRowBlocks neighbouring blocks along x (contiguous in the index, so one run of entries), as the block
+// offset of its first block, and per block the 64-bit mask of that block's cells the query's offsets reach.
+constexpr std::int32_t kRowBlocks = 4;
+struct RowProbe {
+  std::int32_t dbx, dby, dbz;  // the first block's offset
+  std::int32_t len;            // blocks dbx .. dbx + len - 1
+  std::int64_t delta;          // dbx + BX * (dby + BY * dbz)
+  std::uint64_t mask[kRowBlocks];  // per block of the row, bit k: cell k is at a kept offset from the arrival
 };
 
 // One way an arriving event takes part in a query: it fills position `arrive` (0 = first stream item,
@@ -387,9 +392,9 @@ struct Orientation {
   // the same candidates, so one probe emits (e, f) and (f, e), and (e, e) once.
   bool mirrored = false;
   std::size_t offsets = 0;  // cell offsets kept
-  // Spatial: for each position of the arriving event within its block (0..63), the blocks to read,
-  // probes[probe_start[p] .. probe_start[p + 1]).
-  std::vector<BlockProbe> probes;
+  // Spatial: for each position of the arriving event within its block (0..63), the rows of blocks to
+  // read, probes[probe_start[p] .. probe_start[p + 1]).
+  std::vector<RowProbe> probes;
   std::uint32_t probe_start[kBlockSide * kBlockSide * kBlockSide + 1] = {};
 };
 
@@ -592,17 +597,29 @@ int stream_order(StreamType s) {
   return 3;
 }
 
-// Hit bits of one run of index entries (count <= 64): bit i is set iff cell[i] is in mask and, with
-// kDistinct, name[i] != my_name. The portable loop, and an AVX2 one (8 entries a step: the 64-bit mask as
-// two 32-bit halves shifted by each lane's cell; a count of 32 or more shifts a lane to 0), chosen at run
-// time by the CPU (StageConfig::simd). Both may read up to 7 entries past the run (IndexColumns::kPad).
+// One row of a probe as the scan sees it: entries [first, end) of the index, the blocks' boundaries inside
+// it (split[m] is where the row's block m + 1 starts; unused ones are `end`) and each block's cell mask.
+struct RowRun {
+  std::size_t first, end;
+  std::uint32_t split[kRowBlocks - 1];
+  std::uint64_t mask[kRowBlocks];
+};
+
+// Hit bits of entries [base, base + count) of a row (count <= 64): bit i is set iff entry base + i's cell
+// is in its block's mask and, with kDistinct, its name is not my_name. The portable loop, and an AVX2 one
+// (8 entries a step: each lane picks its 32-bit mask word by block and cell / 32 with a permute, then
+// shifts it by cell % 32), chosen at run time by the CPU (StageConfig::simd). Both may read up to 7
+// entries past the row (IndexColumns::kPad).
 template <bool kDistinct>
-[[gnu::always_inline]] inline std::uint64_t hit_bits_portable(const std::uint8_t* cell, const NameId* name, std::size_t count, std::uint64_t mask,
-                                NameId my_name) noexcept {
+[[gnu::always_inline]] inline std::uint64_t hit_bits_portable(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+                                                              std::size_t base, std::size_t count, NameId my_name) noexcept {
   std::uint64_t hits = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    std::uint64_t take = mask >> cell[i];
-    if (kDistinct) take &= static_cast<std::uint64_t>(name[i] != my_name);
+    const std::size_t idx = base + i;
+    const unsigned block = static_cast<unsigned>(idx >= r.split[0]) + static_cast<unsigned>(idx >= r.split[1]) +
+                           static_cast<unsigned>(idx >= r.split[2]);
+    std::uint64_t take = r.mask[block] >> cell[idx];
+    if (kDistinct) take &= static_cast<std::uint64_t>(name[idx] != my_name);
     hits |= (take & 1u) << i;
   }
   return hits;
@@ -610,20 +627,29 @@ template <bool kDistinct>
 
 #if SWARMGRID_CEP_X86_SIMD
 template <bool kDistinct>
-__attribute__((target("avx2"))) std::uint64_t hit_bits_avx2(const std::uint8_t* cell, const NameId* name, std::size_t count,
-                                                            std::uint64_t mask, NameId my_name) noexcept {
-  const __m256i lo = _mm256_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(mask)));
-  const __m256i hi = _mm256_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(mask >> 32)));
+__attribute__((target("avx2"))) std::uint64_t hit_bits_avx2(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+                                                            std::size_t base, std::size_t count, NameId my_name) noexcept {
+  auto word = [&](int block, int half) { return static_cast<int>(static_cast<std::uint32_t>(r.mask[block] >> (32 * half))); };
+  const __m256i words = _mm256_setr_epi32(word(0, 0), word(0, 1), word(1, 0), word(1, 1), word(2, 0), word(2, 1), word(3, 0), word(3, 1));
+  // idx >= split  <=>  idx > split - 1 (signed: the index holds fewer than 2^31 entries, rebuild_index checks)
+  const __m256i s0 = _mm256_set1_epi32(static_cast<int>(r.split[0]) - 1);
+  const __m256i s1 = _mm256_set1_epi32(static_cast<int>(r.split[1]) - 1);
+  const __m256i s2 = _mm256_set1_epi32(static_cast<int>(r.split[2]) - 1);
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i low5 = _mm256_set1_epi32(31);
   const __m256i one = _mm256_set1_epi32(1);
-  const __m256i k32 = _mm256_set1_epi32(32);
   const __m256i me = _mm256_set1_epi32(static_cast<int>(my_name));
   std::uint64_t hits = 0;
   for (std::size_t i = 0; i < count; i += 8) {
-    const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cell + i)));
-    const __m256i bits = _mm256_or_si256(_mm256_srlv_epi32(lo, c), _mm256_srlv_epi32(hi, _mm256_sub_epi32(c, k32)));
-    __m256i take = _mm256_cmpeq_epi32(_mm256_and_si256(bits, one), one);
+    const std::size_t at = base + i;
+    const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(at)), lanes);
+    // -1 per split passed, so block = -(sum)
+    const __m256i sum = _mm256_add_epi32(_mm256_add_epi32(_mm256_cmpgt_epi32(idx, s0), _mm256_cmpgt_epi32(idx, s1)), _mm256_cmpgt_epi32(idx, s2));
+    const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cell + at)));
+    const __m256i w = _mm256_permutevar8x32_epi32(words, _mm256_sub_epi32(_mm256_srli_epi32(c, 5), _mm256_add_epi32(sum, sum)));
+    __m256i take = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_srlv_epi32(w, _mm256_and_si256(c, low5)), one), one);
     if (kDistinct) {
-      const __m256i n = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name + i));
+      const __m256i n = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name + at));
       take = _mm256_andnot_si256(_mm256_cmpeq_epi32(n, me), take);
     }
     hits |= static_cast<std::uint64_t>(static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(take)))) << i;
@@ -632,6 +658,27 @@ __attribute__((target("avx2"))) std::uint64_t hit_bits_avx2(const std::uint8_t* 
 }
 #endif
 
+// The row run of `row` for an arrival in block b (coordinates) / `block` (linear), clipped to the zone;
+// false if none of it is inside.
+inline bool row_run(const RowProbe& row, const std::int32_t b[3], std::uint64_t block, const BlockGrid& g, const std::uint32_t* start,
+                    RowRun& run) noexcept {
+  if (static_cast<std::uint32_t>(b[1] + row.dby) >= static_cast<std::uint32_t>(g.by) ||
+      static_cast<std::uint32_t>(b[2] + row.dbz) >= static_cast<std::uint32_t>(g.bz)) {
+    return false;
+  }
+  const std::int32_t x = b[0] + row.dbx;
+  const std::int32_t j0 = std::max(0, -x), j1 = std::min(row.len - 1, g.bx - 1 - x);
+  if (j0 > j1) return false;
+  const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + row.delta + j0);
+  const std::int32_t k = j1 - j0 + 1;
+  run.first = start[nb];
+  run.end = start[nb + static_cast<std::uint64_t>(k)];
+  for (std::int32_t m = 0; m < kRowBlocks; ++m) {
+    run.mask[m] = m < k ? row.mask[j0 + m] : 0;
+    if (m > 0) run.split[m - 1] = m < k ? start[nb + static_cast<std::uint64_t>(m)] : static_cast<std::uint32_t>(run.end);
+  }
+  return true;
+}
 
 // The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). A block's
 // entries are a contiguous run, read in chunks of 64: first the hit bits (no branch, no store, 8 entries a
@@ -646,7 +693,7 @@ struct ScanArgs {
   const Event* me;
   std::uint64_t my_seq, horizon;
   const WindowStore* other;
-  const BlockProbe *probe, *last;
+  const RowProbe *probe, *last;
   std::int32_t b[3];
   std::uint64_t block;
 };
@@ -668,27 +715,21 @@ template <bool kMirrored, bool kDistinctNames, bool kSimd>
   const std::uint64_t skip_self = a.o->skip_self ? 1u : 0u;
   const bool arrive_first = a.o->arrive == 0;
   const BlockGrid& g = other.grid();
-  for (const BlockProbe* probe = a.probe; probe != a.last; ++probe) {
-    if (static_cast<std::uint32_t>(a.b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
-        static_cast<std::uint32_t>(a.b[1] + probe->dby) >= static_cast<std::uint32_t>(g.by) ||
-        static_cast<std::uint32_t>(a.b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
-      continue;  // beyond the zone
-    }
-    const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(a.block) + probe->delta);
-    const std::size_t first = start[nb], end = start[nb + 1];
-    const std::uint64_t mask = probe->mask;
-    Match* out = batch.reserve_more(2 * (end - first));
-    for (std::size_t chunk = first; chunk < end; chunk += 64) {
-      const std::size_t count = std::min<std::size_t>(64, end - chunk);
+  RowRun run;
+  for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
+    if (!row_run(*probe, a.b, a.block, g, start, run)) continue;  // beyond the zone
+    Match* out = batch.reserve_more(2 * (run.end - run.first));
+    for (std::size_t chunk = run.first; chunk < run.end; chunk += 64) {
+      const std::size_t count = std::min<std::size_t>(64, run.end - chunk);
       std::uint64_t hits;
 #if SWARMGRID_CEP_X86_SIMD
       if constexpr (kSimd) {
-        hits = hit_bits_avx2<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name);
+        hits = hit_bits_avx2<kDistinctNames>(run, cells, names, chunk, count, my_name);
       } else {
-        hits = hit_bits_portable<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name);
+        hits = hit_bits_portable<kDistinctNames>(run, cells, names, chunk, count, my_name);
       }
 #else
-      hits = hit_bits_portable<kDistinctNames>(cells + chunk, names + chunk, count, mask, my_name);
+      hits = hit_bits_portable<kDistinctNames>(run, cells, names, chunk, count, my_name);
 #endif
       for (; hits != 0; hits &= hits - 1) {
         const std::uint64_t seq = seqs[chunk + static_cast<std::size_t>(std::countr_zero(hits))];
@@ -897,8 +938,15 @@ struct CepStage::Impl {
                                                  cx - dbx * kBlockSide, cy - dby * kBlockSide, cz - dbz * kBlockSide);
               }
               o.probe_start[p] = static_cast<std::uint32_t>(o.probes.size());
+              // Blocks with the same (dbz, dby) and consecutive dbx form a row (the map's order is the
+              // index's memory order).
               for (const auto& [b, mask] : by_block) {
-                o.probes.push_back({b[2], b[1], b[0], b[2] + BX * (b[1] + BY * static_cast<std::int64_t>(b[0])), mask});
+                RowProbe* row = o.probes.size() > o.probe_start[p] ? &o.probes.back() : nullptr;
+                if (row && row->dbz == b[0] && row->dby == b[1] && row->dbx + row->len == b[2] && row->len < kRowBlocks) {
+                  row->mask[row->len++] = mask;
+                } else {
+                  o.probes.push_back({b[2], b[1], b[0], 1, b[2] + BX * (b[1] + BY * static_cast<std::int64_t>(b[0])), {mask, 0, 0, 0}});
+                }
               }
             }
           }
@@ -1118,8 +1166,8 @@ struct CepStage::Impl {
     const std::int32_t b[3] = {(me.x - z.x0) >> kBlockShift, (me.y - z.y0) >> kBlockShift, (me.z - z.z0) >> kBlockShift};
     const std::uint64_t block = other.block_of(me);
     const std::uint32_t p = other.cell_in_block(me);
-    const BlockProbe* first = o.probes.data() + o.probe_start[p];
-    const BlockProbe* last = o.probes.data() + o.probe_start[p + 1];
+    const RowProbe* first = o.probes.data() + o.probe_start[p];
+    const RowProbe* last = o.probes.data() + o.probe_start[p + 1];
     if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
       const bool names = c.residual_is_distinct_names;
       const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, {b[0], b[1], b[2]}, block};
@@ -1133,16 +1181,14 @@ struct CepStage::Impl {
     const BlockGrid& g = other.grid();
     const IndexColumns& all = other.entries();
     const std::uint32_t* const start = other.block_start();
-    for (const BlockProbe* probe = first; probe != last; ++probe) {
-      if (static_cast<std::uint32_t>(b[0] + probe->dbx) >= static_cast<std::uint32_t>(g.bx) ||
-          static_cast<std::uint32_t>(b[1] + probe->dby) >= static_cast<std::uint32_t>(g.by) ||
-          static_cast<std::uint32_t>(b[2] + probe->dbz) >= static_cast<std::uint32_t>(g.bz)) {
-        continue;
-      }
-      const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + probe->delta);
-      for (std::size_t i = start[nb]; i < start[nb + 1]; ++i) {
+    RowRun run;
+    for (const RowProbe* probe = first; probe != last; ++probe) {
+      if (!row_run(*probe, b, block, g, start, run)) continue;
+      for (std::size_t i = run.first; i < run.end; ++i) {
         const BlockEntry cand = all.get(i);
-        if (!((probe->mask >> cand.cell) & 1u) || cand.seq >= horizon) continue;
+        const unsigned in_row = static_cast<unsigned>(i >= run.split[0]) + static_cast<unsigned>(i >= run.split[1]) +
+                                static_cast<unsigned>(i >= run.split[2]);
+        if (!((run.mask[in_row] >> cand.cell) & 1u) || cand.seq >= horizon) continue;
         if (other.unique() && other.replaced_by(cand.seq) < horizon) continue;  // replaced before I arrived
         consider(c, o, me, other, cand, cand.seq == my_seq);
       }
