@@ -10,11 +10,13 @@
 // Cases (the number is the count of live drones):
 //   Stage/PaperQueries/N   the three paper queries on one stage: push (one producer) + drain + admit + order +
 //                          windows + spatial joins + sinks (count matches); all events of a tick
+//   Stage/PaperQueriesPortableScan/N   the same with StageConfig::simd = false (the portable scan loop
+//                          instead of the AVX2 one), for the comparison in the same run
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
 //                          ticks of history; a measured tick carries 200 drones' reports (its cost per
 //                          event is the window scan, whatever the number of arrivals)
-//   Ingest/N               push and drain alone, no processing
+//   Ingest/N               push and drain alone, no processing (after 3 warm-up ticks)
 //
 // Reproduce: build/release/bench/bench_cep --benchmark_format=json --benchmark_out=cep.json
 //            /usr/bin/python3 bench/cep_table.py cep.json                    (docs/cep.md)
@@ -91,10 +93,12 @@ class Swarm {
 
 constexpr Tick kWarmTicks = 20;
 
-void run_stage(benchmark::State& state, bool all_queries) {
+void run_stage(benchmark::State& state, bool all_queries, bool simd = true) {
   const std::int64_t n = state.range(0);
   Swarm swarm(n);
-  CepStage stage(StageConfig{swarm.zone(), 50, 1u << 23});
+  StageConfig config{swarm.zone(), 50, 1u << 23};
+  config.simd = simd;
+  CepStage stage(config);
   std::uint64_t matches = 0;
   auto count = [&](const MatchBatch& b) { matches += b.size(); };
   for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) stage.add_query(parse_epl(paper_query_text(listing)), count);
@@ -122,6 +126,7 @@ void run_stage(benchmark::State& state, bool all_queries) {
 
 void BM_StagePaperQueries(benchmark::State& state) { run_stage(state, true); }
 void BM_StageListing1(benchmark::State& state) { run_stage(state, false); }
+void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, true, false); }
 
 void BM_ReferenceListing1(benchmark::State& state) {
   const std::int64_t n = state.range(0);
@@ -150,6 +155,13 @@ void BM_Ingest(benchmark::State& state) {
   auto producer = queue.make_producer();
   std::vector<Event> drained;
   Tick t = 0;
+  // Warm up as the stage cases do: the queue's blocks are allocated by the first fills and reused after.
+  for (; t < 3; ++t) {
+    const auto events = swarm.tick(t);
+    producer.push_bulk(events.data(), events.size());
+    drained.clear();
+    queue.drain(drained);
+  }
   std::int64_t events_done = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -168,6 +180,7 @@ void BM_Ingest(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_StagePaperQueries)->Name("Stage/PaperQueries")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePaperQueriesPortable)->Name("Stage/PaperQueriesPortableScan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ingest)->Name("Ingest")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);

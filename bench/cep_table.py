@@ -34,6 +34,10 @@ def main(path):
         m = mpe.get(("Stage/Listing1", n))
         print(f"| {n:,} | {get('Stage/PaperQueries')} | {get('Stage/Listing1')} | {m:.1f} | "
               f"{get('Reference/Listing1', 1, '{:,.0f}')} | {ratio} | {get('Ingest')} |")
+    for n in sizes:
+        a, p = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesPortableScan", n))
+        if a and p:
+            print(f"\nStage/PaperQueries at {n:,}: AVX2 scan {a / 1e6:.2f} M/s, portable scan {p / 1e6:.2f} M/s ({a / p:.2f}x)")
     lo, hi = min(sizes), max(sizes)
     for case in ("Stage/PaperQueries", "Stage/Listing1"):
         if (case, lo) in rate and (case, hi) in rate:

@@ -19,7 +19,7 @@
 //      later event arrives, whichever that is); over a std:unique window it does (an arrival replaces its
 //      key's previous event, which the tick's earlier arrivals saw and its later ones do not), which is why
 //      the order is a rule and the reference evaluator follows it. It also makes the emission sequence
-//      deterministic and walks the zone block by block, so consecutive probes read the same buckets.
+//      deterministic and walks the zone block by block, so consecutive probes read neighbouring runs of the window index.
 //   4. expire: a win:time(d) window drops the events that arrived at t0 with t0 + d <= t (d in ticks,
 //      duration / tick length, rounded up), before any event of tick t is matched.
 //   5. arrive, one event at a time: it enters every window over its stream, then every query over its stream
@@ -30,21 +30,23 @@
 //
 // QUERIES: a two-stream query whose where clause bounds the two events' x, y and z differences with range
 // tests (x in [B.x - 2 : B.x + 2], or equalities A.x = B.x) compiles to a SPATIAL join: both windows keep a
-// block index (the zone in 4x4x4-cell blocks, per block a contiguous bucket of its live events), the
-// compiler enumerates the cell offsets that satisfy every coordinate-only condition (e.g. the paper's
-// `A.x = B.x or A.y = B.y or A.z = B.z` keeps 61 of the 125 offsets in a 5x5x5 box) and turns them, for each
-// position of an arriving event within its block, into the blocks to read and a 64-bit mask of their cells,
-// so an arriving event reads a few whole buckets (8 for the paper's 5x5x5 box) and keeps the entries whose
-// cell is in the mask. The remaining conditions (A.droneName != B.droneName) are checked per candidate.
+// block index (the zone in 4x4x4-cell blocks; the window's events in one array sorted by block, rebuilt
+// each tick by a merge), the compiler enumerates the cell offsets that satisfy every coordinate-only
+// condition (e.g. the paper's `A.x = B.x or A.y = B.y or A.z = B.z` keeps 61 of the 125 offsets in a 5x5x5
+// box) and turns them, for each position of an arriving event within its block, into rows of x-adjacent
+// blocks to read and a 64-bit mask of each block's cells, so an arriving event reads a few runs of the index
+// (4 rows of 2 blocks for the paper's 5x5x5 box) and keeps the entries whose cell is in their block's mask
+// (8 at a time with AVX2 where the CPU has it). An arrival sees only what arrived before it (a horizon per
+// window, stage.cpp). The remaining conditions (A.droneName != B.droneName) are checked per candidate.
 // Every other shape (one stream, no where clause, a condition on absolute values only, an unbounded box)
 // runs on the GENERAL path: a nested loop over the other window. plan() says which.
 //
 // MEMORY: a win:time window over live entities holds at most (entities) x (window length in ticks) events;
 // the SObsEvent window holds one event per detected static obstacle (duplicates are refused), whatever its
 // length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
-// compaction). An event costs 48 bytes (its copy and its name and tick) per window, and 16 more in each
-// spatial window's block index, plus 32 bytes per 64 zone cells for the buckets' headers; a bucket's storage
-// stays within the most events its block held at once.
+// compaction). An event costs 48 bytes (its copy and its name and tick) per window, and 13 more in each
+// spatial window's block index (26 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
+// offsets; an index holds at most 2^31 events (std::length_error beyond).
 //
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
 // multi-producer side and may be used from any thread concurrently with process_tick.
