@@ -57,15 +57,16 @@ struct Meta {
 };
 
 // THE SPATIAL INDEX of a window: the zone cut into blocks of 4 x 4 x 4 cells (x fastest), and the window's
-// events as one array of 16-byte entries sorted by block, and within a block by seq (block_start_[b] ..
-// block_start_[b + 1] are block b's). An entry has the event's seq (which locates it in the ring and
-// identifies it), its name (for the residual `A.droneName != B.droneName` without touching the event) and
-// its cell within the block (0..63, x fastest). A probe reads a few blocks' entries, each a contiguous run,
-// and keeps those whose cell is in a 64-bit mask of the cells it wants in that block.
+// events as one array of entries sorted by block, and within a block by seq (block_start_[b] ..
+// block_start_[b + 1] are block b's), held as three columns (IndexColumns, 13 bytes an entry): the event's
+// seq (which locates it in the ring and identifies it), its name (for the residual `A.droneName !=
+// B.droneName` without touching the event) and its cell within the block (0..63, x fastest). A probe reads
+// rows of x-adjacent blocks, each a contiguous run, and keeps the entries whose cell is in its block's
+// 64-bit mask of the cells the query's offsets reach.
 //
 // The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by one
 // sequential merge: each block's surviving entries, then its new ones (the arrivals are sorted by block,
-// so they come in block order). That costs a copy of the window per tick (16 bytes per live event), and it
+// so they come in block order). That costs a copy of the window per tick (13 bytes per live event), and it
 // buys what a per-block growable bucket did not: the window in one array, neighbouring blocks next to each
 // other, no header to chase, and probes in block order that stream through it.
 //
