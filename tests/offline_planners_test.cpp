@@ -120,13 +120,21 @@ TEST(GreedyGa, PlansAValidPathAroundAWallAndTheGaImprovesItsFitness) {
   EXPECT_LE(moves(r.path), moves(r.greedy)) << "the better of the two plans is flown";
   ASSERT_EQ(r.best_fitness.size(), p.generations + 1);
   for (std::size_t i = 1; i < r.best_fitness.size(); ++i) EXPECT_LE(r.best_fitness[i], r.best_fitness[i - 1]) << "elitism";
-  // Started from random walks only (no greedy seed), the GA must improve on its first generation.
+  // Started from random walks only (no greedy seed), the GA must improve on its first generation. One run
+  // can stagnate (seed 11690401156053177100 stays at 18, the optimum being 16), so the property is asserted
+  // over eight runs: never worse in any, better on the whole (a GA that does not search fails this).
   GaParams walks_only = p;
   walks_only.seed_with_greedy = false;
   const GreedyGa ga(walks_only);
-  std::mt19937_64 walks(seed + 1);
-  const GreedyGaResult blind = ga.plan(map, kStart, kGoal, walks);
-  EXPECT_LT(blind.best_fitness.back(), blind.best_fitness.front());
+  double first_total = 0, last_total = 0;
+  for (std::uint64_t k = 1; k <= 8; ++k) {
+    std::mt19937_64 walks(seed + k);
+    const GreedyGaResult blind = ga.plan(map, kStart, kGoal, walks);
+    EXPECT_LE(blind.best_fitness.back(), blind.best_fitness.front()) << "run " << k;
+    first_total += blind.best_fitness.front();
+    last_total += blind.best_fitness.back();
+  }
+  EXPECT_LT(last_total, first_total);
   const GreedyGa::Decoded seeded = ga.decode(map, kStart, kGoal, {0, 0, 0, 0, 0, 0});  // straight +x: into the wall
   EXPECT_GT(seeded.violations, 0u);
   EXPECT_EQ(seeded.path.back(), (Cell{3, 2, 1}));

@@ -1,6 +1,7 @@
 #include "swarmgrid/cep/stage.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cstring>
@@ -606,30 +607,46 @@ struct RowRun {
   std::uint64_t mask[kRowBlocks];
 };
 
-// Hit bits of entries [base, base + count) of a row (count <= 64): bit i is set iff entry base + i's cell
-// is in its block's mask and, with kDistinct, its name is not my_name. The portable loop, and an AVX2 one
-// (8 entries a step: each lane picks its 32-bit mask word by block and cell / 32 with a permute, then
-// shifts it by cell % 32), chosen at run time by the CPU (StageConfig::simd). Both may read up to 7
+// Appends to hits[n..] the index of every entry of the row whose cell is in its block's mask and, with
+// kDistinct, whose name is not my_name; returns the new n. No branch on the data: every entry's index is
+// written and the cursor advances by whether it is a hit. The caller leaves room for end - first + 8 more.
+// The portable loop, and an AVX2 one (8 entries a step: each lane picks its 32-bit mask word by block and
+// cell / 32 with a permute and shifts it by cell % 32; the step's hit bits then pick, from a table, the
+// positions to store), chosen at run time by the CPU (StageConfig::simd). The AVX2 loop reads up to 7
 // entries past the row (IndexColumns::kPad).
 template <bool kDistinct>
-[[gnu::always_inline]] inline std::uint64_t hit_bits_portable(const RowRun& r, const std::uint8_t* cell, const NameId* name,
-                                                              std::size_t base, std::size_t count, NameId my_name) noexcept {
-  std::uint64_t hits = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    const std::size_t idx = base + i;
+[[gnu::always_inline]] inline std::size_t row_hits_portable(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+                                                            NameId my_name, std::uint32_t* hits, std::size_t n) noexcept {
+  for (std::size_t idx = r.first; idx < r.end; ++idx) {
     const unsigned block = static_cast<unsigned>(idx >= r.split[0]) + static_cast<unsigned>(idx >= r.split[1]) +
                            static_cast<unsigned>(idx >= r.split[2]);
     std::uint64_t take = r.mask[block] >> cell[idx];
     if (kDistinct) take &= static_cast<std::uint64_t>(name[idx] != my_name);
-    hits |= (take & 1u) << i;
+    hits[n] = static_cast<std::uint32_t>(idx);
+    n += take & 1u;
   }
-  return hits;
+  return n;
 }
 
 #if SWARMGRID_CEP_X86_SIMD
+// kLanePositions[m]: the positions of m's set bits, packed one per byte from the lowest.
+constexpr std::array<std::uint64_t, 256> make_lane_positions() {
+  std::array<std::uint64_t, 256> t{};
+  for (unsigned m = 0; m < 256; ++m) {
+    std::uint64_t packed = 0;
+    unsigned k = 0;
+    for (unsigned bit = 0; bit < 8; ++bit) {
+      if (m & (1u << bit)) packed |= static_cast<std::uint64_t>(bit) << (8 * k++);
+    }
+    t[m] = packed;
+  }
+  return t;
+}
+constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
+
 template <bool kDistinct>
-__attribute__((target("avx2"))) std::uint64_t hit_bits_avx2(const RowRun& r, const std::uint8_t* cell, const NameId* name,
-                                                            std::size_t base, std::size_t count, NameId my_name) noexcept {
+__attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+                                                         NameId my_name, std::uint32_t* hits, std::size_t n) noexcept {
   auto word = [&](int block, int half) { return static_cast<int>(static_cast<std::uint32_t>(r.mask[block] >> (32 * half))); };
   const __m256i words = _mm256_setr_epi32(word(0, 0), word(0, 1), word(1, 0), word(1, 1), word(2, 0), word(2, 1), word(3, 0), word(3, 1));
   // idx >= split  <=>  idx > split - 1 (signed: the index holds fewer than 2^31 entries, rebuild_index checks)
@@ -640,22 +657,25 @@ __attribute__((target("avx2"))) std::uint64_t hit_bits_avx2(const RowRun& r, con
   const __m256i low5 = _mm256_set1_epi32(31);
   const __m256i one = _mm256_set1_epi32(1);
   const __m256i me = _mm256_set1_epi32(static_cast<int>(my_name));
-  std::uint64_t hits = 0;
-  for (std::size_t i = 0; i < count; i += 8) {
-    const std::size_t at = base + i;
-    const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(at)), lanes);
+  for (std::size_t at = r.first; at < r.end; at += 8) {
+    const __m256i base = _mm256_set1_epi32(static_cast<int>(at));
+    const __m256i idx = _mm256_add_epi32(base, lanes);
     // -1 per split passed, so block = -(sum)
     const __m256i sum = _mm256_add_epi32(_mm256_add_epi32(_mm256_cmpgt_epi32(idx, s0), _mm256_cmpgt_epi32(idx, s1)), _mm256_cmpgt_epi32(idx, s2));
     const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cell + at)));
     const __m256i w = _mm256_permutevar8x32_epi32(words, _mm256_sub_epi32(_mm256_srli_epi32(c, 5), _mm256_add_epi32(sum, sum)));
     __m256i take = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_srlv_epi32(w, _mm256_and_si256(c, low5)), one), one);
     if (kDistinct) {
-      const __m256i n = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name + at));
-      take = _mm256_andnot_si256(_mm256_cmpeq_epi32(n, me), take);
+      const __m256i nm = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name + at));
+      take = _mm256_andnot_si256(_mm256_cmpeq_epi32(nm, me), take);
     }
-    hits |= static_cast<std::uint64_t>(static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(take)))) << i;
+    auto m = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(take)));
+    m &= (1u << std::min<std::size_t>(r.end - at, 8)) - 1;  // lanes past the row (min: no branch)
+    const __m256i pos = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[m])));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), _mm256_add_epi32(base, pos));
+    n += static_cast<std::size_t>(std::popcount(m));
   }
-  return count >= 64 ? hits : hits & ((std::uint64_t{1} << count) - 1);
+  return n;
 }
 #endif
 
@@ -674,9 +694,12 @@ inline bool row_run(const RowProbe& row, const std::int32_t b[3], std::uint64_t 
   const std::int32_t k = j1 - j0 + 1;
   run.first = start[nb];
   run.end = start[nb + static_cast<std::uint64_t>(k)];
+  // Without branches on k (the compiler made `m < k ? ... : ...` a branch, and k changes from row to row
+  // at the zone's edges): a block past the row gets mask 0 and split = start of block k = the row's end.
   for (std::int32_t m = 0; m < kRowBlocks; ++m) {
-    run.mask[m] = m < k ? row.mask[j0 + m] : 0;
-    if (m > 0) run.split[m - 1] = m < k ? start[nb + static_cast<std::uint64_t>(m)] : static_cast<std::uint32_t>(run.end);
+    const std::uint64_t keep = 0 - static_cast<std::uint64_t>(m < k);
+    run.mask[m] = row.mask[static_cast<std::size_t>((j0 + m) & (kRowBlocks - 1))] & keep;
+    if (m > 0) run.split[m - 1] = start[nb + static_cast<std::uint64_t>(std::min(m, k))];
   }
   return true;
 }
@@ -697,6 +720,7 @@ struct ScanArgs {
   const RowProbe *probe, *last;
   std::int32_t b[3];
   std::uint64_t block;
+  std::vector<std::uint32_t>* hits;  // the probe's scratch list of hit indices
 };
 
 template <bool kMirrored, bool kDistinctNames, bool kSimd>
@@ -716,39 +740,40 @@ template <bool kMirrored, bool kDistinctNames, bool kSimd>
   const std::uint64_t skip_self = a.o->skip_self ? 1u : 0u;
   const bool arrive_first = a.o->arrive == 0;
   const BlockGrid& g = other.grid();
+  std::vector<std::uint32_t>& list = *a.hits;
+  // First the hits of every row, into one list (each row's loop is the only one whose exit depends on the
+  // data), then one emission loop for the whole probe.
+  std::size_t n = 0;
   RowRun run;
   for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
     if (!row_run(*probe, a.b, a.block, g, start, run)) continue;  // beyond the zone
-    Match* out = batch.reserve_more(2 * (run.end - run.first));
-    for (std::size_t chunk = run.first; chunk < run.end; chunk += 64) {
-      const std::size_t count = std::min<std::size_t>(64, run.end - chunk);
-      std::uint64_t hits;
+    if (list.size() < n + (run.end - run.first) + 8) list.resize(2 * (n + (run.end - run.first) + 8));
 #if SWARMGRID_CEP_X86_SIMD
-      if constexpr (kSimd) {
-        hits = hit_bits_avx2<kDistinctNames>(run, cells, names, chunk, count, my_name);
-      } else {
-        hits = hit_bits_portable<kDistinctNames>(run, cells, names, chunk, count, my_name);
-      }
-#else
-      hits = hit_bits_portable<kDistinctNames>(run, cells, names, chunk, count, my_name);
-#endif
-      for (; hits != 0; hits &= hits - 1) {
-        const std::uint64_t seq = seqs[chunk + static_cast<std::size_t>(std::countr_zero(hits))];
-        const auto before = static_cast<std::uint64_t>(seq < horizon);  // arrived before me, or is me
-        const auto itself = static_cast<std::uint64_t>(seq == my_seq);
-        const Event* found = events + (seq & ring);  // its address; the event itself is read by the sink, if at all
-        if (kMirrored) {
-          out[0] = {&me, found};
-          out[1] = {found, &me};
-          out += before * (2 - itself);  // (e, e) once
-        } else {
-          out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
-          out += before * (1 - (skip_self & itself));
-        }
-      }
+    if constexpr (kSimd) {
+      n = row_hits_avx2<kDistinctNames>(run, cells, names, my_name, list.data(), n);
+    } else {
+      n = row_hits_portable<kDistinctNames>(run, cells, names, my_name, list.data(), n);
     }
-    batch.commit(out);
+#else
+    n = row_hits_portable<kDistinctNames>(run, cells, names, my_name, list.data(), n);
+#endif
   }
+  Match* out = batch.reserve_more(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t seq = seqs[list[i]];
+    const auto before = static_cast<std::uint64_t>(seq < horizon);  // arrived before me, or is me
+    const auto itself = static_cast<std::uint64_t>(seq == my_seq);
+    const Event* found = events + (seq & ring);  // its address; the event itself is read by the sink, if at all
+    if (kMirrored) {
+      out[0] = {&me, found};
+      out[1] = {found, &me};
+      out += before * (2 - itself);  // (e, e) once
+    } else {
+      out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
+      out += before * (1 - (skip_self & itself));
+    }
+  }
+  batch.commit(out);
 }
 
 template <bool kMirrored, bool kDistinctNames>
@@ -807,6 +832,7 @@ struct CepStage::Impl {
   std::optional<Tick> last_tick;
 
   bool simd = false;  // the AVX2 scan (StageConfig::simd and the CPU has it)
+  std::vector<std::uint32_t> hit_scratch;  // a probe's hit indices (scan_blocks), grown as needed, never shrunk
 
   explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), simd(c.simd && cpu_has_avx2()) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
@@ -1171,7 +1197,7 @@ struct CepStage::Impl {
     const RowProbe* last = o.probes.data() + o.probe_start[p + 1];
     if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
       const bool names = c.residual_is_distinct_names;
-      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, {b[0], b[1], b[2]}, block};
+      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, {b[0], b[1], b[2]}, block, &hit_scratch};
       if (o.mirrored) {
         names ? scan_fast<true, true>(args, simd) : scan_fast<true, false>(args, simd);
       } else {
