@@ -381,7 +381,9 @@ struct RowProbe {
   std::int32_t dbx, dby, dbz;  // the first block's offset
   std::int32_t len;            // blocks dbx .. dbx + len - 1
   std::int64_t delta;          // dbx + BX * (dby + BY * dbz)
-  std::uint64_t mask[kRowBlocks];  // per block of the row, bit k: cell k is at a kept offset from the arrival
+  // Per block of the row, bit k: cell k is at a kept offset from the arrival. Padded with zeros to
+  // 2 * kRowBlocks - 1 so that the 4 masks from any block of the row on can be loaded at once.
+  std::uint64_t mask[2 * kRowBlocks - 1];
 };
 
 // One way an arriving event takes part in a query: it fills position `arrive` (0 = first stream item,
@@ -600,11 +602,12 @@ int stream_order(StreamType s) {
 }
 
 // One row of a probe as the scan sees it: entries [first, end) of the index, the blocks' boundaries inside
-// it (split[m] is where the row's block m + 1 starts; unused ones are `end`) and each block's cell mask.
+// it (split[m] is where the row's block m + 1 starts; unused ones are `end`, so no entry selects a block
+// past the row) and each block's cell mask (mask[0 .. 3] readable; those past the row are never selected).
 struct RowRun {
   std::size_t first, end;
   std::uint32_t split[kRowBlocks - 1];
-  std::uint64_t mask[kRowBlocks];
+  const std::uint64_t* mask;
 };
 
 // Appends to hits[n..] the index of every entry of the row whose cell is in its block's mask and, with
@@ -647,8 +650,8 @@ constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
 template <bool kDistinct>
 __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const std::uint8_t* cell, const NameId* name,
                                                          NameId my_name, std::uint32_t* hits, std::size_t n) noexcept {
-  auto word = [&](int block, int half) { return static_cast<int>(static_cast<std::uint32_t>(r.mask[block] >> (32 * half))); };
-  const __m256i words = _mm256_setr_epi32(word(0, 0), word(0, 1), word(1, 0), word(1, 1), word(2, 0), word(2, 1), word(3, 0), word(3, 1));
+  // The 4 masks as 8 32-bit words, low half first (little-endian): word 2 * block + cell / 32.
+  const __m256i words = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask));
   // idx >= split  <=>  idx > split - 1 (signed: the index holds fewer than 2^31 entries, rebuild_index checks)
   const __m256i s0 = _mm256_set1_epi32(static_cast<int>(r.split[0]) - 1);
   const __m256i s1 = _mm256_set1_epi32(static_cast<int>(r.split[1]) - 1);
@@ -694,13 +697,19 @@ inline bool row_run(const RowProbe& row, const std::int32_t b[3], std::uint64_t 
   const std::int32_t k = j1 - j0 + 1;
   run.first = start[nb];
   run.end = start[nb + static_cast<std::uint64_t>(k)];
-  // Without branches on k (the compiler made `m < k ? ... : ...` a branch, and k changes from row to row
-  // at the zone's edges): a block past the row gets mask 0 and split = start of block k = the row's end.
-  for (std::int32_t m = 0; m < kRowBlocks; ++m) {
-    const std::uint64_t keep = 0 - static_cast<std::uint64_t>(m < k);
-    run.mask[m] = row.mask[static_cast<std::size_t>((j0 + m) & (kRowBlocks - 1))] & keep;
-    if (m > 0) run.split[m - 1] = start[nb + static_cast<std::uint64_t>(std::min(m, k))];
-  }
+  // Without a branch on k (which changes from row to row at the zone's edges): a split past the row is the
+  // start of block k, the row's end.
+  run.mask = row.mask + j0;
+  // min(m, k) arithmetically: g++ compiles std::min here to a branch, which mispredicts.
+  static_assert(kRowBlocks == 4);
+  const std::uint32_t* const s = start + nb;
+  auto upto = [k](std::int32_t m) {
+    const std::int32_t d = m - k;
+    return static_cast<std::size_t>(k + (d & (d >> 31)));
+  };
+  run.split[0] = s[upto(1)];
+  run.split[1] = s[upto(2)];
+  run.split[2] = s[upto(3)];
   return true;
 }
 
@@ -972,7 +981,7 @@ struct CepStage::Impl {
                 if (row && row->dbz == b[0] && row->dby == b[1] && row->dbx + row->len == b[2] && row->len < kRowBlocks) {
                   row->mask[row->len++] = mask;
                 } else {
-                  o.probes.push_back({b[2], b[1], b[0], 1, b[2] + BX * (b[1] + BY * static_cast<std::int64_t>(b[0])), {mask, 0, 0, 0}});
+                  o.probes.push_back({b[2], b[1], b[0], 1, b[2] + BX * (b[1] + BY * static_cast<std::int64_t>(b[0])), {mask}});
                 }
               }
             }
