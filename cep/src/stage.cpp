@@ -384,6 +384,7 @@ struct RowProbe {
   // Per block of the row, bit k: cell k is at a kept offset from the arrival. Padded with zeros to
   // 2 * kRowBlocks - 1 so that the 4 masks from any block of the row on can be loaded at once.
   std::uint64_t mask[2 * kRowBlocks - 1];
+  std::uint8_t upto[kRowBlocks - 1];  // min(m, len) for m = 1..3: where split m - 1 is, unclipped
 };
 
 // One way an arriving event takes part in a query: it fills position `arrive` (0 = first stream item,
@@ -400,6 +401,9 @@ struct Orientation {
   // read, probes[probe_start[p] .. probe_start[p + 1]).
   std::vector<RowProbe> probes;
   std::uint32_t probe_start[kBlockSide * kBlockSide * kBlockSide + 1] = {};
+  // The block offsets every row stays within (per axis): an arrival whose block plus these is inside the
+  // zone probes every row whole, without clipping.
+  std::int32_t reach_lo[3] = {0, 0, 0}, reach_hi[3] = {0, 0, 0};
 };
 
 // The matches of one query in one tick: a plain growable buffer of trivially copyable pairs, written
@@ -713,13 +717,24 @@ inline bool row_run(const RowProbe& row, const std::int32_t b[3], std::uint64_t 
   return true;
 }
 
-// The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). A block's
-// entries are a contiguous run, read in chunks of 64: first the hit bits (no branch, no store, 8 entries a
-// step with AVX2), then one iteration per hit. A branch per entry on whether it is taken would mispredict
-// on this data, and writing match slots for every entry costs stores for entries mostly not taken (at the
-// paper's density a probe reads ~128 entries for ~15 hits). Whether a hit arrived before me (seq <
-// horizon: only this tick's later arrivals do not) is folded into the cursor's advance, not branched on.
-// Compiled twice: with the portable hit-bit loop inlined, and calling the AVX2 kernel.
+// An interior arrival's row: never clipped (the caller checked the orientation's reach).
+inline void row_run_interior(const RowProbe& row, std::uint64_t block, const std::uint32_t* start, RowRun& run) noexcept {
+  const std::uint32_t* const s = start + static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + row.delta);
+  run.first = s[0];
+  run.end = s[row.len];
+  run.mask = row.mask;
+  run.split[0] = s[row.upto[0]];
+  run.split[1] = s[row.upto[1]];
+  run.split[2] = s[row.upto[2]];
+}
+
+// The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). Each row
+// of blocks is a contiguous run of the index; the rows' hits are collected into one list (row_hits: no
+// branch on the data, 8 entries a step with AVX2), then emitted in one loop. A branch per entry on whether
+// it is taken would mispredict on this data, and writing match slots for every entry costs stores for
+// entries mostly not taken (at the paper's density a probe reads ~128 entries for ~15 hits). Whether a hit
+// arrived before me (seq < horizon: only this tick's later arrivals do not) is folded into the cursor's
+// advance, not branched on. Compiled twice: with the portable loop inlined, and calling the AVX2 kernel.
 struct ScanArgs {
   MatchBuffer* batch;
   const Orientation* o;
@@ -730,6 +745,7 @@ struct ScanArgs {
   std::int32_t b[3];
   std::uint64_t block;
   std::vector<std::uint32_t>* hits;  // the probe's scratch list of hit indices
+  bool interior;                     // every row lies inside the zone
 };
 
 template <bool kMirrored, bool kDistinctNames, bool kSimd>
@@ -755,7 +771,11 @@ template <bool kMirrored, bool kDistinctNames, bool kSimd>
   std::size_t n = 0;
   RowRun run;
   for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
-    if (!row_run(*probe, a.b, a.block, g, start, run)) continue;  // beyond the zone
+    if (a.interior) {
+      row_run_interior(*probe, a.block, start, run);
+    } else if (!row_run(*probe, a.b, a.block, g, start, run)) {
+      continue;  // beyond the zone
+    }
     if (list.size() < n + (run.end - run.first) + 8) list.resize(2 * (n + (run.end - run.first) + 8));
 #if SWARMGRID_CEP_X86_SIMD
     if constexpr (kSimd) {
@@ -981,13 +1001,26 @@ struct CepStage::Impl {
                 if (row && row->dbz == b[0] && row->dby == b[1] && row->dbx + row->len == b[2] && row->len < kRowBlocks) {
                   row->mask[row->len++] = mask;
                 } else {
-                  o.probes.push_back({b[2], b[1], b[0], 1, b[2] + BX * (b[1] + BY * static_cast<std::int64_t>(b[0])), {mask}});
+                  o.probes.push_back({b[2], b[1], b[0], 1, b[2] + BX * (b[1] + BY * static_cast<std::int64_t>(b[0])), {mask}, {}});
                 }
               }
             }
           }
         }
         o.probe_start[kBlockSide * kBlockSide * kBlockSide] = static_cast<std::uint32_t>(o.probes.size());
+        for (int a = 0; a < 3; ++a) {
+          o.reach_lo[a] = std::numeric_limits<std::int32_t>::max();
+          o.reach_hi[a] = std::numeric_limits<std::int32_t>::min();
+        }
+        for (RowProbe& row : o.probes) {
+          for (int m = 1; m < kRowBlocks; ++m) row.upto[m - 1] = static_cast<std::uint8_t>(std::min(m, row.len));
+          const std::int32_t first_block[3] = {row.dbx, row.dby, row.dbz};
+          const std::int32_t last_block[3] = {row.dbx + row.len - 1, row.dby, row.dbz};
+          for (int a = 0; a < 3; ++a) {
+            o.reach_lo[a] = std::min(o.reach_lo[a], first_block[a]);
+            o.reach_hi[a] = std::max(o.reach_hi[a], last_block[a]);
+          }
+        }
       }
     }
     if (c.residual.size() == 1) {
@@ -1206,7 +1239,10 @@ struct CepStage::Impl {
     const RowProbe* last = o.probes.data() + o.probe_start[p + 1];
     if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
       const bool names = c.residual_is_distinct_names;
-      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, {b[0], b[1], b[2]}, block, &hit_scratch};
+      const BlockGrid& g = other.grid();
+      const bool interior = b[0] + o.reach_lo[0] >= 0 && b[1] + o.reach_lo[1] >= 0 && b[2] + o.reach_lo[2] >= 0 &&
+                            b[0] + o.reach_hi[0] < g.bx && b[1] + o.reach_hi[1] < g.by && b[2] + o.reach_hi[2] < g.bz;
+      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, {b[0], b[1], b[2]}, block, &hit_scratch, interior};
       if (o.mirrored) {
         names ? scan_fast<true, true>(args, simd) : scan_fast<true, false>(args, simd);
       } else {
