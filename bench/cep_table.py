@@ -11,12 +11,20 @@ import sys
 def main(path):
     with open(path) as f:
         data = json.load(f)
-    rate, mpe = {}, {}
+    # With --benchmark_repetitions, the median of each case; otherwise its one run.
+    rate, mpe, from_median = {}, {}, set()
     for b in data["benchmarks"]:
-        m = re.match(r"([\w/]+?)/(\d+)(/iterations:\d+)?$", b["name"])
-        if not m or b.get("run_type") == "aggregate":
+        m = re.match(r"([\w/]+?)/(\d+)(/min_time:[\d.]+)?(/iterations:\d+)?(_median|_mean|_stddev|_cv)?$", b["name"])
+        if not m:
             continue
         case, n = m.group(1), int(m.group(2))
+        median = b.get("run_type") == "aggregate" and b.get("aggregate_name") == "median"
+        if b.get("run_type") == "aggregate" and not median:
+            continue
+        if (case, n) in from_median and not median:
+            continue
+        if median:
+            from_median.add((case, n))
         rate[(case, n)] = b["items_per_second"]
         if "matches_per_event" in b:
             mpe[(case, n)] = b["matches_per_event"]
@@ -38,10 +46,15 @@ def main(path):
         a, p = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesPortableScan", n))
         if a and p:
             print(f"\nStage/PaperQueries at {n:,}: AVX2 scan {a / 1e6:.2f} M/s, portable scan {p / 1e6:.2f} M/s ({a / p:.2f}x)")
-    lo, hi = min(sizes), max(sizes)
+    # Flatness: the most expensive size's cost per event over the cheapest's, across all sizes.
     for case in ("Stage/PaperQueries", "Stage/Listing1"):
-        if (case, lo) in rate and (case, hi) in rate:
-            print(f"\n{case}: cost per event grows {rate[(case, lo)] / rate[(case, hi)]:.2f}x from {lo:,} to {hi:,} live drones")
+        rates = {n: rate[(case, n)] for n in sizes if (case, n) in rate}
+        if len(rates) > 1:
+            fast, slow = max(rates, key=rates.get), min(rates, key=rates.get)
+            print(f"\n{case}: cost per event varies {rates[fast] / rates[slow]:.2f}x over {min(rates):,} to {max(rates):,} live drones"
+                  f" (cheapest at {fast:,}, dearest at {slow:,})")
+    if from_median:
+        print("\n(medians of the repetitions)")
 
 
 if __name__ == "__main__":
