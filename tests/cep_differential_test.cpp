@@ -38,6 +38,10 @@ const char* const kQueries[] = {
     "select A.droneName from DroneLocEvent.win:time(1 sec) A where A.x in [2:5) and A.z != 1",
     "select A.x from SObsEvent.win:time(1 hour) A, MObsEvent.win:time(150 msec) B "
     "where A.x in [B.x-1:B.x+1] and A.y in [B.y-1:B.y+1] and A.z in [B.z-1:B.z+1]",
+    // A box 19 cells wide in x: rows of up to 6 index blocks, split into rows of at most 4 and clipped at
+    // both ends of the zone.
+    "select A.droneName from DroneLocEvent.win:time(250 msec) A, DroneLocEvent.win:time(250 msec) B "
+    "where A.droneName != B.droneName and A.x in [B.x-9:B.x+9] and A.y in [B.y-1:B.y+1] and A.z = B.z",
 };
 
 struct World {
