@@ -142,6 +142,66 @@ void run_differential(const std::string& epl, std::uint64_t seed, const Setup& s
   EXPECT_GT(stage.counters().out_of_range, 0u);
 }
 
+// A spatial query added to a running stage indexes the events its windows already hold: from the tick
+// after it is added, it emits what the same query emits on a stage that had it from the start. The windows
+// exist before (a general-path query over the same streams and windows creates them), so the late query's
+// index is built from the ring mid-stream (make_spatial), not from an empty window.
+void run_added_late(const std::string& late, const std::string& carrier, Tick add_at, std::uint64_t seed) {
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  SCOPED_TRACE(late);
+  std::mt19937_64 rng(seed);
+  World w;
+  w.zone = kLarge.zone;
+  const Zone& z = w.zone;
+  auto random_cell = [&] {
+    return std::array<int, 3>{z.x0 + int(rng() % unsigned(z.x)), z.y0 + int(rng() % unsigned(z.y)), z.z0 + int(rng() % unsigned(z.z))};
+  };
+  for (int d = 0; d < kLarge.drones; ++d) w.drones.push_back(random_cell());
+  for (int b = 0; b < kLarge.birds; ++b) w.birds.push_back(random_cell());
+  for (int s = 0; s < kLarge.statics; ++s) w.statics.push_back(random_cell());
+  const StageConfig config{w.zone, 50, 4096};
+  CepStage from_start(config), added(config);
+  std::vector<MatchKey> want, got;
+  auto collect = [](std::vector<MatchKey>& into) {
+    return [&into](const MatchBatch& b) {
+      into.clear();
+      for (const Match& m : b.matches()) into.emplace_back(key_of(*m.a), m.b ? key_of(*m.b) : Key{});
+    };
+  };
+  from_start.add_query(parse_epl(late), collect(want));
+  added.add_query(parse_epl(carrier), [](const MatchBatch&) {});
+  std::size_t compared = 0;
+  for (Tick t = 0; t < 70; ++t) {
+    const std::vector<Event> events = random_tick(w, t, rng);
+    from_start.process_tick(t, events);
+    added.process_tick(t, events);
+    if (t == add_at) {
+      const QueryId id = added.add_query(parse_epl(late), collect(got));
+      ASSERT_EQ(added.plan(id).kind, PlanKind::spatial);
+    } else if (t > add_at) {
+      std::sort(want.begin(), want.end());
+      std::sort(got.begin(), got.end());
+      ASSERT_EQ(got, want) << "tick " << t;
+      compared += got.size();
+    }
+  }
+  EXPECT_GT(compared, 0u) << "no match compared: the test would prove nothing";
+}
+
+TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindowsHold) {
+  const auto base = swarmgrid::testing::test_seed();
+  // Listing 1 over windows a general-path query created.
+  run_added_late(std::string(paper_query_text(1)),
+                 "select A.droneName from DroneLocEvent.win:time(1 sec) A, DroneLocEvent.win:time(1 sec) B "
+                 "where A.x = B.x and A.y < B.y",
+                 12, base);
+  // A unique window, added late: its ring holds events replaced in earlier ticks by then.
+  run_added_late(kQueries[1],
+                 "select A.droneName from DroneLocEvent.std:unique(droneName) A, DroneLocEvent.win:time(300 msec) B "
+                 "where A.x = B.x and A.y < B.y",
+                 40, base + 1);
+}
+
 TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
   const auto base = swarmgrid::testing::test_seed();
   std::vector<std::string> queries;
