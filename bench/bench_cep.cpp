@@ -18,8 +18,8 @@
 //                          event is the window scan, whatever the number of arrivals)
 //   Ingest/N               push and drain alone, no processing (after 3 warm-up ticks)
 //
-// Reproduce: build/release/bench/bench_cep --benchmark_format=json --benchmark_out=cep.json
-//            /usr/bin/python3 bench/cep_table.py cep.json                    (docs/cep.md)
+// Reproduce: build/release/bench/bench_cep --benchmark_repetitions=3 --benchmark_format=json --benchmark_out=cep.json
+//            /usr/bin/python3 bench/cep_table.py cep.json     (the medians; docs/cep.md)
 
 #include <benchmark/benchmark.h>
 

@@ -99,11 +99,8 @@ struct Setup {
 constexpr Setup kSmall{{8, 8, 4, 0, 0, 0}, 14, 5, 10};
 constexpr Setup kLarge{{13, 11, 9, -2, -1, 3}, 45, 15, 30};
 
-void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, bool simd) {
-  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
-  SCOPED_TRACE(epl);
-  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : "large zone") + (simd ? ", AVX2 scan if the CPU has it" : ", portable scan"));
-  std::mt19937_64 rng(seed);
+// The setup's entities at random cells of its zone.
+World make_world(const Setup& setup, std::mt19937_64& rng) {
   World w;
   w.zone = setup.zone;
   const Zone& z = setup.zone;
@@ -113,15 +110,29 @@ void run_differential(const std::string& epl, std::uint64_t seed, const Setup& s
   for (int d = 0; d < setup.drones; ++d) w.drones.push_back(random_cell());
   for (int b = 0; b < setup.birds; ++b) w.birds.push_back(random_cell());
   for (int s = 0; s < setup.statics; ++s) w.statics.push_back(random_cell());
+  return w;
+}
+
+// A sink that keeps the tick's matches as keys in `into`.
+Sink collect_into(std::vector<MatchKey>& into) {
+  return [&into](const MatchBatch& b) {
+    into.clear();
+    for (const Match& m : b.matches()) into.emplace_back(key_of(*m.a), m.b ? key_of(*m.b) : Key{});
+  };
+}
+
+void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, bool simd) {
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  SCOPED_TRACE(epl);
+  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : "large zone") + (simd ? ", AVX2 scan if the CPU has it" : ", portable scan"));
+  std::mt19937_64 rng(seed);
+  World w = make_world(setup, rng);
   StageConfig config{w.zone, 50, 4096};
   config.simd = simd;
   CepStage stage(config);
   ReferenceEvaluator reference(config, parse_epl(epl));
   std::vector<MatchKey> fast;
-  stage.add_query(parse_epl(epl), [&](const MatchBatch& b) {
-    fast.clear();
-    for (const Match& m : b.matches()) fast.emplace_back(key_of(*m.a), m.b ? key_of(*m.b) : Key{});
-  });
+  stage.add_query(parse_epl(epl), collect_into(fast));
   std::size_t total = 0;
   for (Tick t = 0; t < 80; ++t) {
     const std::vector<Event> events = random_tick(w, t, rng);
@@ -150,25 +161,11 @@ void run_added_late(const std::string& late, const std::string& carrier, Tick ad
   SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   SCOPED_TRACE(late);
   std::mt19937_64 rng(seed);
-  World w;
-  w.zone = kLarge.zone;
-  const Zone& z = w.zone;
-  auto random_cell = [&] {
-    return std::array<int, 3>{z.x0 + int(rng() % unsigned(z.x)), z.y0 + int(rng() % unsigned(z.y)), z.z0 + int(rng() % unsigned(z.z))};
-  };
-  for (int d = 0; d < kLarge.drones; ++d) w.drones.push_back(random_cell());
-  for (int b = 0; b < kLarge.birds; ++b) w.birds.push_back(random_cell());
-  for (int s = 0; s < kLarge.statics; ++s) w.statics.push_back(random_cell());
+  World w = make_world(kLarge, rng);
   const StageConfig config{w.zone, 50, 4096};
   CepStage from_start(config), added(config);
   std::vector<MatchKey> want, got;
-  auto collect = [](std::vector<MatchKey>& into) {
-    return [&into](const MatchBatch& b) {
-      into.clear();
-      for (const Match& m : b.matches()) into.emplace_back(key_of(*m.a), m.b ? key_of(*m.b) : Key{});
-    };
-  };
-  from_start.add_query(parse_epl(late), collect(want));
+  from_start.add_query(parse_epl(late), collect_into(want));
   added.add_query(parse_epl(carrier), [](const MatchBatch&) {});
   std::size_t compared = 0;
   for (Tick t = 0; t < 70; ++t) {
@@ -176,7 +173,7 @@ void run_added_late(const std::string& late, const std::string& carrier, Tick ad
     from_start.process_tick(t, events);
     added.process_tick(t, events);
     if (t == add_at) {
-      const QueryId id = added.add_query(parse_epl(late), collect(got));
+      const QueryId id = added.add_query(parse_epl(late), collect_into(got));
       ASSERT_EQ(added.plan(id).kind, PlanKind::spatial);
     } else if (t > add_at) {
       std::sort(want.begin(), want.end());

@@ -4,7 +4,6 @@
 #include <array>
 #include <bit>
 #include <cassert>
-#include <cstring>
 #include <limits>
 #include <map>
 #include <optional>
@@ -46,16 +45,8 @@ std::size_t MatchBatch::column(std::string_view name) const {
 namespace {
 
 constexpr std::uint64_t kNoSeq = 0;  // latest_by_name_ and latest_by_value_ store seq + 1; 0 means none
-constexpr Tick kReplaced = std::numeric_limits<Tick>::max();  // Meta::tick of an event a unique window replaced
 constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();  // replaced_by of a live event
 constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();  // "no seq": not a copy of me
-
-// Per event, beside the 32-byte event: its name and tick (the general path's and the unique window's view;
-// (name, tick) identifies an event of a stream, since one entity is admitted once per tick).
-struct Meta {
-  NameId name = 0;
-  Tick tick = 0;  // kReplaced: replaced (by the event replaced_by names, in a unique window)
-};
 
 // THE SPATIAL INDEX of a window: the zone cut into blocks of 4 x 4 x 4 cells (x fastest), and the window's
 // events as one array of entries sorted by block, and within a block by seq (block_start_[b] ..
@@ -129,12 +120,41 @@ class IndexColumns {
   std::vector<std::uint8_t> cell_;
 };
 
+// Where an event is in the index: its block (coordinates, and linear x fastest) and its cell in the block.
+struct BlockPos {
+  std::int32_t b[3];
+  std::uint64_t block;
+  std::uint32_t cell;  // lx + 4 * (ly + 4 * lz)
+};
+
+// The zone's blocks: the one place that maps cells to blocks (the windows' indexes, the processing order
+// and the probes all use it).
 struct BlockGrid {
+  Zone zone;
   std::int32_t bx = 1, by = 1, bz = 1;  // blocks per axis
   explicit BlockGrid(const Zone& z = {})
-      : bx((z.x + kBlockSide - 1) / kBlockSide), by((z.y + kBlockSide - 1) / kBlockSide), bz((z.z + kBlockSide - 1) / kBlockSide) {}
+      : zone(z), bx((z.x + kBlockSide - 1) / kBlockSide), by((z.y + kBlockSide - 1) / kBlockSide), bz((z.z + kBlockSide - 1) / kBlockSide) {}
   std::uint64_t blocks() const noexcept {
     return static_cast<std::uint64_t>(bx) * static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(bz);
+  }
+  static std::uint32_t cell_in_block(std::int32_t lx, std::int32_t ly, std::int32_t lz) noexcept {
+    return static_cast<std::uint32_t>(lx + kBlockSide * (ly + kBlockSide * lz));
+  }
+  std::uint64_t linear(std::int32_t x, std::int32_t y, std::int32_t z) const noexcept {
+    return static_cast<std::uint64_t>(x) +
+           static_cast<std::uint64_t>(bx) * (static_cast<std::uint64_t>(y) + static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(z));
+  }
+  // For an event inside the zone.
+  std::uint64_t block_of(const Event& e) const noexcept {
+    return linear((e.x - zone.x0) >> kBlockShift, (e.y - zone.y0) >> kBlockShift, (e.z - zone.z0) >> kBlockShift);
+  }
+  std::uint32_t cell_of(const Event& e) const noexcept {
+    return cell_in_block((e.x - zone.x0) & (kBlockSide - 1), (e.y - zone.y0) & (kBlockSide - 1), (e.z - zone.z0) & (kBlockSide - 1));
+  }
+  BlockPos position(const Event& e) const noexcept {
+    BlockPos p{{(e.x - zone.x0) >> kBlockShift, (e.y - zone.y0) >> kBlockShift, (e.z - zone.z0) >> kBlockShift}, 0, cell_of(e)};
+    p.block = linear(p.b[0], p.b[1], p.b[2]);
+    return p;
   }
 };
 
@@ -143,7 +163,7 @@ struct BlockGrid {
 class WindowStore {
  public:
   WindowStore(StreamType stream, const WindowSpec& spec, std::int64_t ticks, const Zone& zone)
-      : stream_(stream), spec_(spec), ticks_(ticks), zone_(zone), grid_(zone), events_(64), meta_(64),
+      : stream_(stream), spec_(spec), ticks_(ticks), grid_(zone), events_(64),
         replaced_by_(spec.kind == WindowKind::unique ? 64 : 0, kNever), mask_(63) {}
 
   StreamType stream() const noexcept { return stream_; }
@@ -154,11 +174,10 @@ class WindowStore {
   std::uint64_t head() const noexcept { return head_; }
   std::uint64_t tick_first() const noexcept { return tick_first_; }  // the first seq of this tick's arrivals
   const Event& event(std::uint64_t seq) const noexcept { return events_[seq & mask_]; }
-  const Meta& meta(std::uint64_t seq) const noexcept { return meta_[seq & mask_]; }
   // Unique windows: the seq of the event that replaced this one (kNever if none).
   std::uint64_t replaced_by(std::uint64_t seq) const noexcept { return replaced_by_[seq & mask_]; }
+  bool replaced(std::uint64_t seq) const noexcept { return replaced_by(seq) != kNever; }
   const Event* events_data() const noexcept { return events_.data(); }
-  const std::uint64_t* replaced_by_data() const noexcept { return replaced_by_.data(); }
   std::uint64_t mask() const noexcept { return mask_; }
   bool spatial() const noexcept { return !block_start_.empty(); }
   const BlockGrid& grid() const noexcept { return grid_; }
@@ -171,19 +190,7 @@ class WindowStore {
     rebuild_from_ring();
   }
 
-  // The event's block (x fastest) and its cell within the block.
-  std::uint64_t block_of(const Event& e) const noexcept {
-    const auto x = static_cast<std::uint32_t>(e.x - zone_.x0) >> kBlockShift;
-    const auto y = static_cast<std::uint32_t>(e.y - zone_.y0) >> kBlockShift;
-    const auto z = static_cast<std::uint32_t>(e.z - zone_.z0) >> kBlockShift;
-    return x + static_cast<std::uint64_t>(grid_.bx) * (y + static_cast<std::uint64_t>(grid_.by) * z);
-  }
-  static std::uint32_t cell_in_block(std::int32_t lx, std::int32_t ly, std::int32_t lz) noexcept {
-    return static_cast<std::uint32_t>(lx + kBlockSide * (ly + kBlockSide * lz));
-  }
-  std::uint32_t cell_in_block(const Event& e) const noexcept {
-    return cell_in_block((e.x - zone_.x0) & (kBlockSide - 1), (e.y - zone_.y0) & (kBlockSide - 1), (e.z - zone_.z0) & (kBlockSide - 1));
-  }
+  std::uint64_t block_of(const Event& e) const noexcept { return grid_.block_of(e); }
 
   // Start of tick t: drops events of a time window that arrived at t0 with t0 + ticks <= t; a unique
   // window reclaims the events replaced in earlier ticks.
@@ -194,7 +201,7 @@ class WindowStore {
         ++tail_;
       }
     } else {
-      while (tail_ < head_ && meta(tail_).tick == kReplaced) ++tail_;
+      while (tail_ < head_ && replaced(tail_)) ++tail_;
       if (head_ - tail_ > 2 * live_ + 1024) compact();
     }
     tick_first_ = head_;
@@ -207,16 +214,13 @@ class WindowStore {
     std::size_t cap = events_.size();
     while (cap < need) cap *= 2;
     std::vector<Event> more_events(cap);
-    std::vector<Meta> more_meta(cap);
     std::vector<std::uint64_t> more_replaced(unique() ? cap : 0, kNever);
     const std::uint64_t new_mask = cap - 1;
     for (std::uint64_t s = tail_; s < head_; ++s) {
       more_events[s & new_mask] = events_[s & mask_];
-      more_meta[s & new_mask] = meta_[s & mask_];
       if (unique()) more_replaced[s & new_mask] = replaced_by_[s & mask_];
     }
     events_ = std::move(more_events);
-    meta_ = std::move(more_meta);
     replaced_by_ = std::move(more_replaced);
     mask_ = new_mask;
   }
@@ -228,7 +232,6 @@ class WindowStore {
     const std::uint64_t seq = head_++;
     if (unique()) replace_previous(e, seq);
     events_[seq & mask_] = e;
-    meta_[seq & mask_] = Meta{e.name, e.tick};
     if (unique()) replaced_by_[seq & mask_] = kNever;
     ++live_;
     if (unique()) remember(e, seq);
@@ -283,7 +286,7 @@ class WindowStore {
  private:
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
     const Event& e = events_[seq & mask_];
-    return BlockEntry{seq, e.name, static_cast<std::uint8_t>(cell_in_block(e))};
+    return BlockEntry{seq, e.name, static_cast<std::uint8_t>(grid_.cell_of(e))};
   }
 
   // The index from the ring's events in [tail, head) that are live or replaced this tick (a counting
@@ -315,13 +318,9 @@ class WindowStore {
     } else if (auto it = latest_by_value_.find(key); it != latest_by_value_.end()) {
       previous = it->second;
     }
-    if (previous != kNoSeq && previous > tail_) {
-      Meta& old = meta_[(previous - 1) & mask_];
-      if (old.tick != kReplaced) {
-        old.tick = kReplaced;
-        replaced_by_[(previous - 1) & mask_] = seq;
-        --live_;
-      }
+    if (previous != kNoSeq && previous > tail_ && !replaced(previous - 1)) {
+      replaced_by_[(previous - 1) & mask_] = seq;
+      --live_;
     }
   }
 
@@ -342,7 +341,7 @@ class WindowStore {
     std::vector<Event> keep;
     keep.reserve(live_);
     for (std::uint64_t s = tail_; s < head_; ++s) {
-      if (meta(s).tick != kReplaced) keep.push_back(event(s));
+      if (!replaced(s)) keep.push_back(event(s));
     }
     tail_ = head_;
     live_ = 0;
@@ -356,11 +355,9 @@ class WindowStore {
   StreamType stream_;
   WindowSpec spec_;
   std::int64_t ticks_;
-  Zone zone_;
   BlockGrid grid_;
   std::vector<Event> events_;  // ring, by seq & mask_
-  std::vector<Meta> meta_;     // ring, parallel to events_
-  std::vector<std::uint64_t> replaced_by_;  // ring, parallel to events_; unique windows only
+  std::vector<std::uint64_t> replaced_by_;  // ring, parallel to events_; unique windows only (kNever: live)
   std::uint64_t mask_;
   std::uint64_t tail_ = 0;
   std::uint64_t head_ = 0;
@@ -396,7 +393,6 @@ struct Orientation {
   // A self-join over one shared window whose offsets and residual are symmetric: both orientations find
   // the same candidates, so one probe emits (e, f) and (f, e), and (e, e) once.
   bool mirrored = false;
-  std::size_t offsets = 0;  // cell offsets kept
   // Spatial: for each position of the arriving event within its block (0..63), the rows of blocks to
   // read, probes[probe_start[p] .. probe_start[p + 1]).
   std::vector<RowProbe> probes;
@@ -423,7 +419,6 @@ class MatchBuffer {
     return data_.get() + size_;
   }
   void commit(Match* cursor) noexcept { size_ = static_cast<std::size_t>(cursor - data_.get()); }
-  Match* end_of_capacity() noexcept { return data_.get() + capacity_; }
 
  private:
   void grow(std::size_t n) {
@@ -686,10 +681,9 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
 }
 #endif
 
-// The row run of `row` for an arrival in block b (coordinates) / `block` (linear), clipped to the zone;
-// false if none of it is inside.
-inline bool row_run(const RowProbe& row, const std::int32_t b[3], std::uint64_t block, const BlockGrid& g, const std::uint32_t* start,
-                    RowRun& run) noexcept {
+// The row run of `row` for an arrival at `pos`, clipped to the zone; false if none of it is inside.
+inline bool row_run(const RowProbe& row, const BlockPos& pos, const BlockGrid& g, const std::uint32_t* start, RowRun& run) noexcept {
+  const std::int32_t* const b = pos.b;
   if (static_cast<std::uint32_t>(b[1] + row.dby) >= static_cast<std::uint32_t>(g.by) ||
       static_cast<std::uint32_t>(b[2] + row.dbz) >= static_cast<std::uint32_t>(g.bz)) {
     return false;
@@ -697,7 +691,7 @@ inline bool row_run(const RowProbe& row, const std::int32_t b[3], std::uint64_t 
   const std::int32_t x = b[0] + row.dbx;
   const std::int32_t j0 = std::max(0, -x), j1 = std::min(row.len - 1, g.bx - 1 - x);
   if (j0 > j1) return false;
-  const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(block) + row.delta + j0);
+  const auto nb = static_cast<std::uint64_t>(static_cast<std::int64_t>(pos.block) + row.delta + j0);
   const std::int32_t k = j1 - j0 + 1;
   run.first = start[nb];
   run.end = start[nb + static_cast<std::uint64_t>(k)];
@@ -742,8 +736,7 @@ struct ScanArgs {
   std::uint64_t my_seq, horizon;
   const WindowStore* other;
   const RowProbe *probe, *last;
-  std::int32_t b[3];
-  std::uint64_t block;
+  BlockPos pos;
   std::vector<std::uint32_t>* hits;  // the probe's scratch list of hit indices
   bool interior;                     // every row lies inside the zone
 };
@@ -772,8 +765,8 @@ template <bool kMirrored, bool kDistinctNames, bool kSimd>
   RowRun run;
   for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
     if (a.interior) {
-      row_run_interior(*probe, a.block, start, run);
-    } else if (!row_run(*probe, a.b, a.block, g, start, run)) {
+      row_run_interior(*probe, a.pos.block, start, run);
+    } else if (!row_run(*probe, a.pos, g, start, run)) {
       continue;  // beyond the zone
     }
     if (list.size() < n + (run.end - run.first) + 8) list.resize(2 * (n + (run.end - run.first) + 8));
@@ -861,9 +854,10 @@ struct CepStage::Impl {
   std::optional<Tick> last_tick;
 
   bool simd = false;  // the AVX2 scan (StageConfig::simd and the CPU has it)
+  BlockGrid grid;     // the zone's index blocks, shared by every window
   std::vector<std::uint32_t> hit_scratch;  // a probe's hit indices (scan_blocks), grown as needed, never shrunk
 
-  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), simd(c.simd && cpu_has_avx2()) {
+  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), simd(c.simd && cpu_has_avx2()), grid(c.zone) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
       throw std::invalid_argument("CEP stage: every side of the zone must be at least 1 cell");
     }
@@ -972,25 +966,23 @@ struct CepStage::Impl {
       }
     }
     for (auto* s : {&stores[c.store[0]], &stores[c.store[1]]}) (*s)->make_spatial();
-    const BlockGrid grid(config.zone);
     const std::int64_t BX = grid.bx, BY = grid.by;
     auto floor_div = [](std::int32_t v) { return v >= 0 ? v / kBlockSide : -((-v + kBlockSide - 1) / kBlockSide); };
     for (auto& list : c.by_stream) {
       for (Orientation& o : list) {
         const int sign = o.arrive == 0 ? 1 : -1;  // arriving second: candidates at -d
-        o.offsets = kept.size();
         o.probes.clear();
         // For each position p of the arriving event in its block, the candidate cells p + d, grouped by the
         // block they fall in (a std::map keeps the blocks in memory order, so a probe reads forwards).
         for (std::int32_t lz = 0; lz < kBlockSide; ++lz) {
           for (std::int32_t ly = 0; ly < kBlockSide; ++ly) {
             for (std::int32_t lx = 0; lx < kBlockSide; ++lx) {
-              const std::uint32_t p = WindowStore::cell_in_block(lx, ly, lz);
+              const std::uint32_t p = BlockGrid::cell_in_block(lx, ly, lz);
               std::map<std::array<std::int32_t, 3>, std::uint64_t> by_block;  // (dbz, dby, dbx) -> mask
               for (const auto& d : kept) {
                 const std::int32_t cx = lx + sign * d[0], cy = ly + sign * d[1], cz = lz + sign * d[2];
                 const std::int32_t dbx = floor_div(cx), dby = floor_div(cy), dbz = floor_div(cz);
-                by_block[{dbz, dby, dbx}] |= std::uint64_t{1} << WindowStore::cell_in_block(
+                by_block[{dbz, dby, dbx}] |= std::uint64_t{1} << BlockGrid::cell_in_block(
                                                  cx - dbx * kBlockSide, cy - dby * kBlockSide, cz - dbz * kBlockSide);
               }
               o.probe_start[p] = static_cast<std::uint32_t>(o.probes.size());
@@ -1135,17 +1127,11 @@ struct CepStage::Impl {
   void order() {
     const std::size_t n = admitted.size();
     keys.resize(n);
-    const BlockGrid grid(config.zone);
     const std::uint64_t blocks = grid.blocks();
-    const Zone& z = config.zone;
     for (std::size_t i = 0; i < n; ++i) {
       const Event& e = admitted[i];
-      const auto x = static_cast<std::uint64_t>(e.x - z.x0), y = static_cast<std::uint64_t>(e.y - z.y0),
-                 w = static_cast<std::uint64_t>(e.z - z.z0);
-      const std::uint64_t block = x / kBlockSide + static_cast<std::uint64_t>(grid.bx) * (y / kBlockSide + static_cast<std::uint64_t>(grid.by) * (w / kBlockSide));
-      const std::uint64_t cell = WindowStore::cell_in_block(static_cast<std::int32_t>(x % kBlockSide), static_cast<std::int32_t>(y % kBlockSide),
-                                                            static_cast<std::int32_t>(w % kBlockSide));
-      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * blocks + block, cell << 32 | e.name, static_cast<std::uint32_t>(i)};
+      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e),
+                 static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name, static_cast<std::uint32_t>(i)};
     }
     auto by_secondary = [](const Key& a, const Key& b) { return a.secondary < b.secondary; };
     const std::uint64_t range = 3 * blocks;
@@ -1231,18 +1217,15 @@ struct CepStage::Impl {
 
   void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon) {
     const WindowStore& other = *stores[o.other_store];
-    const Zone& z = config.zone;
-    const std::int32_t b[3] = {(me.x - z.x0) >> kBlockShift, (me.y - z.y0) >> kBlockShift, (me.z - z.z0) >> kBlockShift};
-    const std::uint64_t block = other.block_of(me);
-    const std::uint32_t p = other.cell_in_block(me);
-    const RowProbe* first = o.probes.data() + o.probe_start[p];
-    const RowProbe* last = o.probes.data() + o.probe_start[p + 1];
+    const BlockPos pos = grid.position(me);
+    const std::int32_t* const b = pos.b;
+    const RowProbe* first = o.probes.data() + o.probe_start[pos.cell];
+    const RowProbe* last = o.probes.data() + o.probe_start[pos.cell + 1];
     if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
       const bool names = c.residual_is_distinct_names;
-      const BlockGrid& g = other.grid();
       const bool interior = b[0] + o.reach_lo[0] >= 0 && b[1] + o.reach_lo[1] >= 0 && b[2] + o.reach_lo[2] >= 0 &&
-                            b[0] + o.reach_hi[0] < g.bx && b[1] + o.reach_hi[1] < g.by && b[2] + o.reach_hi[2] < g.bz;
-      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, {b[0], b[1], b[2]}, block, &hit_scratch, interior};
+                            b[0] + o.reach_hi[0] < grid.bx && b[1] + o.reach_hi[1] < grid.by && b[2] + o.reach_hi[2] < grid.bz;
+      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, pos, &hit_scratch, interior};
       if (o.mirrored) {
         names ? scan_fast<true, true>(args, simd) : scan_fast<true, false>(args, simd);
       } else {
@@ -1250,12 +1233,11 @@ struct CepStage::Impl {
       }
       return;
     }
-    const BlockGrid& g = other.grid();
     const IndexColumns& all = other.entries();
     const std::uint32_t* const start = other.block_start();
     RowRun run;
     for (const RowProbe* probe = first; probe != last; ++probe) {
-      if (!row_run(*probe, b, block, g, start, run)) continue;
+      if (!row_run(*probe, pos, grid, start, run)) continue;
       for (std::size_t i = run.first; i < run.end; ++i) {
         const BlockEntry cand = all.get(i);
         const unsigned in_row = static_cast<unsigned>(i >= run.split[0]) + static_cast<unsigned>(i >= run.split[1]) +

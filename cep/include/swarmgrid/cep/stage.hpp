@@ -19,7 +19,8 @@
 //      later event arrives, whichever that is); over a std:unique window it does (an arrival replaces its
 //      key's previous event, which the tick's earlier arrivals saw and its later ones do not), which is why
 //      the order is a rule and the reference evaluator follows it. It also makes the emission sequence
-//      deterministic and walks the zone block by block, so consecutive probes read neighbouring runs of the window index.
+//      deterministic and walks the zone block by block, so consecutive probes read neighbouring runs of the
+//      window index.
 //   4. expire: a win:time(d) window drops the events that arrived at t0 with t0 + d <= t (d in ticks,
 //      duration / tick length, rounded up), before any event of tick t is matched.
 //   5. arrive, one event at a time: it enters every window over its stream, then every query over its stream
@@ -44,7 +45,7 @@
 // MEMORY: a win:time window over live entities holds at most (entities) x (window length in ticks) events;
 // the SObsEvent window holds one event per detected static obstacle (duplicates are refused), whatever its
 // length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
-// compaction). An event costs 48 bytes (its copy and its name and tick) per window, and 13 more in each
+// compaction). An event costs 32 bytes (its copy) per window, 8 more in a unique window, and 13 more in each
 // spatial window's block index (26 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
 // offsets; an index holds at most 2^31 events (std::length_error beyond).
 //
