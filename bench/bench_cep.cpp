@@ -10,8 +10,9 @@
 // Cases (the number is the count of live drones):
 //   Stage/PaperQueries/N   the three paper queries on one stage: push (one producer) + drain + admit + order +
 //                          windows + spatial joins + sinks (count matches); all events of a tick
-//   Stage/PaperQueriesPortableScan/N   the same with StageConfig::simd = false (the portable scan loop
-//                          instead of the AVX2 one), for the comparison in the same run
+//   Stage/PaperQueriesAvx2Scan/N, Stage/PaperQueriesPortableScan/N   the same with StageConfig::scan = avx2
+//                          or portable instead of the best kernel the CPU has (AVX-512 where it has it),
+//                          for the comparison in the same run (skipped on a CPU without the kernel)
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
 //                          ticks of history; a measured tick carries 200 drones' reports (its cost per
@@ -26,6 +27,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "swarmgrid/cep/reference.hpp"
@@ -93,12 +95,17 @@ class Swarm {
 
 constexpr Tick kWarmTicks = 20;
 
-void run_stage(benchmark::State& state, bool all_queries, bool simd = true) {
+void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = ScanKernel::best) {
+  if (!scan_kernel_supported(kernel)) {
+    state.SkipWithError(("this CPU cannot run the " + std::string(to_string(kernel)) + " scan kernel").c_str());
+    return;
+  }
   const std::int64_t n = state.range(0);
   Swarm swarm(n);
   StageConfig config{swarm.zone(), 50, 1u << 23};
-  config.simd = simd;
+  config.scan = kernel;
   CepStage stage(config);
+  state.SetLabel(std::string(to_string(stage.scan_kernel())));
   std::uint64_t matches = 0;
   auto count = [&](const MatchBatch& b) { matches += b.size(); };
   for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) stage.add_query(parse_epl(paper_query_text(listing)), count);
@@ -126,7 +133,8 @@ void run_stage(benchmark::State& state, bool all_queries, bool simd = true) {
 
 void BM_StagePaperQueries(benchmark::State& state) { run_stage(state, true); }
 void BM_StageListing1(benchmark::State& state) { run_stage(state, false); }
-void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, true, false); }
+void BM_StagePaperQueriesAvx2(benchmark::State& state) { run_stage(state, true, ScanKernel::avx2); }
+void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, true, ScanKernel::portable); }
 
 void BM_ReferenceListing1(benchmark::State& state) {
   const std::int64_t n = state.range(0);
@@ -181,6 +189,7 @@ void BM_Ingest(benchmark::State& state) {
 
 // MinTime 2 s: at 10^6 drones a tick takes about a second, and one iteration is too noisy on a shared VM.
 BENCHMARK(BM_StagePaperQueries)->Name("Stage/PaperQueries")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePaperQueriesAvx2)->Name("Stage/PaperQueriesAvx2Scan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesPortable)->Name("Stage/PaperQueriesPortableScan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -121,15 +122,16 @@ Sink collect_into(std::vector<MatchKey>& into) {
   };
 }
 
-void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, bool simd) {
+void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel) {
   SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   SCOPED_TRACE(epl);
-  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : "large zone") + (simd ? ", AVX2 scan if the CPU has it" : ", portable scan"));
+  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : "large zone") + ", " + std::string(to_string(kernel)) + " scan kernel");
   std::mt19937_64 rng(seed);
   World w = make_world(setup, rng);
   StageConfig config{w.zone, 50, 4096};
-  config.simd = simd;
+  config.scan = kernel;
   CepStage stage(config);
+  ASSERT_EQ(stage.scan_kernel(), kernel);
   ReferenceEvaluator reference(config, parse_epl(epl));
   std::vector<MatchKey> fast;
   stage.add_query(parse_epl(epl), collect_into(fast));
@@ -206,11 +208,19 @@ TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
   for (const char* q : kQueries) {
     if (q) queries.emplace_back(q);
   }
+  // Every scan kernel this CPU can run (the portable one always).
+  std::vector<ScanKernel> kernels;
+  for (ScanKernel k : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
+    if (scan_kernel_supported(k)) kernels.push_back(k);
+  }
+  std::cout << "[ scan kernels ]";
+  for (ScanKernel k : kernels) std::cout << ' ' << to_string(k);
+  std::cout << '\n';
   for (std::size_t i = 0; i < queries.size(); ++i) {
     for (std::uint64_t run = 0; run < 2; ++run) {
-      for (bool simd : {true, false}) {
-        run_differential(queries[i], base + 1000 * i + run, kSmall, simd);
-        if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, simd);
+      for (ScanKernel kernel : kernels) {
+        run_differential(queries[i], base + 1000 * i + run, kSmall, kernel);
+        if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, kernel);
       }
     }
   }

@@ -76,17 +76,20 @@ constexpr std::int32_t kBlockShift = 2;
 
 // An entry of the index, as its three columns hold it.
 struct BlockEntry {
-  std::uint64_t seq;
+  std::uint32_t seq;  // the low 32 bits of the event's seq (seq_of() restores the rest)
   NameId name;
   std::uint8_t cell;  // within the block: lx + 4 * (ly + 4 * lz)
 };
 
-// The index's entries as columns (13 bytes an entry), so that a probe's scan reads only the cells and the
-// names, 8 at a time with AVX2, and the seqs of the hits. kPad elements past the end stay readable, for
-// the vector loads that run over the end of the last block's run.
+// The index's entries as columns (9 bytes an entry), so that a probe's scan reads only the cells and the
+// names, 8 or 64 at a time, and the seqs of the hits. A seq is kept as its low 32 bits: the events of a
+// window (and those expired at the start of this tick, until the rebuild drops them) span fewer than 2^31
+// seqs (rebuild_index checks), so seq - tail is exact in 32-bit unsigned arithmetic. kPad elements past
+// the end stay readable, for the vector loads that run over the end of the last block's run (64 cells, or
+// 16 names 4 times, from the run's last step).
 class IndexColumns {
  public:
-  static constexpr std::size_t kPad = 8;
+  static constexpr std::size_t kPad = 64;
   std::size_t size() const noexcept { return size_; }
   void resize(std::size_t n) {
     size_ = n;
@@ -100,10 +103,10 @@ class IndexColumns {
     cell_[i] = e.cell;
   }
   BlockEntry get(std::size_t i) const noexcept { return {seq_[i], name_[i], cell_[i]}; }
-  const std::uint64_t* seq() const noexcept { return seq_.data(); }
+  const std::uint32_t* seq() const noexcept { return seq_.data(); }
   const NameId* name() const noexcept { return name_.data(); }
   const std::uint8_t* cell() const noexcept { return cell_.data(); }
-  std::uint64_t* seq() noexcept { return seq_.data(); }
+  std::uint32_t* seq() noexcept { return seq_.data(); }
   NameId* name() noexcept { return name_.data(); }
   std::uint8_t* cell() noexcept { return cell_.data(); }
   void swap(IndexColumns& o) noexcept {
@@ -115,7 +118,7 @@ class IndexColumns {
 
  private:
   std::size_t size_ = 0;
-  std::vector<std::uint64_t> seq_;
+  std::vector<std::uint32_t> seq_;
   std::vector<NameId> name_;
   std::vector<std::uint8_t> cell_;
 };
@@ -213,6 +216,8 @@ class WindowStore {
     if (need <= events_.size()) return;
     std::size_t cap = events_.size();
     while (cap < need) cap *= 2;
+    // The index keeps 32-bit seqs, and the scan 32-bit ring offsets.
+    if (cap > (std::uint64_t{1} << 31)) throw std::length_error("CEP stage: a window would hold more than 2^31 events");
     std::vector<Event> more_events(cap);
     std::vector<std::uint64_t> more_replaced(unique() ? cap : 0, kNever);
     const std::uint64_t new_mask = cap - 1;
@@ -248,15 +253,16 @@ class WindowStore {
     }
     const std::uint64_t blocks = grid_.blocks();
     next_.resize(entries_.size() + (head_ - tick_first_));
-    const std::uint64_t* const in_seq = entries_.seq();
+    const std::uint32_t* const in_seq = entries_.seq();
     const NameId* const in_name = entries_.name();
     const std::uint8_t* const in_cell = entries_.cell();
-    std::uint64_t* const out_seq = next_.seq();
+    std::uint32_t* const out_seq = next_.seq();
     NameId* const out_name = next_.name();
     std::uint8_t* const out_cell = next_.cell();
     std::size_t in = 0, out = 0;
     std::uint64_t fresh = tick_first_;
-    const std::uint64_t tail = tail_;
+    const auto tail = static_cast<std::uint32_t>(tail_);
+    const std::uint32_t live_span = static_cast<std::uint32_t>(head_ - tail_);  // < 2^31 (checked below)
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
     for (std::uint64_t b = 0; b < blocks; ++b) {
@@ -268,14 +274,17 @@ class WindowStore {
         out_seq[out] = in_seq[in];
         out_name[out] = in_name[in];
         out_cell[out] = in_cell[in];
-        bool keep = in_seq[in] >= tail;
-        if (unique_window) keep = keep && replaced_by_[in_seq[in] & mask_] >= first;
+        // seq >= tail, in 32 bits: an expired entry is at most one window below the tail, so its
+        // difference wraps to >= 2^31 > live_span.
+        bool keep = static_cast<std::uint32_t>(in_seq[in] - tail) < live_span;
+        if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[in]) & mask_] >= first;
         out += keep ? 1 : 0;
       }
       for (; fresh < head_ && block_of(events_[fresh & mask_]) == b; ++fresh) next_.set(out++, entry_of(fresh));
     }
     assert(fresh == head_);
-    if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+    if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
+        head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
       throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
     }
     block_start_[blocks] = static_cast<std::uint32_t>(out);
@@ -283,10 +292,15 @@ class WindowStore {
     entries_.swap(next_);
   }
 
+  // The full seq of an index entry (its low 32 bits): the one in [tail - 2^31, tail + 2^31) with them.
+  std::uint64_t seq_of(std::uint32_t low) const noexcept {
+    return tail_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(static_cast<std::int32_t>(low - static_cast<std::uint32_t>(tail_))));
+  }
+
  private:
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
     const Event& e = events_[seq & mask_];
-    return BlockEntry{seq, e.name, static_cast<std::uint8_t>(grid_.cell_of(e))};
+    return BlockEntry{static_cast<std::uint32_t>(seq), e.name, static_cast<std::uint8_t>(grid_.cell_of(e))};
   }
 
   // The index from the ring's events in [tail, head) that are live or replaced this tick (a counting
@@ -609,28 +623,41 @@ struct RowRun {
   const std::uint64_t* mask;
 };
 
-// Appends to hits[n..] the index of every entry of the row whose cell is in its block's mask and, with
-// kDistinct, whose name is not my_name; returns the new n. No branch on the data: every entry's index is
-// written and the cursor advances by whether it is a hit. The caller leaves room for end - first + 8 more.
-// The portable loop, and an AVX2 one (8 entries a step: each lane picks its 32-bit mask word by block and
-// cell / 32 with a permute and shifts it by cell % 32; the step's hit bits then pick, from a table, the
-// positions to store), chosen at run time by the CPU (StageConfig::simd). The AVX2 loop reads up to 7
-// entries past the row (IndexColumns::kPad).
+// Appends to hits[n..] the seq (low 32 bits) of every entry of the row whose cell is in its block's mask
+// and, with kDistinct, whose name is not my_name; returns the new n. No branch on the data: every entry's
+// seq is written and the cursor advances by whether it is a hit. The caller leaves room for end - first +
+// 64 more. Three forms, chosen at run time by the CPU (StageConfig::scan):
+//   - portable: one entry a step;
+//   - AVX2: 8 entries a step: each lane picks its 32-bit mask word by block and cell / 32 with a permute and
+//     shifts it by cell % 32; the step's hit bits then pick, from a table, the lanes whose seqs to store;
+//   - AVX-512 (F, BW, VL, VBMI, VBMI2): 64 entries a step, one byte each: the row's four 64-bit masks are one
+//     32-byte table, an entry's bit in it is byte 8 * block + cell / 8, bit cell % 8 (two byte permutes and
+//     a byte test give the 64 hit bits, the block being added from the splits as lane masks), and the hits'
+//     seqs are compressed 16 at a time.
+// The vector forms read up to 63 entries past the row (IndexColumns::kPad); lanes past it are cleared.
 template <bool kDistinct>
 [[gnu::always_inline]] inline std::size_t row_hits_portable(const RowRun& r, const std::uint8_t* cell, const NameId* name,
-                                                            NameId my_name, std::uint32_t* hits, std::size_t n) noexcept {
+                                                            const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
+                                                            std::size_t n) noexcept {
   for (std::size_t idx = r.first; idx < r.end; ++idx) {
     const unsigned block = static_cast<unsigned>(idx >= r.split[0]) + static_cast<unsigned>(idx >= r.split[1]) +
                            static_cast<unsigned>(idx >= r.split[2]);
     std::uint64_t take = r.mask[block] >> cell[idx];
     if (kDistinct) take &= static_cast<std::uint64_t>(name[idx] != my_name);
-    hits[n] = static_cast<std::uint32_t>(idx);
+    hits[n] = seq[idx];
     n += take & 1u;
   }
   return n;
 }
 
 #if SWARMGRID_CEP_X86_SIMD
+// GCC 12's AVX-512 headers build their "undefined" registers as `__m512i __Y = __Y;`, which -Wuninitialized
+// reports wherever they are inlined (a false positive of GCC 12); silenced from here to the last vector kernel.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#define SWARMGRID_AVX512 "avx512f,avx512bw,avx512vl,avx512vbmi,avx512vbmi2,bmi,bmi2,popcnt"
+
 // kLanePositions[m]: the positions of m's set bits, packed one per byte from the lowest.
 constexpr std::array<std::uint64_t, 256> make_lane_positions() {
   std::array<std::uint64_t, 256> t{};
@@ -648,7 +675,8 @@ constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
 
 template <bool kDistinct>
 __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const std::uint8_t* cell, const NameId* name,
-                                                         NameId my_name, std::uint32_t* hits, std::size_t n) noexcept {
+                                                         const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
+                                                         std::size_t n) noexcept {
   // The 4 masks as 8 32-bit words, low half first (little-endian): word 2 * block + cell / 32.
   const __m256i words = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask));
   // idx >= split  <=>  idx > split - 1 (signed: the index holds fewer than 2^31 entries, rebuild_index checks)
@@ -660,8 +688,7 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
   const __m256i one = _mm256_set1_epi32(1);
   const __m256i me = _mm256_set1_epi32(static_cast<int>(my_name));
   for (std::size_t at = r.first; at < r.end; at += 8) {
-    const __m256i base = _mm256_set1_epi32(static_cast<int>(at));
-    const __m256i idx = _mm256_add_epi32(base, lanes);
+    const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(at)), lanes);
     // -1 per split passed, so block = -(sum)
     const __m256i sum = _mm256_add_epi32(_mm256_add_epi32(_mm256_cmpgt_epi32(idx, s0), _mm256_cmpgt_epi32(idx, s1)), _mm256_cmpgt_epi32(idx, s2));
     const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cell + at)));
@@ -674,8 +701,64 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
     auto m = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(take)));
     m &= (1u << std::min<std::size_t>(r.end - at, 8)) - 1;  // lanes past the row (min: no branch)
     const __m256i pos = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[m])));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), _mm256_add_epi32(base, pos));
+    const __m256i seqs = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seq + at));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), _mm256_permutevar8x32_epi32(seqs, pos));
     n += static_cast<std::size_t>(std::popcount(m));
+  }
+  return n;
+}
+
+// Byte i: 1 << (i % 8), and i / 8 (the bit and the byte of cell i in a block's 64-bit mask).
+constexpr std::array<std::uint8_t, 64> make_bit_of() {
+  std::array<std::uint8_t, 64> t{};
+  for (unsigned i = 0; i < 64; ++i) t[i] = static_cast<std::uint8_t>(1u << (i % 8));
+  return t;
+}
+constexpr std::array<std::uint8_t, 64> make_byte_of() {
+  std::array<std::uint8_t, 64> t{};
+  for (unsigned i = 0; i < 64; ++i) t[i] = static_cast<std::uint8_t>(i / 8);
+  return t;
+}
+alignas(64) constexpr std::array<std::uint8_t, 64> kBitOf = make_bit_of();
+alignas(64) constexpr std::array<std::uint8_t, 64> kByteOf = make_byte_of();
+
+// The lanes j of a 64-entry step starting at `at` with at + j >= split.
+__attribute__((target(SWARMGRID_AVX512))) inline std::uint64_t lanes_from(std::uint32_t split, std::size_t at) noexcept {
+  const std::int64_t d = std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64);
+  return ~_bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(d));  // bzhi keeps all 64 bits when d = 64
+}
+
+template <bool kDistinct>
+__attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+                                                                     const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
+                                                                     std::size_t n) noexcept {
+  const __m512i table = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask)));
+  const __m512i bit_of = _mm512_load_si512(kBitOf.data());
+  const __m512i byte_of = _mm512_load_si512(kByteOf.data());
+  const __m512i eight = _mm512_set1_epi8(8);
+  const __m512i me = _mm512_set1_epi32(static_cast<int>(my_name));
+  for (std::size_t at = r.first; at < r.end; at += 64) {
+    const __m512i c = _mm512_loadu_si512(cell + at);
+    __m512i byte = _mm512_permutexvar_epi8(c, byte_of);  // cell / 8, then + 8 per block boundary passed
+    byte = _mm512_mask_add_epi8(byte, lanes_from(r.split[0], at), byte, eight);
+    byte = _mm512_mask_add_epi8(byte, lanes_from(r.split[1], at), byte, eight);
+    byte = _mm512_mask_add_epi8(byte, lanes_from(r.split[2], at), byte, eight);
+    std::uint64_t m = _mm512_test_epi8_mask(_mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
+    m = _bzhi_u64(m, static_cast<unsigned>(std::min<std::size_t>(r.end - at, 64)));  // lanes past the row
+    if (kDistinct) {
+      std::uint64_t other = 0;
+      for (unsigned q = 0; q < 4; ++q) {
+        const __m512i nm = _mm512_loadu_si512(name + at + 16 * q);
+        other |= static_cast<std::uint64_t>(_mm512_cmpneq_epi32_mask(nm, me)) << (16 * q);
+      }
+      m &= other;
+    }
+    for (unsigned q = 0; q < 4; ++q) {
+      const auto k = static_cast<__mmask16>(m >> (16 * q));
+      const __m512i s = _mm512_loadu_si512(seq + at + 16 * q);
+      _mm512_storeu_si512(hits + n, _mm512_maskz_compress_epi32(k, s));
+      n += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(k)));
+    }
   }
   return n;
 }
@@ -723,12 +806,13 @@ inline void row_run_interior(const RowProbe& row, std::uint64_t block, const std
 }
 
 // The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). Each row
-// of blocks is a contiguous run of the index; the rows' hits are collected into one list (row_hits: no
-// branch on the data, 8 entries a step with AVX2), then emitted in one loop. A branch per entry on whether
-// it is taken would mispredict on this data, and writing match slots for every entry costs stores for
-// entries mostly not taken (at the paper's density a probe reads ~128 entries for ~15 hits). Whether a hit
-// arrived before me (seq < horizon: only this tick's later arrivals do not) is folded into the cursor's
-// advance, not branched on. Compiled twice: with the portable loop inlined, and calling the AVX2 kernel.
+// of blocks is a contiguous run of the index; the rows' hits (their seqs) are collected into one list
+// (row_hits: no branch on the data), then emitted in one loop. A branch per entry on whether it is taken
+// would mispredict on this data, and writing match slots for every entry costs stores for entries mostly
+// not taken (at the paper's density a probe reads ~128 entries for ~15 hits). Whether a hit arrived before
+// me (seq < horizon: only this tick's later arrivals do not) is folded into the cursor's advance, not
+// branched on. Compiled once per kernel: with the portable loop inlined, and with the AVX2 and the AVX-512
+// kernels (the latter also emits 8 hits a step).
 struct ScanArgs {
   MatchBuffer* batch;
   const Orientation* o;
@@ -737,26 +821,105 @@ struct ScanArgs {
   const WindowStore* other;
   const RowProbe *probe, *last;
   BlockPos pos;
-  std::vector<std::uint32_t>* hits;  // the probe's scratch list of hit indices
+  std::vector<std::uint32_t>* hits;  // the probe's scratch list of hit seqs
   bool interior;                     // every row lies inside the zone
 };
 
-template <bool kMirrored, bool kDistinctNames, bool kSimd>
+// What the emission of one probe's hits needs. Seqs are compared as offsets from the other window's tail
+// in 32-bit arithmetic (IndexColumns: a window spans fewer than 2^31 seqs).
+struct EmitArgs {
+  const Event* me;
+  const Event* events;    // the other window's ring
+  std::uint32_t ring;     // its mask (the ring holds at most 2^31 events, WindowStore::reserve checks)
+  std::uint32_t tail;     // its tail, low 32 bits
+  std::uint32_t visible;  // horizon - tail: a hit whose seq - tail is below it arrived before me (or is me)
+  std::uint32_t mine;     // my own copy's seq in that window, low 32 bits (when has_self)
+  bool has_self;          // that window holds my own copy (a self-join)
+  bool arrive_first;      // I fill the query's first position
+  bool skip_self;         // drop the pair (me, me) (the second orientation of a self-join)
+};
+
+template <bool kMirrored>
+[[gnu::always_inline]] inline Match* emit_portable(const EmitArgs& e, const std::uint32_t* list, std::size_t n, Match* out) noexcept {
+  const std::uint64_t self_on = e.has_self ? 1u : 0u, skip = e.skip_self ? 1u : 0u;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t seq = list[i];
+    const auto before = static_cast<std::uint64_t>(static_cast<std::uint32_t>(seq - e.tail) < e.visible);  // or is me
+    const auto itself = static_cast<std::uint64_t>(seq == e.mine) & self_on;
+    const Event* found = e.events + (seq & e.ring);  // its address; the event itself is read by the sink, if at all
+    if (kMirrored) {
+      out[0] = {e.me, found};
+      out[1] = {found, e.me};
+      out += before * (2 - itself);  // (e, e) once
+    } else {
+      out[0] = e.arrive_first ? Match{e.me, found} : Match{found, e.me};
+      out += before * (1 - (skip & itself));
+    }
+  }
+  return out;
+}
+
+#if SWARMGRID_CEP_X86_SIMD
+// The same, 8 hits a step: the tests and the addresses as vectors, the matches as qword pairs built by
+// permutes of (found, me) and compressed by the step's keep bits (each bit doubled, one per qword). Writes
+// up to 4 matches past the returned cursor (the caller reserves them).
+template <bool kMirrored>
+__attribute__((target(SWARMGRID_AVX512))) Match* emit_avx512(const EmitArgs& e, const std::uint32_t* list, std::size_t n,
+                                                            Match* out) noexcept {
+  static_assert(sizeof(Event) == 32 && sizeof(Match) == 2 * sizeof(std::uint64_t));
+  const __m256i tail = _mm256_set1_epi32(static_cast<int>(e.tail));
+  const __m256i visible = _mm256_set1_epi32(static_cast<int>(e.visible));
+  const __m256i mine = _mm256_set1_epi32(static_cast<int>(e.mine));
+  const __m256i ring = _mm256_set1_epi32(static_cast<int>(e.ring));
+  const __m512i base = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(e.events)));
+  const __m512i me = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(e.me)));
+  const unsigned self_on = e.has_self ? 0xFFu : 0u;
+  // permutex2var(found, idx, me): positions 0..7 are the hits' addresses, 8 is me.
+  const __m512i first_lo = e.arrive_first ? _mm512_setr_epi64(8, 0, 8, 1, 8, 2, 8, 3) : _mm512_setr_epi64(0, 8, 1, 8, 2, 8, 3, 8);
+  const __m512i first_hi = e.arrive_first ? _mm512_setr_epi64(8, 4, 8, 5, 8, 6, 8, 7) : _mm512_setr_epi64(4, 8, 5, 8, 6, 8, 7, 8);
+  auto* q = reinterpret_cast<long long*>(out);
+  for (std::size_t i = 0; i < n; i += 8) {
+    const auto valid = static_cast<__mmask8>(_bzhi_u32(0xFFu, static_cast<unsigned>(std::min<std::size_t>(n - i, 8))));
+    const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(list + i));
+    const unsigned before = _mm256_mask_cmplt_epu32_mask(valid, _mm256_sub_epi32(s, tail), visible);
+    const unsigned itself = _mm256_mask_cmpeq_epi32_mask(static_cast<__mmask8>(before), s, mine) & self_on;
+    const __m512i found = _mm512_add_epi64(base, _mm512_slli_epi64(_mm512_cvtepu32_epi64(_mm256_and_si256(s, ring)), 5));
+    if constexpr (kMirrored) {
+      // Per hit h, the qwords me, f_h, f_h, me: (e, f) and (f, e); for (e, e) the first pair only.
+      const unsigned keep = _pdep_u32(before, 0x11111111u) * 3u | _pdep_u32(before & ~itself, 0x44444444u) * 3u;
+      const __m512i idx[4] = {_mm512_setr_epi64(8, 0, 0, 8, 8, 1, 1, 8), _mm512_setr_epi64(8, 2, 2, 8, 8, 3, 3, 8),
+                              _mm512_setr_epi64(8, 4, 4, 8, 8, 5, 5, 8), _mm512_setr_epi64(8, 6, 6, 8, 8, 7, 7, 8)};
+      for (unsigned j = 0; j < 4; ++j) {
+        const auto k = static_cast<__mmask8>(keep >> (8 * j));
+        _mm512_storeu_si512(q, _mm512_maskz_compress_epi64(k, _mm512_permutex2var_epi64(found, idx[j], me)));
+        q += std::popcount(static_cast<unsigned>(k));
+      }
+    } else {
+      const unsigned hits = e.skip_self ? before & ~itself : before;
+      const unsigned keep = _pdep_u32(hits, 0x5555u) * 3u;
+      const auto k0 = static_cast<__mmask8>(keep), k1 = static_cast<__mmask8>(keep >> 8);
+      _mm512_storeu_si512(q, _mm512_maskz_compress_epi64(k0, _mm512_permutex2var_epi64(found, first_lo, me)));
+      q += std::popcount(static_cast<unsigned>(k0));
+      _mm512_storeu_si512(q, _mm512_maskz_compress_epi64(k1, _mm512_permutex2var_epi64(found, first_hi, me)));
+      q += std::popcount(static_cast<unsigned>(k1));
+    }
+  }
+  return reinterpret_cast<Match*>(q);
+}
+#endif
+
+enum class Kernel : std::uint8_t { portable, avx2, avx512 };
+
+template <bool kMirrored, bool kDistinctNames, Kernel K>
 [[gnu::always_inline]] inline void scan_blocks(const ScanArgs& a) {
   MatchBuffer& batch = *a.batch;
   const WindowStore& other = *a.other;
-  const Event& me = *a.me;
-  const Event* const events = other.events_data();
   const IndexColumns& all = other.entries();
-  const std::uint64_t* const seqs = all.seq();
+  const std::uint32_t* const seqs = all.seq();
   const NameId* const names = all.name();
   const std::uint8_t* const cells = all.cell();
   const std::uint32_t* const start = other.block_start();
-  const std::uint64_t ring = other.mask();
-  const NameId my_name = me.name;
-  const std::uint64_t my_seq = a.my_seq, horizon = a.horizon;
-  const std::uint64_t skip_self = a.o->skip_self ? 1u : 0u;
-  const bool arrive_first = a.o->arrive == 0;
+  const NameId my_name = a.me->name;
   const BlockGrid& g = other.grid();
   std::vector<std::uint32_t>& list = *a.hits;
   // First the hits of every row, into one list (each row's loop is the only one whose exit depends on the
@@ -769,63 +932,111 @@ template <bool kMirrored, bool kDistinctNames, bool kSimd>
     } else if (!row_run(*probe, a.pos, g, start, run)) {
       continue;  // beyond the zone
     }
-    if (list.size() < n + (run.end - run.first) + 8) list.resize(2 * (n + (run.end - run.first) + 8));
+    if (list.size() < n + (run.end - run.first) + 64) list.resize(2 * (n + (run.end - run.first) + 64));
 #if SWARMGRID_CEP_X86_SIMD
-    if constexpr (kSimd) {
-      n = row_hits_avx2<kDistinctNames>(run, cells, names, my_name, list.data(), n);
+    if constexpr (K == Kernel::avx512) {
+      n = row_hits_avx512<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
+    } else if constexpr (K == Kernel::avx2) {
+      n = row_hits_avx2<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
     } else {
-      n = row_hits_portable<kDistinctNames>(run, cells, names, my_name, list.data(), n);
+      n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
     }
 #else
-    n = row_hits_portable<kDistinctNames>(run, cells, names, my_name, list.data(), n);
+    n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
 #endif
   }
-  Match* out = batch.reserve_more(2 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t seq = seqs[list[i]];
-    const auto before = static_cast<std::uint64_t>(seq < horizon);  // arrived before me, or is me
-    const auto itself = static_cast<std::uint64_t>(seq == my_seq);
-    const Event* found = events + (seq & ring);  // its address; the event itself is read by the sink, if at all
-    if (kMirrored) {
-      out[0] = {&me, found};
-      out[1] = {found, &me};
-      out += before * (2 - itself);  // (e, e) once
-    } else {
-      out[0] = arrive_first ? Match{&me, found} : Match{found, &me};
-      out += before * (1 - (skip_self & itself));
-    }
+  const EmitArgs e{a.me,
+                   other.events_data(),
+                   static_cast<std::uint32_t>(other.mask()),
+                   static_cast<std::uint32_t>(other.tail()),
+                   static_cast<std::uint32_t>(a.horizon - other.tail()),
+                   static_cast<std::uint32_t>(a.my_seq),
+                   a.my_seq != kNotInStore,
+                   a.o->arrive == 0,
+                   a.o->skip_self};
+  Match* out = batch.reserve_more(2 * n + 4);
+#if SWARMGRID_CEP_X86_SIMD
+  if constexpr (K == Kernel::avx512) {
+    out = emit_avx512<kMirrored>(e, list.data(), n, out);
+  } else {
+    out = emit_portable<kMirrored>(e, list.data(), n, out);
   }
+#else
+  out = emit_portable<kMirrored>(e, list.data(), n, out);
+#endif
   batch.commit(out);
 }
 
 template <bool kMirrored, bool kDistinctNames>
 void scan_blocks_portable(const ScanArgs& a) {
-  scan_blocks<kMirrored, kDistinctNames, false>(a);
+  scan_blocks<kMirrored, kDistinctNames, Kernel::portable>(a);
 }
 
 #if SWARMGRID_CEP_X86_SIMD
 template <bool kMirrored, bool kDistinctNames>
 __attribute__((target("avx2"))) void scan_blocks_avx2(const ScanArgs& a) {
-  scan_blocks<kMirrored, kDistinctNames, true>(a);
+  scan_blocks<kMirrored, kDistinctNames, Kernel::avx2>(a);
 }
+
+template <bool kMirrored, bool kDistinctNames>
+__attribute__((target(SWARMGRID_AVX512))) void scan_blocks_avx512(const ScanArgs& a) {
+  scan_blocks<kMirrored, kDistinctNames, Kernel::avx512>(a);
+}
+#pragma GCC diagnostic pop
 #endif
 
 template <bool kMirrored, bool kDistinctNames>
-void scan_fast(const ScanArgs& a, [[maybe_unused]] bool simd) {
+void scan_fast(const ScanArgs& a, [[maybe_unused]] ScanKernel kernel) {
 #if SWARMGRID_CEP_X86_SIMD
-  if (simd) return scan_blocks_avx2<kMirrored, kDistinctNames>(a);
+  if (kernel == ScanKernel::avx512) return scan_blocks_avx512<kMirrored, kDistinctNames>(a);
+  if (kernel == ScanKernel::avx2) return scan_blocks_avx2<kMirrored, kDistinctNames>(a);
 #endif
   scan_blocks_portable<kMirrored, kDistinctNames>(a);
 }
 
-bool cpu_has_avx2() noexcept {
-#if SWARMGRID_CEP_X86_SIMD
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
+ScanKernel resolve(ScanKernel k) {
+  if (!scan_kernel_supported(k)) {
+    throw std::invalid_argument("CEP stage: the " + std::string(to_string(k)) + " scan kernel was requested (StageConfig::scan), " +
+                                "but this CPU or build cannot run it");
+  }
+  if (k != ScanKernel::best) return k;
+  for (ScanKernel c : {ScanKernel::avx512, ScanKernel::avx2}) {
+    if (scan_kernel_supported(c)) return c;
+  }
+  return ScanKernel::portable;
 }
 
+}  // namespace
+
+std::string_view to_string(ScanKernel k) noexcept {
+  switch (k) {
+    case ScanKernel::best: return "best";
+    case ScanKernel::avx512: return "avx512";
+    case ScanKernel::avx2: return "avx2";
+    case ScanKernel::portable: return "portable";
+  }
+  return "unknown";
+}
+
+bool scan_kernel_supported(ScanKernel k) noexcept {
+  switch (k) {
+    case ScanKernel::best:
+    case ScanKernel::portable: return true;
+#if SWARMGRID_CEP_X86_SIMD
+    case ScanKernel::avx2: return __builtin_cpu_supports("avx2");
+    case ScanKernel::avx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512vbmi") && __builtin_cpu_supports("avx512vbmi2") && __builtin_cpu_supports("bmi2") &&
+             __builtin_cpu_supports("popcnt");
+#else
+    case ScanKernel::avx2:
+    case ScanKernel::avx512: return false;
+#endif
+  }
+  return false;
+}
+
+namespace {
 }  // namespace
 
 struct CepStage::Impl {
@@ -853,11 +1064,11 @@ struct CepStage::Impl {
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
   std::optional<Tick> last_tick;
 
-  bool simd = false;  // the AVX2 scan (StageConfig::simd and the CPU has it)
+  ScanKernel kernel;  // StageConfig::scan, best resolved for this CPU
   BlockGrid grid;     // the zone's index blocks, shared by every window
   std::vector<std::uint32_t> hit_scratch;  // a probe's hit indices (scan_blocks), grown as needed, never shrunk
 
-  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), simd(c.simd && cpu_has_avx2()), grid(c.zone) {
+  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), kernel(resolve(c.scan)), grid(c.zone) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
       throw std::invalid_argument("CEP stage: every side of the zone must be at least 1 cell");
     }
@@ -1195,12 +1406,12 @@ struct CepStage::Impl {
   }
 
   // One candidate found by a probe (general residual conditions): emits the match(es) if they hold.
-  void consider(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other, const BlockEntry& cand,
-                bool itself) {
+  void consider(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other, std::uint64_t seq,
+                NameId name, bool itself) {
     if (o.skip_self && itself) return;
-    const Event* found = &other.event(cand.seq);
+    const Event* found = &other.event(seq);
     if (c.residual_is_distinct_names) {
-      if (cand.name == me.name) return;
+      if (name == me.name) return;
     } else if (!c.residual.empty()) {
       const Event* tuple[2] = {o.arrive == 0 ? &me : found, o.arrive == 0 ? found : &me};
       for (std::int32_t r : c.residual) {
@@ -1227,9 +1438,9 @@ struct CepStage::Impl {
                             b[0] + o.reach_hi[0] < grid.bx && b[1] + o.reach_hi[1] < grid.by && b[2] + o.reach_hi[2] < grid.bz;
       const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, pos, &hit_scratch, interior};
       if (o.mirrored) {
-        names ? scan_fast<true, true>(args, simd) : scan_fast<true, false>(args, simd);
+        names ? scan_fast<true, true>(args, kernel) : scan_fast<true, false>(args, kernel);
       } else {
-        names ? scan_fast<false, true>(args, simd) : scan_fast<false, false>(args, simd);
+        names ? scan_fast<false, true>(args, kernel) : scan_fast<false, false>(args, kernel);
       }
       return;
     }
@@ -1242,9 +1453,11 @@ struct CepStage::Impl {
         const BlockEntry cand = all.get(i);
         const unsigned in_row = static_cast<unsigned>(i >= run.split[0]) + static_cast<unsigned>(i >= run.split[1]) +
                                 static_cast<unsigned>(i >= run.split[2]);
-        if (!((run.mask[in_row] >> cand.cell) & 1u) || cand.seq >= horizon) continue;
-        if (other.unique() && other.replaced_by(cand.seq) < horizon) continue;  // replaced before I arrived
-        consider(c, o, me, other, cand, cand.seq == my_seq);
+        if (!((run.mask[in_row] >> cand.cell) & 1u)) continue;
+        const std::uint64_t seq = other.seq_of(cand.seq);
+        if (seq >= horizon) continue;
+        if (other.unique() && other.replaced_by(seq) < horizon) continue;  // replaced before I arrived
+        consider(c, o, me, other, seq, cand.name, seq == my_seq);
       }
     }
   }
@@ -1276,6 +1489,8 @@ void CepStage::process_tick(Tick t) {
 void CepStage::process_tick(Tick t, std::span<const Event> events) { impl_->run_tick(t, events); }
 
 const StageCounters& CepStage::counters() const noexcept { return impl_->counters; }
+
+ScanKernel CepStage::scan_kernel() const noexcept { return impl_->kernel; }
 
 std::size_t CepStage::window_events() const noexcept {
   std::size_t n = 0;

@@ -45,8 +45,8 @@
 // MEMORY: a win:time window over live entities holds at most (entities) x (window length in ticks) events;
 // the SObsEvent window holds one event per detected static obstacle (duplicates are refused), whatever its
 // length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
-// compaction). An event costs 32 bytes (its copy) per window, 8 more in a unique window, and 13 more in each
-// spatial window's block index (26 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
+// compaction). An event costs 32 bytes (its copy) per window, 8 more in a unique window, and 9 more in each
+// spatial window's block index (18 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
 // offsets; an index holds at most 2^31 events (std::length_error beyond).
 //
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
@@ -78,13 +78,21 @@ struct Zone {
   }
 };
 
+// The loop that scans a spatial window's index (stage.cpp): `best` is the fastest one the CPU has, checked
+// at run time (avx512: AVX-512 F/BW/VL/VBMI2, 64 entries a step, and a vector emission of the matches;
+// avx2: 8 entries a step; portable: plain C++). The matches are the same whichever runs
+// (tests/cep_differential_test.cpp runs every one the CPU has).
+enum class ScanKernel : std::uint8_t { best, avx512, avx2, portable };
+std::string_view to_string(ScanKernel k) noexcept;
+// Whether this CPU (and this build) can run k; best and portable always can.
+bool scan_kernel_supported(ScanKernel k) noexcept;
+
 struct StageConfig {
   Zone zone;
   std::int64_t tick_ms = 50;           // the paper's time interval
   std::size_t queue_capacity = 1u << 22;
-  // Scan the spatial index with AVX2 where the CPU has it (checked at run time); false forces the portable
-  // loop. The matches are the same either way (tests/cep_differential_test.cpp runs both).
-  bool simd = true;
+  // A kernel the CPU cannot run is refused by the constructor (std::invalid_argument naming it).
+  ScanKernel scan = ScanKernel::best;
 };
 
 struct StageCounters {
@@ -138,7 +146,7 @@ struct QueryPlan {
 
 class CepStage {
  public:
-  explicit CepStage(const StageConfig& config);
+  explicit CepStage(const StageConfig& config);  // throws std::invalid_argument for a bad zone, tick or kernel
   ~CepStage();
   CepStage(const CepStage&) = delete;
   CepStage& operator=(const CepStage&) = delete;
@@ -160,6 +168,8 @@ class CepStage {
   const StageCounters& counters() const noexcept;
   // Events held by all windows now (what the MEMORY paragraph bounds).
   std::size_t window_events() const noexcept;
+  // The scan kernel this stage runs (config.scan, with best resolved).
+  ScanKernel scan_kernel() const noexcept;
 
  private:
   struct Impl;
