@@ -251,6 +251,10 @@ class WindowStore {
       rebuild_from_ring();
       return;
     }
+    // Nothing arrived, expired or was replaced since the last rebuild (a static obstacles' window, most
+    // ticks): the index is already exact.
+    if (head_ == tick_first_ && tail_ == indexed_tail_ && !unique()) return;
+    indexed_tail_ = tail_;
     const std::uint64_t blocks = grid_.blocks();
     next_.resize(entries_.size() + (head_ - tick_first_));
     const std::uint32_t* const in_seq = entries_.seq();
@@ -307,6 +311,7 @@ class WindowStore {
   // sort by block; used when the index is made and after a unique window renumbered its events).
   void rebuild_from_ring() {
     rebuild_from_ring_pending_ = false;
+    indexed_tail_ = tail_;
     const std::uint64_t blocks = grid_.blocks();
     std::fill(block_start_.begin(), block_start_.end(), 0);
     auto visible = [&](std::uint64_t s) { return !unique() || replaced_by_[s & mask_] >= tick_first_; };
@@ -380,6 +385,7 @@ class WindowStore {
   std::vector<std::uint32_t> block_start_;      // spatial only: blocks + 1 offsets into entries_
   IndexColumns entries_, next_;                 // spatial only: the index, and the rebuild's target
   bool rebuild_from_ring_pending_ = false;
+  std::uint64_t indexed_tail_ = 0;              // spatial only: the tail when the index was last rebuilt
   std::vector<std::uint64_t> latest_by_name_;   // unique by a name: seq + 1 per name id
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
@@ -723,11 +729,32 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kBitOf = make_bit_of();
 alignas(64) constexpr std::array<std::uint8_t, 64> kByteOf = make_byte_of();
 
 // The lanes j of a 64-entry step starting at `at` with at + j >= split.
-__attribute__((target(SWARMGRID_AVX512))) inline std::uint64_t lanes_from(std::uint32_t split, std::size_t at) noexcept {
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::uint64_t lanes_from(std::uint32_t split, std::size_t at) noexcept {
   const std::int64_t d = std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64);
   return ~_bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(d));  // bzhi keeps all 64 bits when d = 64
 }
 
+// Lanes 0..63 as bytes (what the AVX-512 kernel compresses into the hit list).
+constexpr std::array<std::uint8_t, 64> make_lane_bytes() {
+  std::array<std::uint8_t, 64> t{};
+  for (unsigned i = 0; i < 64; ++i) t[i] = static_cast<std::uint8_t>(i);
+  return t;
+}
+alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = make_lane_bytes();
+
+// The seqs at 16 of a step's lanes (bytes 0..63) from its 64 seqs s0..s3: a permute of two of the four
+// vectors each, chosen by the lane's bit 5.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __m512i pick16(__m512i s0, __m512i s1, __m512i s2, __m512i s3,
+                                                                                     __m128i lanes) noexcept {
+  const __m512i j = _mm512_cvtepu8_epi32(lanes);
+  const __m512i low = _mm512_permutex2var_epi32(s0, j, s1), high = _mm512_permutex2var_epi32(s2, j, s3);
+  return _mm512_mask_blend_epi32(_mm512_test_epi32_mask(j, _mm512_set1_epi32(32)), low, high);
+}
+
+// The AVX-512 kernel: the step's hit lanes are compressed as bytes in one instruction, and their seqs
+// picked, 16 at a time, from the step's 64 seqs (4 vectors) by two permutes and a blend; a step has more
+// than 16 hits rarely (at the bench's density a row of the drone window holds ~32 entries and ~5 hits). A
+// row of at most 64 entries (almost all of them) is one step whose block boundaries need no clamping.
 template <bool kDistinct>
 __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowRun& r, const std::uint8_t* cell, const NameId* name,
                                                                      const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
@@ -735,30 +762,42 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
   const __m512i table = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask)));
   const __m512i bit_of = _mm512_load_si512(kBitOf.data());
   const __m512i byte_of = _mm512_load_si512(kByteOf.data());
+  const __m512i lane_bytes = _mm512_load_si512(kLaneBytes.data());
   const __m512i eight = _mm512_set1_epi8(8);
   const __m512i me = _mm512_set1_epi32(static_cast<int>(my_name));
+  const bool one_step = r.end - r.first <= 64;
   for (std::size_t at = r.first; at < r.end; at += 64) {
+    std::uint64_t from[3];
+    if (one_step) {  // at == first <= split <= end <= first + 64
+      for (unsigned m = 0; m < 3; ++m) from[m] = ~_bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(r.split[m] - at));
+    } else {
+      for (unsigned m = 0; m < 3; ++m) from[m] = lanes_from(r.split[m], at);
+    }
     const __m512i c = _mm512_loadu_si512(cell + at);
     __m512i byte = _mm512_permutexvar_epi8(c, byte_of);  // cell / 8, then + 8 per block boundary passed
-    byte = _mm512_mask_add_epi8(byte, lanes_from(r.split[0], at), byte, eight);
-    byte = _mm512_mask_add_epi8(byte, lanes_from(r.split[1], at), byte, eight);
-    byte = _mm512_mask_add_epi8(byte, lanes_from(r.split[2], at), byte, eight);
-    std::uint64_t m = _mm512_test_epi8_mask(_mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
-    m = _bzhi_u64(m, static_cast<unsigned>(std::min<std::size_t>(r.end - at, 64)));  // lanes past the row
+    byte = _mm512_mask_add_epi8(byte, from[0], byte, eight);
+    byte = _mm512_mask_add_epi8(byte, from[1], byte, eight);
+    byte = _mm512_mask_add_epi8(byte, from[2], byte, eight);
+    const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(r.end - at, 64)));
+    __mmask64 m = _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
     if (kDistinct) {
-      std::uint64_t other = 0;
-      for (unsigned q = 0; q < 4; ++q) {
-        const __m512i nm = _mm512_loadu_si512(name + at + 16 * q);
-        other |= static_cast<std::uint64_t>(_mm512_cmpneq_epi32_mask(nm, me)) << (16 * q);
-      }
-      m &= other;
+      const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at), me);
+      const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 16), me);
+      const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 32), me);
+      const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 48), me);
+      m = _kand_mask64(m, _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0)));
     }
-    for (unsigned q = 0; q < 4; ++q) {
-      const auto k = static_cast<__mmask16>(m >> (16 * q));
-      const __m512i s = _mm512_loadu_si512(seq + at + 16 * q);
-      _mm512_storeu_si512(hits + n, _mm512_maskz_compress_epi32(k, s));
-      n += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(k)));
+    const __m512i packed = _mm512_maskz_compress_epi8(m, lane_bytes);
+    const __m512i s0 = _mm512_loadu_si512(seq + at), s1 = _mm512_loadu_si512(seq + at + 16);
+    const __m512i s2 = _mm512_loadu_si512(seq + at + 32), s3 = _mm512_loadu_si512(seq + at + 48);
+    _mm512_storeu_si512(hits + n, pick16(s0, s1, s2, s3, _mm512_castsi512_si128(packed)));
+    const auto count = static_cast<std::size_t>(std::popcount(static_cast<std::uint64_t>(m)));
+    if (count > 16) [[unlikely]] {
+      _mm512_storeu_si512(hits + n + 16, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 1)));
+      _mm512_storeu_si512(hits + n + 32, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 2)));
+      _mm512_storeu_si512(hits + n + 48, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 3)));
     }
+    n += count;
   }
   return n;
 }
@@ -978,8 +1017,9 @@ __attribute__((target("avx2"))) void scan_blocks_avx2(const ScanArgs& a) {
   scan_blocks<kMirrored, kDistinctNames, Kernel::avx2>(a);
 }
 
+// flatten: the row and emission kernels inlined (always_inline cannot cross scan_blocks, which has no target).
 template <bool kMirrored, bool kDistinctNames>
-__attribute__((target(SWARMGRID_AVX512))) void scan_blocks_avx512(const ScanArgs& a) {
+__attribute__((target(SWARMGRID_AVX512), flatten)) void scan_blocks_avx512(const ScanArgs& a) {
   scan_blocks<kMirrored, kDistinctNames, Kernel::avx512>(a);
 }
 #pragma GCC diagnostic pop
