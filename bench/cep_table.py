@@ -12,7 +12,7 @@ def main(path):
     with open(path) as f:
         data = json.load(f)
     # With --benchmark_repetitions, the median of each case; otherwise its one run.
-    rate, mpe, from_median = {}, {}, set()
+    rate, mpe, label, from_median = {}, {}, {}, set()
     for b in data["benchmarks"]:
         m = re.match(r"([\w/]+?)/(\d+)(/min_time:[\d.]+)?(/iterations:\d+)?(_median|_mean|_stddev|_cv)?$", b["name"])
         if not m:
@@ -26,6 +26,8 @@ def main(path):
         if median:
             from_median.add((case, n))
         rate[(case, n)] = b["items_per_second"]
+        if b.get("label"):
+            label[(case, n)] = b["label"]
         if "matches_per_event" in b:
             mpe[(case, n)] = b["matches_per_event"]
     sizes = sorted({n for (_, n) in rate})
@@ -42,10 +44,14 @@ def main(path):
         m = mpe.get(("Stage/Listing1", n))
         print(f"| {n:,} | {get('Stage/PaperQueries')} | {get('Stage/Listing1')} | {m:.1f} | "
               f"{get('Reference/Listing1', 1, '{:,.0f}')} | {ratio} | {get('Ingest')} |")
+    # The scan kernels side by side (Stage/PaperQueries runs the best one the CPU has, named in its label).
     for n in sizes:
-        a, p = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesPortableScan", n))
-        if a and p:
-            print(f"\nStage/PaperQueries at {n:,}: AVX2 scan {a / 1e6:.2f} M/s, portable scan {p / 1e6:.2f} M/s ({a / p:.2f}x)")
+        best = rate.get(("Stage/PaperQueries", n))
+        others = [(k, rate.get((f"Stage/PaperQueries{k}Scan", n))) for k in ("Avx2", "Portable")]
+        others = [(k, v) for k, v in others if v]
+        if best and others:
+            text = ", ".join(f"{k.lower()} {v / 1e6:.2f} M/s (best {best / v:.2f}x)" for k, v in others)
+            print(f"\nStage/PaperQueries at {n:,}: {label.get(('Stage/PaperQueries', n), 'best')} kernel {best / 1e6:.2f} M/s; {text}")
     # Flatness: the most expensive size's cost per event over the cheapest's, across all sizes.
     for case in ("Stage/PaperQueries", "Stage/Listing1"):
         rates = {n: rate[(case, n)] for n in sizes if (case, n) in rate}

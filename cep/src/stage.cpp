@@ -17,6 +17,7 @@
 #define SWARMGRID_CEP_X86_SIMD 0
 #endif
 
+#include "huge_pages.hpp"
 #include "paper_queries.hpp"  // generated from cep/queries/*.epl
 
 namespace swarmgrid::cep {
@@ -43,6 +44,10 @@ std::size_t MatchBatch::column(std::string_view name) const {
 }
 
 namespace {
+
+// The stage's large arrays: on transparent huge pages where the kernel gives them (huge_pages.hpp).
+template <class T>
+using BigVector = std::vector<T, detail::HugePageAllocator<T>>;
 
 constexpr std::uint64_t kNoSeq = 0;  // latest_by_name_ and latest_by_value_ store seq + 1; 0 means none
 constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();  // replaced_by of a live event
@@ -118,9 +123,9 @@ class IndexColumns {
 
  private:
   std::size_t size_ = 0;
-  std::vector<std::uint32_t> seq_;
-  std::vector<NameId> name_;
-  std::vector<std::uint8_t> cell_;
+  BigVector<std::uint32_t> seq_;
+  BigVector<NameId> name_;
+  BigVector<std::uint8_t> cell_;
 };
 
 // Where an event is in the index: its block (coordinates, and linear x fastest) and its cell in the block.
@@ -218,8 +223,8 @@ class WindowStore {
     while (cap < need) cap *= 2;
     // The index keeps 32-bit seqs, and the scan 32-bit ring offsets.
     if (cap > (std::uint64_t{1} << 31)) throw std::length_error("CEP stage: a window would hold more than 2^31 events");
-    std::vector<Event> more_events(cap);
-    std::vector<std::uint64_t> more_replaced(unique() ? cap : 0, kNever);
+    BigVector<Event> more_events(cap);
+    BigVector<std::uint64_t> more_replaced(unique() ? cap : 0, kNever);
     const std::uint64_t new_mask = cap - 1;
     for (std::uint64_t s = tail_; s < head_; ++s) {
       more_events[s & new_mask] = events_[s & mask_];
@@ -375,14 +380,14 @@ class WindowStore {
   WindowSpec spec_;
   std::int64_t ticks_;
   BlockGrid grid_;
-  std::vector<Event> events_;  // ring, by seq & mask_
-  std::vector<std::uint64_t> replaced_by_;  // ring, parallel to events_; unique windows only (kNever: live)
+  BigVector<Event> events_;  // ring, by seq & mask_
+  BigVector<std::uint64_t> replaced_by_;  // ring, parallel to events_; unique windows only (kNever: live)
   std::uint64_t mask_;
   std::uint64_t tail_ = 0;
   std::uint64_t head_ = 0;
   std::uint64_t tick_first_ = 0;
   std::size_t live_ = 0;
-  std::vector<std::uint32_t> block_start_;      // spatial only: blocks + 1 offsets into entries_
+  BigVector<std::uint32_t> block_start_;        // spatial only: blocks + 1 offsets into entries_
   IndexColumns entries_, next_;                 // spatial only: the index, and the rebuild's target
   bool rebuild_from_ring_pending_ = false;
   std::uint64_t indexed_tail_ = 0;              // spatial only: the tail when the index was last rebuilt
@@ -426,9 +431,15 @@ struct Orientation {
 // through a cursor in the probe's inner loop (one capacity check per candidate, not per push).
 class MatchBuffer {
  public:
+  MatchBuffer() = default;
+  MatchBuffer(const MatchBuffer&) = delete;
+  MatchBuffer& operator=(const MatchBuffer&) = delete;
+  ~MatchBuffer() {
+    if (data_) detail::deallocate_large(data_, capacity_ * sizeof(Match));
+  }
   void clear() noexcept { size_ = 0; }
   std::size_t size() const noexcept { return size_; }
-  std::span<const Match> view() const noexcept { return {data_.get(), size_}; }
+  std::span<const Match> view() const noexcept { return {data_, size_}; }
   void push_back(const Match& m) {
     if (size_ == capacity_) grow(1);
     data_[size_++] = m;
@@ -436,19 +447,20 @@ class MatchBuffer {
   // Room for at least n more; returns the cursor (the caller writes and then calls commit).
   Match* reserve_more(std::size_t n) {
     if (capacity_ - size_ < n) grow(n);
-    return data_.get() + size_;
+    return data_ + size_;
   }
-  void commit(Match* cursor) noexcept { size_ = static_cast<std::size_t>(cursor - data_.get()); }
+  void commit(Match* cursor) noexcept { size_ = static_cast<std::size_t>(cursor - data_); }
 
  private:
   void grow(std::size_t n) {
     const std::size_t cap = std::max<std::size_t>({capacity_ * 2, size_ + n, 1024});
-    auto bigger = std::make_unique_for_overwrite<Match[]>(cap);
-    std::copy(data_.get(), data_.get() + size_, bigger.get());
-    data_ = std::move(bigger);
+    auto* bigger = static_cast<Match*>(detail::allocate_large(cap * sizeof(Match)));  // Match is trivial
+    std::copy(data_, data_ + size_, bigger);
+    if (data_) detail::deallocate_large(data_, capacity_ * sizeof(Match));
+    data_ = bigger;
     capacity_ = cap;
   }
-  std::unique_ptr<Match[]> data_;
+  Match* data_ = nullptr;
   std::size_t size_ = 0;
   std::size_t capacity_ = 0;
 };
@@ -1097,10 +1109,10 @@ struct CepStage::Impl {
     std::uint64_t secondary;  // cell within the block << 32 | name id
     std::uint32_t index;      // into admitted
   };
-  std::vector<Key> keys;
-  std::vector<Key> sorted_keys;               // order()'s scratch
-  std::vector<std::uint32_t> key_counts;      // order()'s counting sort
-  std::vector<Event> ordered;  // the admitted events in processing order, contiguous
+  BigVector<Key> keys;
+  BigVector<Key> sorted_keys;                 // order()'s scratch
+  BigVector<std::uint32_t> key_counts;        // order()'s counting sort
+  BigVector<Event> ordered;  // the admitted events in processing order, contiguous
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
   std::optional<Tick> last_tick;
 
