@@ -55,15 +55,15 @@ constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();
 
 // THE SPATIAL INDEX of a window: the zone cut into blocks of 4 x 4 x 4 cells (x fastest), and the window's
 // events as one array of entries sorted by block, and within a block by seq (block_start_[b] ..
-// block_start_[b + 1] are block b's), held as three columns (IndexColumns, 13 bytes an entry): the event's
-// seq (which locates it in the ring and identifies it), its name (for the residual `A.droneName !=
+// block_start_[b + 1] are block b's), held as three columns (IndexColumns, 9 bytes an entry): the event's
+// seq, its low 32 bits (which locate it in the ring and identify it), its name (for the residual `A.droneName !=
 // B.droneName` without touching the event) and its cell within the block (0..63, x fastest). A probe reads
 // rows of x-adjacent blocks, each a contiguous run, and keeps the entries whose cell is in its block's
 // 64-bit mask of the cells the query's offsets reach.
 //
 // The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by one
 // sequential merge: each block's surviving entries, then its new ones (the arrivals are sorted by block,
-// so they come in block order). That costs a copy of the window per tick (13 bytes per live event), and it
+// so they come in block order). That costs a copy of the window per tick (9 bytes per live event), and it
 // buys what a per-block growable bucket did not: the window in one array, neighbouring blocks next to each
 // other, no header to chase, and probes in block order that stream through it.
 //
@@ -867,7 +867,8 @@ inline void row_run_interior(const RowProbe& row, std::uint64_t block, const std
 struct ScanArgs {
   MatchBuffer* batch;
   const Orientation* o;
-  const Event* me;
+  const Event* me;  // my copy in my window (its address is what the matches hold)
+  NameId my_name;
   std::uint64_t my_seq, horizon;
   const WindowStore* other;
   const RowProbe *probe, *last;
@@ -970,7 +971,7 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
   const NameId* const names = all.name();
   const std::uint8_t* const cells = all.cell();
   const std::uint32_t* const start = other.block_start();
-  const NameId my_name = a.me->name;
+  const NameId my_name = a.my_name;
   const BlockGrid& g = other.grid();
   std::vector<std::uint32_t>& list = *a.hits;
   // First the hits of every row, into one list (each row's loop is the only one whose exit depends on the
@@ -1433,6 +1434,9 @@ struct CepStage::Impl {
 
   void arrive(const Event& e, std::size_t k) {
     const auto s = static_cast<std::size_t>(e.type);
+    // From e, read in order from `ordered`, not from its copy in a ring (written a whole tick's inserts ago,
+    // and only its address is needed below).
+    const BlockPos pos = grid.position(e);
     for (QueryId id : queries_by_stream[s]) {
       CompiledQuery& c = *queries[id];
       for (const Orientation& o : c.by_stream[s]) {
@@ -1449,7 +1453,7 @@ struct CepStage::Impl {
         const std::uint64_t my_seq = other.stream() == e.type ? other.tick_first() + k : kNotInStore;
         const std::uint64_t h = horizon(other, e.type, k);
         if (c.plan.kind == PlanKind::spatial) {
-          probe_spatial(c, o, me, my_seq, h);
+          probe_spatial(c, o, me, e.name, pos, my_seq, h);
         } else {
           probe_general(c, o, me, my_seq, h);
         }
@@ -1478,9 +1482,9 @@ struct CepStage::Impl {
     }
   }
 
-  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon) {
+  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, NameId my_name, const BlockPos& pos,
+                     std::uint64_t my_seq, std::uint64_t horizon) {
     const WindowStore& other = *stores[o.other_store];
-    const BlockPos pos = grid.position(me);
     const std::int32_t* const b = pos.b;
     const RowProbe* first = o.probes.data() + o.probe_start[pos.cell];
     const RowProbe* last = o.probes.data() + o.probe_start[pos.cell + 1];
@@ -1488,7 +1492,7 @@ struct CepStage::Impl {
       const bool names = c.residual_is_distinct_names;
       const bool interior = b[0] + o.reach_lo[0] >= 0 && b[1] + o.reach_lo[1] >= 0 && b[2] + o.reach_lo[2] >= 0 &&
                             b[0] + o.reach_hi[0] < grid.bx && b[1] + o.reach_hi[1] < grid.by && b[2] + o.reach_hi[2] < grid.bz;
-      const ScanArgs args{&c.batch, &o, &me, my_seq, horizon, &other, first, last, pos, &hit_scratch, interior};
+      const ScanArgs args{&c.batch, &o, &me, my_name, my_seq, horizon, &other, first, last, pos, &hit_scratch, interior};
       if (o.mirrored) {
         names ? scan_fast<true, true>(args, kernel) : scan_fast<true, false>(args, kernel);
       } else {

@@ -37,7 +37,7 @@
 // box) and turns them, for each position of an arriving event within its block, into rows of x-adjacent
 // blocks to read and a 64-bit mask of each block's cells, so an arriving event reads a few runs of the index
 // (4 rows of 2 blocks for the paper's 5x5x5 box) and keeps the entries whose cell is in their block's mask
-// (8 at a time with AVX2 where the CPU has it). An arrival sees only what arrived before it (a horizon per
+// (64 at a time with AVX-512, 8 with AVX2, where the CPU has them: StageConfig::scan). An arrival sees only what arrived before it (a horizon per
 // window, stage.cpp). The remaining conditions (A.droneName != B.droneName) are checked per candidate.
 // Every other shape (one stream, no where clause, a condition on absolute values only, an unbounded box)
 // runs on the GENERAL path: a nested loop over the other window. plan() says which.
