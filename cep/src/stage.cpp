@@ -13,6 +13,8 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define SWARMGRID_CEP_X86_SIMD 1
 #include <immintrin.h>
+// What the AVX-512 kernels need (scan_kernel_supported checks the same at run time).
+#define SWARMGRID_AVX512 "avx512f,avx512bw,avx512vl,avx512vbmi,avx512vbmi2,bmi,bmi2,popcnt"
 #else
 #define SWARMGRID_CEP_X86_SIMD 0
 #endif
@@ -166,6 +168,33 @@ struct BlockGrid {
   }
 };
 
+#if SWARMGRID_CEP_X86_SIMD
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's AVX-512 headers (see the scan kernels below)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// A time window's rebuild, 16 entries a step: copies the entries [in, end) still in the window (seq - tail
+// < span) to out.. and returns the new out. Writes up to 16 entries past it (the rebuild's target has
+// IndexColumns::kPad more) and reads up to 15 past end.
+__attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(const std::uint32_t* in_seq, const NameId* in_name,
+                                                                      const std::uint8_t* in_cell, std::size_t in, std::size_t end,
+                                                                      std::uint32_t* out_seq, NameId* out_name, std::uint8_t* out_cell,
+                                                                      std::size_t out, std::uint32_t tail, std::uint32_t span) noexcept {
+  const __m512i t = _mm512_set1_epi32(static_cast<int>(tail)), limit = _mm512_set1_epi32(static_cast<int>(span));
+  for (; in < end; in += 16) {
+    const auto valid = static_cast<__mmask16>(_bzhi_u32(0xFFFFu, static_cast<unsigned>(std::min<std::size_t>(end - in, 16))));
+    const __m512i seq = _mm512_loadu_si512(in_seq + in);
+    const __mmask16 keep = _mm512_mask_cmplt_epu32_mask(valid, _mm512_sub_epi32(seq, t), limit);
+    _mm512_storeu_si512(out_seq + out, _mm512_maskz_compress_epi32(keep, seq));
+    _mm512_storeu_si512(out_name + out, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(in_name + in)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + out),
+                     _mm_maskz_compress_epi8(keep, _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + in))));
+    out += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+  }
+  return out;
+}
+#pragma GCC diagnostic pop
+#endif
+
 // One window over one stream: a ring of events in arrival order (sequence numbers tail .. head-1 are live
 // or replaced), plus, when a spatial query uses it, the block index above.
 class WindowStore {
@@ -250,7 +279,8 @@ class WindowStore {
 
   // After this tick's inserts: merges them (in block order, as the arrivals are sorted) into the index,
   // dropping what expired or was replaced in an earlier tick.
-  void rebuild_index() {
+  // vector: the AVX-512 survivor copy (time windows; the CPU has it).
+  void rebuild_index(bool vector = false) {
     if (!spatial()) return;
     if (rebuild_from_ring_pending_) {
       rebuild_from_ring();
@@ -274,9 +304,23 @@ class WindowStore {
     const std::uint32_t live_span = static_cast<std::uint32_t>(head_ - tail_);  // < 2^31 (checked below)
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
+#if SWARMGRID_CEP_X86_SIMD
+    vector = vector && !unique_window;
+#else
+    vector = false;
+#endif
+    // The block of the next of this tick's arrivals (they come in block order), `blocks` after the last.
+    auto block_at = [&](std::uint64_t seq) { return seq < head_ ? block_of(events_[seq & mask_]) : blocks; };
+    std::uint64_t fresh_block = block_at(fresh);
     for (std::uint64_t b = 0; b < blocks; ++b) {
       const std::size_t end = block_start_[b + 1];
       block_start_[b] = static_cast<std::uint32_t>(out);
+#if SWARMGRID_CEP_X86_SIMD
+      if (vector) {
+        out = keep_live_avx512(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tail, live_span);
+        in = end;
+      }
+#endif
       // Survivors, without a data-dependent branch: every entry is copied and the cursor advances if it is
       // still in the window (time: seq >= tail; unique: not replaced before this tick).
       for (; in != end; ++in) {
@@ -289,7 +333,7 @@ class WindowStore {
         if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[in]) & mask_] >= first;
         out += keep ? 1 : 0;
       }
-      for (; fresh < head_ && block_of(events_[fresh & mask_]) == b; ++fresh) next_.set(out++, entry_of(fresh));
+      for (; fresh_block == b; fresh_block = block_at(++fresh)) next_.set(out++, entry_of(fresh));
     }
     assert(fresh == head_);
     if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
@@ -674,7 +718,6 @@ template <bool kDistinct>
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#define SWARMGRID_AVX512 "avx512f,avx512bw,avx512vl,avx512vbmi,avx512vbmi2,bmi,bmi2,popcnt"
 
 // kLanePositions[m]: the positions of m's set bits, packed one per byte from the lowest.
 constexpr std::array<std::uint64_t, 256> make_lane_positions() {
@@ -1326,7 +1369,7 @@ struct CepStage::Impl {
     for (const Event& e : ordered) {
       for (std::size_t store : stores_by_stream[static_cast<std::size_t>(e.type)]) stores[store]->insert(e);
     }
-    for (auto& store : stores) store->rebuild_index();
+    for (auto& store : stores) store->rebuild_index(kernel == ScanKernel::avx512);
     for (std::size_t i = 0; i < ordered.size(); ++i) {
       const Event& e = ordered[i];
       arrive(e, i - stream_begin[static_cast<std::size_t>(e.type)]);
