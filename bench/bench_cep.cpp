@@ -19,6 +19,9 @@
 //                          event is the window scan, whatever the number of arrivals)
 //   Ingest/N               push and drain alone, no processing (after 3 warm-up ticks)
 //
+// The stage cases also report where an event's time went, in ns per event (StagePhaseTimes): ns_drain,
+// ns_admit, ns_order, ns_insert, ns_index, ns_match, ns_sink (the rest is the push).
+//
 // Reproduce: build/release/bench/bench_cep --benchmark_repetitions=3 --benchmark_format=json --benchmark_out=cep.json
 //            /usr/bin/python3 bench/cep_table.py cep.json     (the medians; docs/cep.md)
 
@@ -118,6 +121,7 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
   }
   std::int64_t events_done = 0;
   matches = 0;
+  const StagePhaseTimes before = stage.phase_times();
   for (auto _ : state) {
     state.PauseTiming();
     const auto events = swarm.tick(t, !all_queries);
@@ -127,6 +131,16 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
     events_done += static_cast<std::int64_t>(events.size());
   }
   state.SetItemsProcessed(events_done);
+  // Where an event's time went (ns per event, the measured ticks only).
+  const StagePhaseTimes& after = stage.phase_times();
+  const double per = 1.0 / static_cast<double>(std::max<std::int64_t>(events_done, 1));
+  state.counters["ns_drain"] = (after.drain_ns - before.drain_ns) * per;
+  state.counters["ns_admit"] = (after.admit_ns - before.admit_ns) * per;
+  state.counters["ns_order"] = (after.order_ns - before.order_ns) * per;
+  state.counters["ns_insert"] = (after.insert_ns - before.insert_ns) * per;
+  state.counters["ns_index"] = (after.index_ns - before.index_ns) * per;
+  state.counters["ns_match"] = (after.match_ns - before.match_ns) * per;
+  state.counters["ns_sink"] = (after.sink_ns - before.sink_ns) * per;
   state.counters["matches_per_event"] = static_cast<double>(matches) / static_cast<double>(std::max<std::int64_t>(events_done, 1));
   state.counters["window_events"] = static_cast<double>(stage.window_events());
 }

@@ -12,7 +12,7 @@ def main(path):
     with open(path) as f:
         data = json.load(f)
     # With --benchmark_repetitions, the median of each case; otherwise its one run.
-    rate, mpe, label, from_median = {}, {}, {}, set()
+    rate, mpe, label, phase, from_median = {}, {}, {}, {}, set()
     for b in data["benchmarks"]:
         m = re.match(r"([\w/]+?)/(\d+)(/min_time:[\d.]+)?(/iterations:\d+)?(_median|_mean|_stddev|_cv)?$", b["name"])
         if not m:
@@ -30,6 +30,7 @@ def main(path):
             label[(case, n)] = b["label"]
         if "matches_per_event" in b:
             mpe[(case, n)] = b["matches_per_event"]
+        phase[(case, n)] = {k[3:]: b[k] for k in b if k.startswith("ns_")}
     sizes = sorted({n for (_, n) in rate})
     print("| live drones | Stage/PaperQueries (M events/s) | Stage/Listing1 (M events/s) | Listing1 matches per event |"
           " Reference/Listing1 (events/s) | Stage / Reference, Listing1 | Ingest (M events/s) |")
@@ -42,7 +43,8 @@ def main(path):
         if ("Reference/Listing1", n) in rate and ("Stage/Listing1", n) in rate:
             ratio = "{:,.0f}x".format(rate[("Stage/Listing1", n)] / rate[("Reference/Listing1", n)])
         m = mpe.get(("Stage/Listing1", n))
-        print(f"| {n:,} | {get('Stage/PaperQueries')} | {get('Stage/Listing1')} | {m:.1f} | "
+        m = f"{m:.1f}" if m is not None else "—"
+        print(f"| {n:,} | {get('Stage/PaperQueries')} | {get('Stage/Listing1')} | {m} | "
               f"{get('Reference/Listing1', 1, '{:,.0f}')} | {ratio} | {get('Ingest')} |")
     # The scan kernels side by side (Stage/PaperQueries runs the best one the CPU has, named in its label).
     for n in sizes:
@@ -59,6 +61,17 @@ def main(path):
             fast, slow = max(rates, key=rates.get), min(rates, key=rates.get)
             print(f"\n{case}: cost per event varies {rates[fast] / rates[slow]:.2f}x over {min(rates):,} to {max(rates):,} live drones"
                   f" (cheapest at {fast:,}, dearest at {slow:,})")
+    # Where an event's time went (the stage's own phase timers, ns per event; the rest is the push).
+    names = ("drain", "admit", "order", "insert", "index", "match", "sink")
+    for case in ("Stage/PaperQueries", "Stage/Listing1"):
+        rows = [(n, phase[(case, n)]) for n in sizes if phase.get((case, n))]
+        if not rows:
+            continue
+        print(f"\n{case}, where an event's time went (ns per event; total = 1 / rate, the rest of it is the push):\n")
+        print("| live drones | total | " + " | ".join(names) + " |")
+        print("|---|---|" + "---|" * len(names))
+        for n, p in rows:
+            print(f"| {n:,} | {1e9 / rate[(case, n)]:.0f} | " + " | ".join(f"{p.get(k, 0):.0f}" for k in names) + " |")
     if from_median:
         print("\n(medians of the repetitions)")
 

@@ -243,5 +243,48 @@ TEST(CepStage, UnsupportedQueriesAreRefusedWithAPosition) {
   EXPECT_THROW(stage.add_query(parse_epl("select A.x from DroneLocEvent.win:time(10 msec) A"), {}), EplError);
 }
 
+TEST(CepStage, PhaseTimesAccumulateAndDrainCountsOnlyWhenTheQueueIsDrained) {
+  CepStage stage(StageConfig{Zone{20, 20, 20}, 50, 1024});
+  std::size_t matches = 0;
+  stage.add_query(parse_epl(paper_query_text(1)), [&](const MatchBatch& b) { matches += b.size(); });
+  const std::vector<Event> events = {Event::of(DroneLocEvent{1, 5, 5, 5, 0}, 0), Event::of(DroneLocEvent{2, 6, 5, 5, 0}, 0)};
+  stage.process_tick(0, events);  // handed in: no drain
+  const StagePhaseTimes first = stage.phase_times();
+  EXPECT_EQ(first.drain_ns, 0.0);
+  EXPECT_GT(matches, 0u);
+  for (double v : {first.admit_ns, first.order_ns, first.insert_ns, first.index_ns, first.match_ns, first.sink_ns}) EXPECT_GE(v, 0.0);
+  auto producer = stage.queue().make_producer();
+  ASSERT_TRUE(producer.push(Event::of(DroneLocEvent{1, 5, 5, 6, 50}, 1)));
+  stage.process_tick(1);  // from the queue
+  const StagePhaseTimes second = stage.phase_times();
+  EXPECT_GT(second.drain_ns, 0.0);
+  EXPECT_GE(second.admit_ns, first.admit_ns);
+  EXPECT_GE(second.order_ns, first.order_ns);
+  EXPECT_GE(second.insert_ns, first.insert_ns);
+  EXPECT_GE(second.index_ns, first.index_ns);
+  EXPECT_GE(second.match_ns, first.match_ns);
+  EXPECT_GE(second.sink_ns, first.sink_ns);
+}
+
+TEST(CepStage, AScanKernelTheCpuCannotRunIsRefusedAndBestResolvesToOneItCan) {
+  const CepStage best(StageConfig{Zone{8, 8, 8}, 50, 64});
+  EXPECT_NE(best.scan_kernel(), ScanKernel::best);
+  EXPECT_TRUE(scan_kernel_supported(best.scan_kernel()));
+  for (ScanKernel k : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
+    StageConfig c{Zone{8, 8, 8}, 50, 64};
+    c.scan = k;
+    if (scan_kernel_supported(k)) {
+      EXPECT_EQ(CepStage(c).scan_kernel(), k);
+    } else {
+      try {
+        CepStage refused(c);
+        ADD_FAILURE() << "an unsupported kernel was accepted: " << to_string(k);
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find(std::string(to_string(k))), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace swarmgrid::cep

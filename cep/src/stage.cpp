@@ -1,6 +1,7 @@
 #include "swarmgrid/cep/stage.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <array>
 #include <bit>
 #include <cassert>
@@ -1135,10 +1136,24 @@ bool scan_kernel_supported(ScanKernel k) noexcept {
 namespace {
 }  // namespace
 
+// Adds the time since the last lap (or construction) to a phase's total.
+class Stopwatch {
+ public:
+  void lap(double& total) noexcept {
+    const auto now = std::chrono::steady_clock::now();
+    total += std::chrono::duration<double, std::nano>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
 struct CepStage::Impl {
   StageConfig config;
   EventQueue queue;
   StageCounters counters;
+  StagePhaseTimes phases;
   std::vector<std::unique_ptr<WindowStore>> stores;
   std::vector<std::unique_ptr<CompiledQuery>> queries;
   std::vector<std::size_t> stores_by_stream[kStreamTypes];
@@ -1357,9 +1372,12 @@ struct CepStage::Impl {
                                   " (ticks must increase)");
     }
     last_tick = t;
+    Stopwatch watch;
     counters.drained += incoming.size();
     admit(t, incoming);
+    watch.lap(phases.admit_ns);
     order();
+    watch.lap(phases.order_ns);
     for (std::size_t s = 0; s < stores.size(); ++s) stores[s]->expire(t);
     // Reserve room for this tick's arrivals so that no slot moves while matches point into the windows.
     for (auto& store : stores) store->reserve(stream_count[static_cast<std::size_t>(store->stream())]);
@@ -1369,15 +1387,19 @@ struct CepStage::Impl {
     for (const Event& e : ordered) {
       for (std::size_t store : stores_by_stream[static_cast<std::size_t>(e.type)]) stores[store]->insert(e);
     }
+    watch.lap(phases.insert_ns);
     for (auto& store : stores) store->rebuild_index(kernel == ScanKernel::avx512);
+    watch.lap(phases.index_ns);
     for (std::size_t i = 0; i < ordered.size(); ++i) {
       const Event& e = ordered[i];
       arrive(e, i - stream_begin[static_cast<std::size_t>(e.type)]);
     }
+    watch.lap(phases.match_ns);
     for (auto& q : queries) {
       counters.matches += q->batch.size();
       if (q->sink) q->sink(MatchBatch(q->query, t, q->batch.view()));
     }
+    watch.lap(phases.sink_ns);
   }
 
   void admit(Tick t, std::span<const Event> incoming) {
@@ -1580,14 +1602,17 @@ const Query& CepStage::query(QueryId id) const { return impl_->queries.at(id)->q
 EventQueue& CepStage::queue() noexcept { return impl_->queue; }
 
 void CepStage::process_tick(Tick t) {
+  Stopwatch watch;
   impl_->drained.clear();
   impl_->queue.drain(impl_->drained);
+  watch.lap(impl_->phases.drain_ns);
   impl_->run_tick(t, impl_->drained);
 }
 
 void CepStage::process_tick(Tick t, std::span<const Event> events) { impl_->run_tick(t, events); }
 
 const StageCounters& CepStage::counters() const noexcept { return impl_->counters; }
+const StagePhaseTimes& CepStage::phase_times() const noexcept { return impl_->phases; }
 
 ScanKernel CepStage::scan_kernel() const noexcept { return impl_->kernel; }
 

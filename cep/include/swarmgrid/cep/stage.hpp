@@ -108,6 +108,18 @@ struct StageCounters {
   std::uint64_t matches = 0;        // over all queries
 };
 
+// Where the stage's time goes: nanoseconds spent in each step of process_tick, summed over the ticks run
+// (steady_clock, read 7 times a tick: negligible beside a tick's work). For profiling scaling runs.
+struct StagePhaseTimes {
+  double drain_ns = 0;    // the queue's bulk dequeue (process_tick(t) only)
+  double admit_ns = 0;    // admission rules and counters
+  double order_ns = 0;    // the processing order
+  double insert_ns = 0;   // expiry, room, every arrival into its windows' rings
+  double index_ns = 0;    // the spatial windows' index rebuilds
+  double match_ns = 0;    // the probes and the matches written (general and spatial)
+  double sink_ns = 0;     // the sinks' calls
+};
+
 // One match: one event per stream item of the query (b is null for a one-stream query). The pointers are
 // valid during the sink call only.
 struct Match {
@@ -166,6 +178,7 @@ class CepStage {
   void process_tick(Tick t, std::span<const Event> events);
 
   const StageCounters& counters() const noexcept;
+  const StagePhaseTimes& phase_times() const noexcept;
   // Events held by all windows now (what the MEMORY paragraph bounds).
   std::size_t window_events() const noexcept;
   // The scan kernel this stage runs (config.scan, with best resolved).
