@@ -99,6 +99,10 @@ struct Setup {
 // across block boundaries and the zone's edges).
 constexpr Setup kSmall{{8, 8, 4, 0, 0, 0}, 14, 5, 10};
 constexpr Setup kLarge{{13, 11, 9, -2, -1, 3}, 45, 15, 30};
+// A sparse one: few birds and static obstacles in a zone of 3,072 cells, so that the stage's cell filter in
+// front of the probes of those windows stays on (their events cover under a quarter of the cells) while
+// drones fly in and out of their reach.
+constexpr Setup kSparse{{16, 16, 12, 0, -4, 0}, 60, 8, 24};
 
 // The setup's entities at random cells of its zone.
 World make_world(const Setup& setup, std::mt19937_64& rng) {
@@ -125,7 +129,8 @@ Sink collect_into(std::vector<MatchKey>& into) {
 void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel) {
   SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   SCOPED_TRACE(epl);
-  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : "large zone") + ", " + std::string(to_string(kernel)) + " scan kernel");
+  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
+               std::string(to_string(kernel)) + " scan kernel");
   std::mt19937_64 rng(seed);
   World w = make_world(setup, rng);
   StageConfig config{w.zone, 50, 4096};
@@ -221,6 +226,7 @@ TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
       for (ScanKernel kernel : kernels) {
         run_differential(queries[i], base + 1000 * i + run, kSmall, kernel);
         if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, kernel);
+        if (run == 0) run_differential(queries[i], base + 1000 * i + 200, kSparse, kernel);
       }
     }
   }

@@ -440,6 +440,60 @@ class WindowStore {
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
 
+// A conservative filter in front of a spatial probe of a sparse window: bit a is set if an arrival at cell a
+// may find a candidate there, i.e. some event of the other window (live, or gone since the last rebuild of
+// the bits) lies at one of the query's offsets from a. A clear bit proves the probe would find nothing, and
+// the probe is skipped. Kept while the window's events could cover under a quarter of the zone's cells
+// (each covers as many cells as the query has offsets; the static obstacles' window at the paper's density
+// covers ~11%), dropped (bits freed) above a half (a drone window covers every cell): 1 bit per zone cell
+// while kept. Brought up to date once per tick, after the tick's inserts and before any arrival is matched,
+// so this tick's arrivals are in it too (a superset of what any arrival's horizon lets it see).
+class CellCover {
+ public:
+  bool active() const noexcept { return !bits_.empty(); }
+  bool may_find(std::uint64_t cell) const noexcept { return (bits_[cell >> 6] >> (cell & 63)) & 1u; }
+
+  // back: the offsets from a candidate's cell to the cells of the arrivals that find it.
+  void update(const WindowStore& other, const Zone& zone, const std::vector<std::array<std::int32_t, 3>>& back) {
+    const double covered = static_cast<double>(other.live()) * static_cast<double>(back.size()) / static_cast<double>(zone.cells());
+    if (active() && covered > 0.5) {
+      bits_ = {};
+      return;
+    }
+    const bool stale = other.tail() - rebuilt_tail_ > other.live() + 1024;  // many of its events have left
+    if (!active() || stale) {
+      if (covered > 0.25) return;
+      bits_.assign(static_cast<std::size_t>((zone.cells() + 63) / 64), 0);
+      covered_upto_ = other.tail();
+      rebuilt_tail_ = other.tail();
+    }
+    for (std::uint64_t s = std::max(covered_upto_, other.tail()); s < other.head(); ++s) add(other.event(s), zone, back);
+    covered_upto_ = other.head();
+  }
+
+ private:
+  void add(const Event& e, const Zone& zone, const std::vector<std::array<std::int32_t, 3>>& back) {
+    for (const auto& d : back) {
+      const std::int32_t x = e.x + d[0], y = e.y + d[1], z = e.z + d[2];
+      if (!zone.contains(x, y, z)) continue;
+      const std::uint64_t cell = cell_index(zone, x, y, z);
+      bits_[cell >> 6] |= std::uint64_t{1} << (cell & 63);
+    }
+  }
+
+ public:
+  static std::uint64_t cell_index(const Zone& zone, std::int32_t x, std::int32_t y, std::int32_t z) noexcept {
+    return static_cast<std::uint64_t>(x - zone.x0) +
+           static_cast<std::uint64_t>(zone.x) * (static_cast<std::uint64_t>(y - zone.y0) +
+                                                 static_cast<std::uint64_t>(zone.y) * static_cast<std::uint64_t>(z - zone.z0));
+  }
+
+ private:
+  std::vector<std::uint64_t> bits_;
+  std::uint64_t covered_upto_ = 0;  // the other window's events with seq below this are in the bits
+  std::uint64_t rebuilt_tail_ = 0;  // its tail when the bits were last rebuilt
+};
+
 // What one orientation probes from an arriving event at one position within its block: a row of up to
 // kRowBlocks neighbouring blocks along x (contiguous in the index, so one run of entries), as the block
 // offset of its first block, and per block the 64-bit mask of that block's cells the query's offsets reach.
@@ -470,6 +524,9 @@ struct Orientation {
   // The block offsets every row stays within (per axis): an arrival whose block plus these is inside the
   // zone probes every row whole, without clipping.
   std::int32_t reach_lo[3] = {0, 0, 0}, reach_hi[3] = {0, 0, 0};
+  // Spatial: the offsets from a candidate back to the arrivals that find it, and the filter built on them.
+  std::vector<std::array<std::int32_t, 3>> back;
+  CellCover cover;
 };
 
 // The matches of one query in one tick: a plain growable buffer of trivially copyable pairs, written
@@ -1294,6 +1351,8 @@ struct CepStage::Impl {
       for (Orientation& o : list) {
         const int sign = o.arrive == 0 ? 1 : -1;  // arriving second: candidates at -d
         o.probes.clear();
+        o.back.clear();
+        for (const auto& d : kept) o.back.push_back({-sign * d[0], -sign * d[1], -sign * d[2]});
         // For each position p of the arriving event in its block, the candidate cells p + d, grouped by the
         // block they fall in (a std::map keeps the blocks in memory order, so a probe reads forwards).
         for (std::int32_t lz = 0; lz < kBlockSide; ++lz) {
@@ -1389,6 +1448,12 @@ struct CepStage::Impl {
     }
     watch.lap(phases.insert_ns);
     for (auto& store : stores) store->rebuild_index(kernel == ScanKernel::avx512);
+    for (auto& q : queries) {
+      if (q->plan.kind != PlanKind::spatial) continue;
+      for (auto& list : q->by_stream) {
+        for (Orientation& o : list) o.cover.update(*stores[o.other_store], config.zone, o.back);
+      }
+    }
     watch.lap(phases.index_ns);
     for (std::size_t i = 0; i < ordered.size(); ++i) {
       const Event& e = ordered[i];
@@ -1502,6 +1567,7 @@ struct CepStage::Impl {
     // From e, read in order from `ordered`, not from its copy in a ring (written a whole tick's inserts ago,
     // and only its address is needed below).
     const BlockPos pos = grid.position(e);
+    const std::uint64_t cell = CellCover::cell_index(config.zone, e.x, e.y, e.z);
     for (QueryId id : queries_by_stream[s]) {
       CompiledQuery& c = *queries[id];
       for (const Orientation& o : c.by_stream[s]) {
@@ -1518,6 +1584,7 @@ struct CepStage::Impl {
         const std::uint64_t my_seq = other.stream() == e.type ? other.tick_first() + k : kNotInStore;
         const std::uint64_t h = horizon(other, e.type, k);
         if (c.plan.kind == PlanKind::spatial) {
+          if (o.cover.active() && !o.cover.may_find(cell)) continue;  // nothing within reach
           probe_spatial(c, o, me, e.name, pos, my_seq, h);
         } else {
           probe_general(c, o, me, my_seq, h);
