@@ -47,7 +47,8 @@
 // length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
 // compaction). An event costs 32 bytes (its copy) per window, 8 more in a unique window, and 9 more in each
 // spatial window's block index (18 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
-// offsets; an index holds at most 2^31 events (std::length_error beyond).
+// offsets; a window holds at most 2^31 events (std::length_error beyond). A spatial probe of a sparse
+// window (its events cover under a quarter of the zone's cells) keeps a cell filter, 1 bit per zone cell.
 //
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
 // multi-producer side and may be used from any thread concurrently with process_tick.
