@@ -446,16 +446,18 @@ class WindowStore {
 // the probe is skipped. Kept while the window's events could cover under a quarter of the zone's cells
 // (each covers as many cells as the query has offsets; the static obstacles' window at the paper's density
 // covers ~11%), dropped (bits freed) above a half (a drone window covers every cell): 1 bit per zone cell
-// while kept. Brought up to date once per tick, after the tick's inserts and before any arrival is matched,
+// while kept, and never kept for a zone of more than kMaxCells cells. Brought up to date once per tick, after the tick's inserts and before any arrival is matched,
 // so this tick's arrivals are in it too (a superset of what any arrival's horizon lets it see).
 class CellCover {
  public:
+  static constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 30;  // 128 MiB of bits at most
   bool active() const noexcept { return !bits_.empty(); }
   bool may_find(std::uint64_t cell) const noexcept { return (bits_[cell >> 6] >> (cell & 63)) & 1u; }
 
   // back: the offsets from a candidate's cell to the cells of the arrivals that find it.
   void update(const WindowStore& other, const Zone& zone, const std::vector<std::array<std::int32_t, 3>>& back) {
     const double covered = static_cast<double>(other.live()) * static_cast<double>(back.size()) / static_cast<double>(zone.cells());
+    if (zone.cells() > kMaxCells) return;  // the bits would outweigh what they save
     if (active() && covered > 0.5) {
       bits_ = {};
       return;

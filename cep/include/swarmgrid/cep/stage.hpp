@@ -48,7 +48,7 @@
 // compaction). An event costs 32 bytes (its copy) per window, 8 more in a unique window, and 9 more in each
 // spatial window's block index (18 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
 // offsets; a window holds at most 2^31 events (std::length_error beyond). A spatial probe of a sparse
-// window (its events cover under a quarter of the zone's cells) keeps a cell filter, 1 bit per zone cell.
+// window (its events cover under a quarter of the zone's cells) keeps a cell filter, 1 bit per zone cell (zones up to 2^30 cells).
 //
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
 // multi-producer side and may be used from any thread concurrently with process_tick.
