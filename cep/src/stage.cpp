@@ -162,6 +162,12 @@ struct BlockGrid {
   std::uint32_t cell_of(const Event& e) const noexcept {
     return cell_in_block((e.x - zone.x0) & (kBlockSide - 1), (e.y - zone.y0) & (kBlockSide - 1), (e.z - zone.z0) & (kBlockSide - 1));
   }
+  // A cell's index in the zone, x fastest (the cell filters' bits).
+  std::uint64_t cell_index(std::int32_t x, std::int32_t y, std::int32_t z) const noexcept {
+    return static_cast<std::uint64_t>(x - zone.x0) +
+           static_cast<std::uint64_t>(zone.x) * (static_cast<std::uint64_t>(y - zone.y0) +
+                                                 static_cast<std::uint64_t>(zone.y) * static_cast<std::uint64_t>(z - zone.z0));
+  }
   BlockPos position(const Event& e) const noexcept {
     BlockPos p{{(e.x - zone.x0) >> kBlockShift, (e.y - zone.y0) >> kBlockShift, (e.z - zone.z0) >> kBlockShift}, 0, cell_of(e)};
     p.block = linear(p.b[0], p.b[1], p.b[2]);
@@ -281,7 +287,7 @@ class WindowStore {
   // After this tick's inserts: merges them (in block order, as the arrivals are sorted) into the index,
   // dropping what expired or was replaced in an earlier tick.
   // vector: the AVX-512 survivor copy (time windows; the CPU has it).
-  void rebuild_index(bool vector = false) {
+  void rebuild_index([[maybe_unused]] bool vector = false) {
     if (!spatial()) return;
     if (rebuild_from_ring_pending_) {
       rebuild_from_ring();
@@ -305,11 +311,7 @@ class WindowStore {
     const std::uint32_t live_span = static_cast<std::uint32_t>(head_ - tail_);  // < 2^31 (checked below)
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
-#if SWARMGRID_CEP_X86_SIMD
     vector = vector && !unique_window;
-#else
-    vector = false;
-#endif
     // The block of the next of this tick's arrivals (they come in block order), `blocks` after the last.
     auto block_at = [&](std::uint64_t seq) { return seq < head_ ? block_of(events_[seq & mask_]) : blocks; };
     std::uint64_t fresh_block = block_at(fresh);
@@ -446,8 +448,9 @@ class WindowStore {
 // the probe is skipped. Kept while the window's events could cover under a quarter of the zone's cells
 // (each covers as many cells as the query has offsets; the static obstacles' window at the paper's density
 // covers ~11%), dropped (bits freed) above a half (a drone window covers every cell): 1 bit per zone cell
-// while kept, and never kept for a zone of more than kMaxCells cells. Brought up to date once per tick, after the tick's inserts and before any arrival is matched,
-// so this tick's arrivals are in it too (a superset of what any arrival's horizon lets it see).
+// while kept, and never kept for a zone of more than kMaxCells cells. Brought up to date once per tick,
+// after the tick's inserts and before any arrival is matched, so this tick's arrivals are in it too (a
+// superset of what any arrival's horizon lets it see).
 class CellCover {
  public:
   static constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 30;  // 128 MiB of bits at most
@@ -455,9 +458,10 @@ class CellCover {
   bool may_find(std::uint64_t cell) const noexcept { return (bits_[cell >> 6] >> (cell & 63)) & 1u; }
 
   // back: the offsets from a candidate's cell to the cells of the arrivals that find it.
-  void update(const WindowStore& other, const Zone& zone, const std::vector<std::array<std::int32_t, 3>>& back) {
-    const double covered = static_cast<double>(other.live()) * static_cast<double>(back.size()) / static_cast<double>(zone.cells());
+  void update(const WindowStore& other, const BlockGrid& grid, const std::vector<std::array<std::int32_t, 3>>& back) {
+    const Zone& zone = grid.zone;
     if (zone.cells() > kMaxCells) return;  // the bits would outweigh what they save
+    const double covered = static_cast<double>(other.live()) * static_cast<double>(back.size()) / static_cast<double>(zone.cells());
     if (active() && covered > 0.5) {
       bits_ = {};
       return;
@@ -469,28 +473,20 @@ class CellCover {
       covered_upto_ = other.tail();
       rebuilt_tail_ = other.tail();
     }
-    for (std::uint64_t s = std::max(covered_upto_, other.tail()); s < other.head(); ++s) add(other.event(s), zone, back);
+    for (std::uint64_t s = std::max(covered_upto_, other.tail()); s < other.head(); ++s) add(other.event(s), grid, back);
     covered_upto_ = other.head();
   }
 
  private:
-  void add(const Event& e, const Zone& zone, const std::vector<std::array<std::int32_t, 3>>& back) {
+  void add(const Event& e, const BlockGrid& grid, const std::vector<std::array<std::int32_t, 3>>& back) {
     for (const auto& d : back) {
       const std::int32_t x = e.x + d[0], y = e.y + d[1], z = e.z + d[2];
-      if (!zone.contains(x, y, z)) continue;
-      const std::uint64_t cell = cell_index(zone, x, y, z);
+      if (!grid.zone.contains(x, y, z)) continue;
+      const std::uint64_t cell = grid.cell_index(x, y, z);
       bits_[cell >> 6] |= std::uint64_t{1} << (cell & 63);
     }
   }
 
- public:
-  static std::uint64_t cell_index(const Zone& zone, std::int32_t x, std::int32_t y, std::int32_t z) noexcept {
-    return static_cast<std::uint64_t>(x - zone.x0) +
-           static_cast<std::uint64_t>(zone.x) * (static_cast<std::uint64_t>(y - zone.y0) +
-                                                 static_cast<std::uint64_t>(zone.y) * static_cast<std::uint64_t>(z - zone.z0));
-  }
-
- private:
   std::vector<std::uint64_t> bits_;
   std::uint64_t covered_upto_ = 0;  // the other window's events with seq below this are in the bits
   std::uint64_t rebuilt_tail_ = 0;  // its tail when the bits were last rebuilt
@@ -754,8 +750,8 @@ struct RowRun {
 //     shifts it by cell % 32; the step's hit bits then pick, from a table, the lanes whose seqs to store;
 //   - AVX-512 (F, BW, VL, VBMI, VBMI2): 64 entries a step, one byte each: the row's four 64-bit masks are one
 //     32-byte table, an entry's bit in it is byte 8 * block + cell / 8, bit cell % 8 (two byte permutes and
-//     a byte test give the 64 hit bits, the block being added from the splits as lane masks), and the hits'
-//     seqs are compressed 16 at a time.
+//     a byte test give the 64 hit bits, the block being added from the splits as lane masks); the hit
+//     lanes are compressed as bytes and their seqs picked by permutes (row_hits_avx512).
 // The vector forms read up to 63 entries past the row (IndexColumns::kPad); lanes past it are cleared.
 template <bool kDistinct>
 [[gnu::always_inline]] inline std::size_t row_hits_portable(const RowRun& r, const std::uint8_t* cell, const NameId* name,
@@ -829,33 +825,24 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
   return n;
 }
 
-// Byte i: 1 << (i % 8), and i / 8 (the bit and the byte of cell i in a block's 64-bit mask).
-constexpr std::array<std::uint8_t, 64> make_bit_of() {
+// A 64-byte table, byte i = f(i).
+template <class F>
+constexpr std::array<std::uint8_t, 64> byte_table(F f) {
   std::array<std::uint8_t, 64> t{};
-  for (unsigned i = 0; i < 64; ++i) t[i] = static_cast<std::uint8_t>(1u << (i % 8));
+  for (unsigned i = 0; i < 64; ++i) t[i] = static_cast<std::uint8_t>(f(i));
   return t;
 }
-constexpr std::array<std::uint8_t, 64> make_byte_of() {
-  std::array<std::uint8_t, 64> t{};
-  for (unsigned i = 0; i < 64; ++i) t[i] = static_cast<std::uint8_t>(i / 8);
-  return t;
-}
-alignas(64) constexpr std::array<std::uint8_t, 64> kBitOf = make_bit_of();
-alignas(64) constexpr std::array<std::uint8_t, 64> kByteOf = make_byte_of();
+// The bit and the byte of cell i in a block's 64-bit mask, and lane i itself (what the AVX-512 kernel
+// compresses into the hit list).
+alignas(64) constexpr std::array<std::uint8_t, 64> kBitOf = byte_table([](unsigned i) { return 1u << (i % 8); });
+alignas(64) constexpr std::array<std::uint8_t, 64> kByteOf = byte_table([](unsigned i) { return i / 8; });
+alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](unsigned i) { return i; });
 
 // The lanes j of a 64-entry step starting at `at` with at + j >= split.
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::uint64_t lanes_from(std::uint32_t split, std::size_t at) noexcept {
   const std::int64_t d = std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64);
   return ~_bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(d));  // bzhi keeps all 64 bits when d = 64
 }
-
-// Lanes 0..63 as bytes (what the AVX-512 kernel compresses into the hit list).
-constexpr std::array<std::uint8_t, 64> make_lane_bytes() {
-  std::array<std::uint8_t, 64> t{};
-  for (unsigned i = 0; i < 64; ++i) t[i] = static_cast<std::uint8_t>(i);
-  return t;
-}
-alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = make_lane_bytes();
 
 // The seqs at 16 of a step's lanes (bytes 0..63) from its 64 seqs s0..s3: a permute of two of the four
 // vectors each, chosen by the lane's bit 5.
@@ -1236,7 +1223,7 @@ struct CepStage::Impl {
 
   ScanKernel kernel;  // StageConfig::scan, best resolved for this CPU
   BlockGrid grid;     // the zone's index blocks, shared by every window
-  std::vector<std::uint32_t> hit_scratch;  // a probe's hit indices (scan_blocks), grown as needed, never shrunk
+  std::vector<std::uint32_t> hit_scratch;  // a probe's hit seqs (scan_blocks), grown as needed, never shrunk
 
   explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), kernel(resolve(c.scan)), grid(c.zone) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
@@ -1453,7 +1440,7 @@ struct CepStage::Impl {
     for (auto& q : queries) {
       if (q->plan.kind != PlanKind::spatial) continue;
       for (auto& list : q->by_stream) {
-        for (Orientation& o : list) o.cover.update(*stores[o.other_store], config.zone, o.back);
+        for (Orientation& o : list) o.cover.update(*stores[o.other_store], grid, o.back);
       }
     }
     watch.lap(phases.index_ns);
@@ -1569,7 +1556,7 @@ struct CepStage::Impl {
     // From e, read in order from `ordered`, not from its copy in a ring (written a whole tick's inserts ago,
     // and only its address is needed below).
     const BlockPos pos = grid.position(e);
-    const std::uint64_t cell = CellCover::cell_index(config.zone, e.x, e.y, e.z);
+    const std::uint64_t cell = grid.cell_index(e.x, e.y, e.z);
     for (QueryId id : queries_by_stream[s]) {
       CompiledQuery& c = *queries[id];
       for (const Orientation& o : c.by_stream[s]) {
