@@ -13,6 +13,9 @@
 //   Stage/PaperQueriesAvx2Scan/N, Stage/PaperQueriesPortableScan/N   the same with StageConfig::scan = avx2
 //                          or portable instead of the best kernel the CPU has (AVX-512 where it has it),
 //                          for the comparison in the same run (skipped on a CPU without the kernel)
+//   Stage/PaperQueriesWholeTickSink/N   the same with StageConfig::sink_batch = 0: each query's matches of a
+//                          tick handed over in one call at its end (the buffer grows with the tick) instead of
+//                          in calls of 8,192 (the default), for the comparison in the same run
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
 //                          ticks of history; a measured tick carries 200 drones' reports (its cost per
@@ -98,7 +101,9 @@ class Swarm {
 
 constexpr Tick kWarmTicks = 20;
 
-void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = ScanKernel::best) {
+// sink_batch: StageConfig::sink_batch (0: the tick's matches in one call per query).
+void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = ScanKernel::best,
+               std::size_t sink_batch = StageConfig{}.sink_batch) {
   if (!scan_kernel_supported(kernel)) {
     state.SkipWithError(("this CPU cannot run the " + std::string(to_string(kernel)) + " scan kernel").c_str());
     return;
@@ -107,6 +112,7 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
   Swarm swarm(n);
   StageConfig config{swarm.zone(), 50, 1u << 23};
   config.scan = kernel;
+  config.sink_batch = sink_batch;
   CepStage stage(config);
   state.SetLabel(std::string(to_string(stage.scan_kernel())));
   std::uint64_t matches = 0;
@@ -149,6 +155,7 @@ void BM_StagePaperQueries(benchmark::State& state) { run_stage(state, true); }
 void BM_StageListing1(benchmark::State& state) { run_stage(state, false); }
 void BM_StagePaperQueriesAvx2(benchmark::State& state) { run_stage(state, true, ScanKernel::avx2); }
 void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, true, ScanKernel::portable); }
+void BM_StagePaperQueriesWholeTick(benchmark::State& state) { run_stage(state, true, ScanKernel::best, 0); }
 
 void BM_ReferenceListing1(benchmark::State& state) {
   const std::int64_t n = state.range(0);
@@ -205,6 +212,7 @@ void BM_Ingest(benchmark::State& state) {
 BENCHMARK(BM_StagePaperQueries)->Name("Stage/PaperQueries")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesAvx2)->Name("Stage/PaperQueriesAvx2Scan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesPortable)->Name("Stage/PaperQueriesPortableScan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePaperQueriesWholeTick)->Name("Stage/PaperQueriesWholeTickSink")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ingest)->Name("Ingest")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);

@@ -118,23 +118,25 @@ World make_world(const Setup& setup, std::mt19937_64& rng) {
   return w;
 }
 
-// A sink that keeps the tick's matches as keys in `into`.
+// A sink that keeps the tick's matches as keys in `into` (gathered over the tick's calls).
 Sink collect_into(std::vector<MatchKey>& into) {
   return [&into](const MatchBatch& b) {
-    into.clear();
+    if (b.first_of_tick()) into.clear();
     for (const Match& m : b.matches()) into.emplace_back(key_of(*m.a), m.b ? key_of(*m.b) : Key{});
   };
 }
 
-void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel) {
+// sink_batch: StageConfig::sink_batch (a small one hands the matches over in many calls within each tick).
+void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
   SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   SCOPED_TRACE(epl);
   SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
-               std::string(to_string(kernel)) + " scan kernel");
+               std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch));
   std::mt19937_64 rng(seed);
   World w = make_world(setup, rng);
   StageConfig config{w.zone, 50, 4096};
   config.scan = kernel;
+  config.sink_batch = sink_batch;
   CepStage stage(config);
   ASSERT_EQ(stage.scan_kernel(), kernel);
   ReferenceEvaluator reference(config, parse_epl(epl));
@@ -224,9 +226,10 @@ TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
   for (std::size_t i = 0; i < queries.size(); ++i) {
     for (std::uint64_t run = 0; run < 2; ++run) {
       for (ScanKernel kernel : kernels) {
-        run_differential(queries[i], base + 1000 * i + run, kSmall, kernel);
-        if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, kernel);
-        if (run == 0) run_differential(queries[i], base + 1000 * i + 200, kSparse, kernel);
+        // The second small run hands matches over 3 at a time (many calls per tick), the others in one call.
+        run_differential(queries[i], base + 1000 * i + run, kSmall, kernel, run == 0 ? StageConfig{}.sink_batch : 3);
+        if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, kernel, StageConfig{}.sink_batch);
+        if (run == 0) run_differential(queries[i], base + 1000 * i + 200, kSparse, kernel, StageConfig{}.sink_batch);
       }
     }
   }

@@ -29,7 +29,7 @@ class Golden {
   explicit Golden(const std::string& epl, Zone zone = {10, 10, 10})
       : config_{zone, 50, 1024}, stage_(config_), reference_(config_, parse_epl(epl)) {
     id_ = stage_.add_query(parse_epl(epl), [this](const MatchBatch& b) {
-      got_.clear();
+      if (b.first_of_tick()) got_.clear();
       for (const Match& m : b.matches()) got_.emplace_back(m.a->name, m.a->tick, m.b ? m.b->name : 0, m.b ? m.b->tick : 0);
     });
   }
@@ -264,6 +264,64 @@ TEST(CepStage, PhaseTimesAccumulateAndDrainCountsOnlyWhenTheQueueIsDrained) {
   EXPECT_GE(second.index_ns, first.index_ns);
   EXPECT_GE(second.match_ns, first.match_ns);
   EXPECT_GE(second.sink_ns, first.sink_ns);
+}
+
+// StageConfig::sink_batch: a query's matches reach its sink in calls of whole arrivals, each made once the
+// buffer holds sink_batch or more (the last of the tick with the rest, even none), flagged first and last of
+// the tick; their union, in order, is what one call per tick (sink_batch 0) carries.
+TEST(CepStage, SinkBatchesCarryWholeArrivalsAndTogetherTheTicksMatches) {
+  struct Call {
+    Tick tick;
+    bool first, last;
+    std::vector<std::pair<NameId, NameId>> pairs;
+  };
+  auto run = [](std::size_t sink_batch) {
+    StageConfig config{Zone{12, 12, 12}, 50, 4096};
+    config.sink_batch = sink_batch;
+    CepStage stage(config);
+    std::vector<Call> calls;
+    stage.add_query(parse_epl(paper_query_text(1)), [&](const MatchBatch& b) {
+      Call c{b.tick(), b.first_of_tick(), b.last_of_tick(), {}};
+      for (const Match& m : b.matches()) c.pairs.emplace_back(m.a->name, m.b->name);
+      calls.push_back(std::move(c));
+    });
+    for (Tick t = 0; t < 6; ++t) {
+      std::vector<Event> events;
+      // Eight drones in a 2x2x2 cube, moving together one cell a tick; nothing reports at tick 4.
+      for (NameId d = 0; d < 8 && t != 4; ++d) {
+        events.push_back(Event::of(DroneLocEvent{d, static_cast<std::int32_t>(3 + t + d % 2), 3 + static_cast<std::int32_t>(d / 2 % 2),
+                                                 3 + static_cast<std::int32_t>(d / 4), 50 * t},
+                                   t));
+      }
+      stage.process_tick(t, events);
+    }
+    return calls;
+  };
+  const std::vector<Call> whole = run(0), parts = run(4);
+  ASSERT_EQ(whole.size(), 6u);  // one call per tick, with all its matches, even tick 4's none
+  for (Tick t = 0; t < 6; ++t) {
+    EXPECT_EQ(whole[t].tick, t);
+    EXPECT_TRUE(whole[t].first && whole[t].last);
+  }
+  EXPECT_TRUE(whole[4].pairs.empty() && !whole[5].pairs.empty());
+  // A drone's arrival here matches at most 7 drones x 6 reports x 2 orientations.
+  constexpr std::size_t kMostPerArrival = 7 * 6 * 2;
+  std::vector<std::vector<std::pair<NameId, NameId>>> gathered(6);
+  std::size_t mid_tick_calls = 0;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const Call& c = parts[i];
+    ASSERT_LT(c.tick, 6);
+    EXPECT_EQ(c.first, i == 0 || parts[i - 1].tick != c.tick) << "call " << i;
+    EXPECT_EQ(c.last, i + 1 == parts.size() || parts[i + 1].tick != c.tick) << "call " << i;
+    if (!c.last) {
+      ++mid_tick_calls;
+      EXPECT_GE(c.pairs.size(), 4u) << "a call before the tick's last is made only once sink_batch matches are held";
+    }
+    EXPECT_LT(c.pairs.size(), 4 + kMostPerArrival) << "a call holds whole arrivals beyond sink_batch - 1, one at most";
+    gathered[static_cast<std::size_t>(c.tick)].insert(gathered[static_cast<std::size_t>(c.tick)].end(), c.pairs.begin(), c.pairs.end());
+  }
+  EXPECT_GT(mid_tick_calls, 5u);
+  for (Tick t = 0; t < 6; ++t) EXPECT_EQ(gathered[static_cast<std::size_t>(t)], whole[t].pairs) << "tick " << t;
 }
 
 TEST(CepStage, AScanKernelTheCpuCannotRunIsRefusedAndBestResolvesToOneItCan) {

@@ -574,6 +574,7 @@ struct CompiledQuery {
   bool residual_is_distinct_names = false;
   std::vector<Orientation> by_stream[kStreamTypes];  // orientations an arriving event of each stream takes
   MatchBuffer batch;
+  bool delivered = false;  // this tick's first sink call was made
 };
 
 // ---- compile-time analysis of the where clause ----
@@ -1224,6 +1225,8 @@ struct CepStage::Impl {
   ScanKernel kernel;  // StageConfig::scan, best resolved for this CPU
   BlockGrid grid;     // the zone's index blocks, shared by every window
   std::vector<std::uint32_t> hit_scratch;  // a probe's hit seqs (scan_blocks), grown as needed, never shrunk
+  Tick tick_now = 0;                       // the tick being run
+  double sink_in_match_ns = 0;             // this tick's sink calls made while matching
 
   explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), kernel(resolve(c.scan)), grid(c.zone) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
@@ -1429,7 +1432,12 @@ struct CepStage::Impl {
     for (std::size_t s = 0; s < stores.size(); ++s) stores[s]->expire(t);
     // Reserve room for this tick's arrivals so that no slot moves while matches point into the windows.
     for (auto& store : stores) store->reserve(stream_count[static_cast<std::size_t>(store->stream())]);
-    for (auto& q : queries) q->batch.clear();
+    for (auto& q : queries) {
+      q->batch.clear();
+      q->delivered = false;
+    }
+    tick_now = t;
+    sink_in_match_ns = 0;
     // Every arrival enters its stores in processing order, then the indexes are rebuilt, then each arrival
     // is matched against what arrived before it (its horizon; see the spatial index's comment).
     for (const Event& e : ordered) {
@@ -1449,11 +1457,26 @@ struct CepStage::Impl {
       arrive(e, i - stream_begin[static_cast<std::size_t>(e.type)]);
     }
     watch.lap(phases.match_ns);
-    for (auto& q : queries) {
-      counters.matches += q->batch.size();
-      if (q->sink) q->sink(MatchBatch(q->query, t, q->batch.view()));
-    }
+    phases.match_ns -= sink_in_match_ns;
+    phases.sink_ns += sink_in_match_ns;
+    for (auto& q : queries) deliver(*q, true);
     watch.lap(phases.sink_ns);
+  }
+
+  // Hands q's buffered matches of this tick to its sink (last: the tick's final call) and empties the buffer.
+  void deliver(CompiledQuery& q, bool last) {
+    counters.matches += q.batch.size();
+    if (q.sink) q.sink(MatchBatch(q.query, tick_now, q.batch.view(), !q.delivered, last));
+    q.delivered = true;
+    q.batch.clear();
+  }
+
+  // While matching: a query holding sink_batch matches or more hands them over (timed apart from matching).
+  void deliver_if_full(CompiledQuery& q) {
+    if (config.sink_batch == 0 || q.batch.size() < config.sink_batch) return;
+    const auto begin = std::chrono::steady_clock::now();
+    deliver(q, false);
+    sink_in_match_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - begin).count();
   }
 
   void admit(Tick t, std::span<const Event> incoming) {
@@ -1579,6 +1602,7 @@ struct CepStage::Impl {
           probe_general(c, o, me, my_seq, h);
         }
       }
+      deliver_if_full(c);
     }
   }
 

@@ -1,7 +1,8 @@
 #pragma once
 // CepStage: the complex event processing stage (paper Section 3.1) — ingest, windows, compiled queries,
 // matches to sinks. Single-threaded by design: many producers feed it through the MPSC EventQueue, one
-// consumer (the thread calling process_tick) runs it. Matches go to each query's sink once per tick.
+// consumer (the thread calling process_tick) runs it. Matches go to each query's sink during the tick, in
+// batches of bounded size, the last one at the tick's end.
 //
 // A TICK (process_tick(t)), in this order:
 //   1. drain: every event queued so far (the queue is FIFO per producer only; no global order is assumed).
@@ -27,7 +28,12 @@
 //      matches it against the other window's current contents, in each orientation the event can take; a
 //      self-join emits both orientations, as Esper does, and a pair of an event with itself at most once
 //      (the where clause, e.g. A.droneName != B.droneName, is what removes it).
-//   6. emit: each query's sink is called with the tick's matches (even when there are none).
+//   6. emit: each query's sink receives the tick's matches in one or more MatchBatch calls: while arrivals are
+//      matched, a query's matches are handed over whenever it holds StageConfig::sink_batch or more (so the
+//      buffer stays small, in cache, and its memory bounded by the batch size and one arrival's matches
+//      instead of growing with the tick), and once after the last arrival with the rest, even when there
+//      are none (MatchBatch::last_of_tick(); first_of_tick() marks the tick's first call). The calls come
+//      in emission order; a sink that needs the whole tick gathers until last_of_tick().
 //
 // QUERIES: a two-stream query whose where clause bounds the two events' x, y and z differences with range
 // tests (x in [B.x - 2 : B.x + 2], or equalities A.x = B.x) compiles to a SPATIAL join: both windows keep a
@@ -94,6 +100,10 @@ struct StageConfig {
   std::size_t queue_capacity = 1u << 22;
   // A kernel the CPU cannot run is refused by the constructor (std::invalid_argument naming it).
   ScanKernel scan = ScanKernel::best;
+  // A query's matches are handed to its sink once it holds this many or more (the call carries them all:
+  // whole arrivals, so at most sink_batch - 1 plus one arrival's matches); 0: one call per tick, with all
+  // of them. 8,192 matches are 128 KB, which stay in the core's cache between the probes and the sink.
+  std::size_t sink_batch = 8192;
 };
 
 struct StageCounters {
@@ -117,12 +127,13 @@ struct StagePhaseTimes {
   double order_ns = 0;    // the processing order
   double insert_ns = 0;   // expiry, room, every arrival into its windows' rings
   double index_ns = 0;    // the spatial windows' index rebuilds
-  double match_ns = 0;    // the probes and the matches written (general and spatial)
-  double sink_ns = 0;     // the sinks' calls
+  double match_ns = 0;    // the probes and the matches written (general and spatial), the sinks' calls aside
+  double sink_ns = 0;     // the sinks' calls (those made while matching, for full batches, included)
 };
 
 // One match: one event per stream item of the query (b is null for a one-stream query). The pointers are
-// valid during the sink call only.
+// valid during the sink call only (a call made while the tick's arrivals are being matched included: the
+// windows do not move during a tick).
 struct Match {
   const Event* a = nullptr;
   const Event* b = nullptr;
@@ -130,8 +141,13 @@ struct Match {
 
 class MatchBatch {
  public:
-  MatchBatch(const Query& q, Tick tick, std::span<const Match> matches) : query_(&q), tick_(tick), matches_(matches) {}
+  MatchBatch(const Query& q, Tick tick, std::span<const Match> matches, bool first_of_tick = true, bool last_of_tick = true)
+      : query_(&q), tick_(tick), matches_(matches), first_(first_of_tick), last_(last_of_tick) {}
   Tick tick() const noexcept { return tick_; }
+  // This call is the tick's first (last) for this query: a tick's matches are the union of its calls, in
+  // order, from first_of_tick() to last_of_tick() (StageConfig::sink_batch).
+  bool first_of_tick() const noexcept { return first_; }
+  bool last_of_tick() const noexcept { return last_; }
   std::span<const Match> matches() const noexcept { return matches_; }
   std::size_t size() const noexcept { return matches_.size(); }
   const Query& query() const noexcept { return *query_; }
@@ -144,6 +160,7 @@ class MatchBatch {
   const Query* query_;
   Tick tick_;
   std::span<const Match> matches_;
+  bool first_, last_;
 };
 
 using Sink = std::function<void(const MatchBatch&)>;
