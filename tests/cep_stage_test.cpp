@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iterator>
+#include <ranges>
 #include <tuple>
 #include <vector>
 
@@ -30,7 +32,12 @@ class Golden {
       : config_{zone, 50, 1024}, stage_(config_), reference_(config_, parse_epl(epl)) {
     id_ = stage_.add_query(parse_epl(epl), [this](const MatchBatch& b) {
       if (b.first_of_tick()) got_.clear();
-      for (const Match& m : b.matches()) got_.emplace_back(m.a->name, m.a->tick, m.b ? m.b->name : 0, m.b ? m.b->tick : 0);
+      std::size_t read = 0;
+      for (const Match& m : b.matches()) {
+        got_.emplace_back(m.a->name, m.a->tick, m.b ? m.b->name : 0, m.b ? m.b->tick : 0);
+        ++read;
+      }
+      EXPECT_EQ(read, b.size()) << "the batch's size is the number of matches its range yields";
     });
   }
 
@@ -265,6 +272,9 @@ TEST(CepStage, PhaseTimesAccumulateAndDrainCountsOnlyWhenTheQueueIsDrained) {
   EXPECT_GE(second.match_ns, first.match_ns);
   EXPECT_GE(second.sink_ns, first.sink_ns);
 }
+
+static_assert(std::forward_iterator<MatchView::iterator>);
+static_assert(std::ranges::forward_range<MatchView>);
 
 // StageConfig::sink_batch: a query's matches reach its sink in calls of whole arrivals, each made once the
 // buffer holds sink_batch or more (the last of the tick with the rest, even none), flagged first and last of

@@ -527,42 +527,58 @@ struct Orientation {
   CellCover cover;
 };
 
-// The matches of one query in one tick: a plain growable buffer of trivially copyable pairs, written
-// through a cursor in the probe's inner loop (one capacity check per candidate, not per push).
+// The matches of one query, as runs (stage.hpp, detail::MatchRun): an arriving event and the seqs it
+// matched in the other window. A probe opens a run (room for its seqs, which the scan kernels write
+// straight into it, then filter in place), then closes it with its header, or drops it if it kept no seq.
 class MatchBuffer {
  public:
+  using Run = detail::MatchRun;
   MatchBuffer() = default;
   MatchBuffer(const MatchBuffer&) = delete;
   MatchBuffer& operator=(const MatchBuffer&) = delete;
   ~MatchBuffer() {
-    if (data_) detail::deallocate_large(data_, capacity_ * sizeof(Match));
+    if (data_) detail::deallocate_large(data_, capacity_);
   }
-  void clear() noexcept { size_ = 0; }
-  std::size_t size() const noexcept { return size_; }
-  std::span<const Match> view() const noexcept { return {data_, size_}; }
-  void push_back(const Match& m) {
-    if (size_ == capacity_) grow(1);
-    data_[size_++] = m;
+  void clear() noexcept {
+    used_ = 0;
+    matches_ = 0;
   }
-  // Room for at least n more; returns the cursor (the caller writes and then calls commit).
-  Match* reserve_more(std::size_t n) {
-    if (capacity_ - size_ < n) grow(n);
-    return data_ + size_;
+  std::size_t size() const noexcept { return matches_; }  // matches (not runs, not seqs)
+  MatchView view() const noexcept { return {data_, data_ + used_, matches_}; }
+
+  // The seq area of the run being written, with room for `seqs` of them plus kSlack (the vector kernels
+  // store whole vectors past the last seq). Seqs written by an earlier call for the same run are kept.
+  std::uint32_t* open(std::size_t seqs) {
+    const std::size_t need = used_ + Run::kBytes + 4 * (seqs + kSlack);
+    if (need > capacity_) grow(need);
+    return reinterpret_cast<std::uint32_t*>(data_ + used_ + Run::kBytes);
   }
-  void commit(Match* cursor) noexcept { size_ = static_cast<std::size_t>(cursor - data_); }
+  // Ends the open run with its first `count` seqs (none: nothing is kept), holding `matches` matches.
+  void close(const Event* me, const Event* ring, std::uint64_t mask, std::uint32_t flags, std::size_t count, std::size_t matches) noexcept {
+    if (count == 0) return;
+    const Run header{me, ring, static_cast<std::uint32_t>(mask), static_cast<std::uint32_t>(count), flags, 0};
+    std::memcpy(data_ + used_, &header, sizeof header);
+    used_ += Run::bytes(header.count);
+    matches_ += matches;
+  }
+
+  static constexpr std::size_t kSlack = 64;
 
  private:
-  void grow(std::size_t n) {
-    const std::size_t cap = std::max<std::size_t>({capacity_ * 2, size_ + n, 1024});
-    auto* bigger = static_cast<Match*>(detail::allocate_large(cap * sizeof(Match)));  // Match is trivial
-    std::copy(data_, data_ + size_, bigger);
-    if (data_) detail::deallocate_large(data_, capacity_ * sizeof(Match));
+  void grow(std::size_t need) {
+    const std::size_t cap = std::max<std::size_t>({capacity_ * 2, need, 4096});
+    auto* bigger = static_cast<unsigned char*>(detail::allocate_large(cap));
+    if (data_) {
+      std::memcpy(bigger, data_, capacity_);  // the whole buffer: the open run's seqs too
+      detail::deallocate_large(data_, capacity_);
+    }
     data_ = bigger;
     capacity_ = cap;
   }
-  Match* data_ = nullptr;
-  std::size_t size_ = 0;
-  std::size_t capacity_ = 0;
+  unsigned char* data_ = nullptr;
+  std::size_t used_ = 0;      // bytes of closed runs
+  std::size_t capacity_ = 0;  // bytes
+  std::size_t matches_ = 0;
 };
 
 struct CompiledQuery {
@@ -948,106 +964,78 @@ inline void row_run_interior(const RowProbe& row, std::uint64_t block, const std
 }
 
 // The paper's shape over a time window: no residual condition but `A.name != B.name` (or none). Each row
-// of blocks is a contiguous run of the index; the rows' hits (their seqs) are collected into one list
-// (row_hits: no branch on the data), then emitted in one loop. A branch per entry on whether it is taken
-// would mispredict on this data, and writing match slots for every entry costs stores for entries mostly
-// not taken (at the paper's density a probe reads ~128 entries for ~15 hits). Whether a hit arrived before
-// me (seq < horizon: only this tick's later arrivals do not) is folded into the cursor's advance, not
-// branched on. Compiled once per kernel: with the portable loop inlined, and with the AVX2 and the AVX-512
-// kernels (the latter also emits 8 hits a step).
+// of blocks is a contiguous run of the index; the rows' hits (their seqs) are written straight into the
+// query's match run (row_hits: no branch on the data), then filtered in place in one loop, and the run is
+// closed with its header. A branch per entry on whether it is taken would mispredict on this data (at the
+// paper's density a probe reads ~128 entries for ~15 hits). Whether a hit arrived before me (seq < horizon:
+// only this tick's later arrivals do not) is folded into the cursor's advance, not branched on. Compiled
+// once per kernel: with the portable loop inlined, and with the AVX2 and the AVX-512 kernels (the latter
+// also filters 16 hits a step).
 struct ScanArgs {
   MatchBuffer* batch;
   const Orientation* o;
-  const Event* me;  // my copy in my window (its address is what the matches hold)
+  const Event* me;  // my copy in my window (what the matches point to)
   NameId my_name;
   std::uint64_t my_seq, horizon;
   const WindowStore* other;
   const RowProbe *probe, *last;
   BlockPos pos;
-  std::vector<std::uint32_t>* hits;  // the probe's scratch list of hit seqs
-  bool interior;                     // every row lies inside the zone
+  bool interior;  // every row lies inside the zone
 };
 
-// What the emission of one probe's hits needs. Seqs are compared as offsets from the other window's tail
+// What the filter of one probe's hits needs. Seqs are compared as offsets from the other window's tail
 // in 32-bit arithmetic (IndexColumns: a window spans fewer than 2^31 seqs).
-struct EmitArgs {
-  const Event* me;
-  const Event* events;    // the other window's ring
-  std::uint32_t ring;     // its mask (the ring holds at most 2^31 events, WindowStore::reserve checks)
-  std::uint32_t tail;     // its tail, low 32 bits
+struct FilterArgs {
+  std::uint32_t tail;     // the other window's tail, low 32 bits
   std::uint32_t visible;  // horizon - tail: a hit whose seq - tail is below it arrived before me (or is me)
   std::uint32_t mine;     // my own copy's seq in that window, low 32 bits (when has_self)
   bool has_self;          // that window holds my own copy (a self-join)
-  bool arrive_first;      // I fill the query's first position
-  bool skip_self;         // drop the pair (me, me) (the second orientation of a self-join)
+  bool mirrored;          // each kept seq is two matches, (me, me) one
+  bool skip_self;         // drop my own copy (the second orientation of a self-join)
 };
 
-template <bool kMirrored>
-[[gnu::always_inline]] inline Match* emit_portable(const EmitArgs& e, const std::uint32_t* list, std::size_t n, Match* out) noexcept {
-  const std::uint64_t self_on = e.has_self ? 1u : 0u, skip = e.skip_self ? 1u : 0u;
+struct Kept {
+  std::size_t seqs, matches;
+};
+
+// Keeps, in place and in order, the hits list[0, n) that arrived before me (and, with skip_self, are not
+// me); returns how many and the matches they make.
+[[gnu::always_inline]] inline Kept filter_portable(const FilterArgs& f, std::uint32_t* list, std::size_t n) noexcept {
+  const std::size_t self_on = f.has_self ? 1u : 0u, skip = f.skip_self ? 1u : 0u;
+  std::size_t w = 0, selves = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t seq = list[i];
-    const auto before = static_cast<std::uint64_t>(static_cast<std::uint32_t>(seq - e.tail) < e.visible);  // or is me
-    const auto itself = static_cast<std::uint64_t>(seq == e.mine) & self_on;
-    const Event* found = e.events + (seq & e.ring);  // its address; the event itself is read by the sink, if at all
-    if (kMirrored) {
-      out[0] = {e.me, found};
-      out[1] = {found, e.me};
-      out += before * (2 - itself);  // (e, e) once
-    } else {
-      out[0] = e.arrive_first ? Match{e.me, found} : Match{found, e.me};
-      out += before * (1 - (skip & itself));
-    }
+    const std::size_t before = static_cast<std::uint32_t>(seq - f.tail) < f.visible ? 1u : 0u;  // or is me
+    const std::size_t itself = (seq == f.mine ? 1u : 0u) & self_on & before;
+    const std::size_t keep = before & (1u - (skip & itself));
+    list[w] = seq;
+    w += keep;
+    selves += itself & keep;
   }
-  return out;
+  return {w, f.mirrored ? 2 * w - selves : w};
 }
 
 #if SWARMGRID_CEP_X86_SIMD
-// The same, 8 hits a step: the tests and the addresses as vectors, the matches as qword pairs built by
-// permutes of (found, me) and compressed by the step's keep bits (each bit doubled, one per qword). Writes
-// up to 4 matches past the returned cursor (the caller reserves them).
-template <bool kMirrored>
-__attribute__((target(SWARMGRID_AVX512))) Match* emit_avx512(const EmitArgs& e, const std::uint32_t* list, std::size_t n,
-                                                            Match* out) noexcept {
-  static_assert(sizeof(Event) == 32 && sizeof(Match) == 2 * sizeof(std::uint64_t));
-  const __m256i tail = _mm256_set1_epi32(static_cast<int>(e.tail));
-  const __m256i visible = _mm256_set1_epi32(static_cast<int>(e.visible));
-  const __m256i mine = _mm256_set1_epi32(static_cast<int>(e.mine));
-  const __m256i ring = _mm256_set1_epi32(static_cast<int>(e.ring));
-  const __m512i base = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(e.events)));
-  const __m512i me = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(e.me)));
-  const unsigned self_on = e.has_self ? 0xFFu : 0u;
-  // permutex2var(found, idx, me): positions 0..7 are the hits' addresses, 8 is me.
-  const __m512i first_lo = e.arrive_first ? _mm512_setr_epi64(8, 0, 8, 1, 8, 2, 8, 3) : _mm512_setr_epi64(0, 8, 1, 8, 2, 8, 3, 8);
-  const __m512i first_hi = e.arrive_first ? _mm512_setr_epi64(8, 4, 8, 5, 8, 6, 8, 7) : _mm512_setr_epi64(4, 8, 5, 8, 6, 8, 7, 8);
-  auto* q = reinterpret_cast<long long*>(out);
-  for (std::size_t i = 0; i < n; i += 8) {
-    const auto valid = static_cast<__mmask8>(_bzhi_u32(0xFFu, static_cast<unsigned>(std::min<std::size_t>(n - i, 8))));
-    const __m256i s = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(list + i));
-    const unsigned before = _mm256_mask_cmplt_epu32_mask(valid, _mm256_sub_epi32(s, tail), visible);
-    const unsigned itself = _mm256_mask_cmpeq_epi32_mask(static_cast<__mmask8>(before), s, mine) & self_on;
-    const __m512i found = _mm512_add_epi64(base, _mm512_slli_epi64(_mm512_cvtepu32_epi64(_mm256_and_si256(s, ring)), 5));
-    if constexpr (kMirrored) {
-      // Per hit h, the qwords me, f_h, f_h, me: (e, f) and (f, e); for (e, e) the first pair only.
-      const unsigned keep = _pdep_u32(before, 0x11111111u) * 3u | _pdep_u32(before & ~itself, 0x44444444u) * 3u;
-      const __m512i idx[4] = {_mm512_setr_epi64(8, 0, 0, 8, 8, 1, 1, 8), _mm512_setr_epi64(8, 2, 2, 8, 8, 3, 3, 8),
-                              _mm512_setr_epi64(8, 4, 4, 8, 8, 5, 5, 8), _mm512_setr_epi64(8, 6, 6, 8, 8, 7, 7, 8)};
-      for (unsigned j = 0; j < 4; ++j) {
-        const auto k = static_cast<__mmask8>(keep >> (8 * j));
-        _mm512_storeu_si512(q, _mm512_maskz_compress_epi64(k, _mm512_permutex2var_epi64(found, idx[j], me)));
-        q += std::popcount(static_cast<unsigned>(k));
-      }
-    } else {
-      const unsigned hits = e.skip_self ? before & ~itself : before;
-      const unsigned keep = _pdep_u32(hits, 0x5555u) * 3u;
-      const auto k0 = static_cast<__mmask8>(keep), k1 = static_cast<__mmask8>(keep >> 8);
-      _mm512_storeu_si512(q, _mm512_maskz_compress_epi64(k0, _mm512_permutex2var_epi64(found, first_lo, me)));
-      q += std::popcount(static_cast<unsigned>(k0));
-      _mm512_storeu_si512(q, _mm512_maskz_compress_epi64(k1, _mm512_permutex2var_epi64(found, first_hi, me)));
-      q += std::popcount(static_cast<unsigned>(k1));
-    }
+// The same, 16 hits a step: the tests as vector compares, the kept seqs compressed in a register and stored
+// whole (to the write cursor, never past the step's own 16: safe in place). Reads and writes up to 15 seqs
+// past n (the run's slack).
+__attribute__((target(SWARMGRID_AVX512))) Kept filter_avx512(const FilterArgs& f, std::uint32_t* list, std::size_t n) noexcept {
+  const __m512i tail = _mm512_set1_epi32(static_cast<int>(f.tail));
+  const __m512i visible = _mm512_set1_epi32(static_cast<int>(f.visible));
+  const __m512i mine = _mm512_set1_epi32(static_cast<int>(f.mine));
+  const unsigned self_on = f.has_self ? 0xFFFFu : 0u;
+  std::size_t w = 0, selves = 0;
+  for (std::size_t i = 0; i < n; i += 16) {
+    const auto valid = static_cast<__mmask16>(_bzhi_u32(0xFFFFu, static_cast<unsigned>(std::min<std::size_t>(n - i, 16))));
+    const __m512i v = _mm512_loadu_si512(list + i);
+    const unsigned before = _mm512_mask_cmplt_epu32_mask(valid, _mm512_sub_epi32(v, tail), visible);
+    const unsigned itself = _mm512_mask_cmpeq_epi32_mask(static_cast<__mmask16>(before), v, mine) & self_on;
+    const unsigned keep = f.skip_self ? before & ~itself : before;
+    _mm512_storeu_si512(list + w, _mm512_maskz_compress_epi32(static_cast<__mmask16>(keep), v));
+    w += static_cast<std::size_t>(std::popcount(keep));
+    selves += static_cast<std::size_t>(std::popcount(itself & keep));
   }
-  return reinterpret_cast<Match*>(q);
+  return {w, f.mirrored ? 2 * w - selves : w};
 }
 #endif
 
@@ -1064,10 +1052,10 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
   const std::uint32_t* const start = other.block_start();
   const NameId my_name = a.my_name;
   const BlockGrid& g = other.grid();
-  std::vector<std::uint32_t>& list = *a.hits;
-  // First the hits of every row, into one list (each row's loop is the only one whose exit depends on the
-  // data), then one emission loop for the whole probe.
+  // First the hits of every row, into the open run (each row's loop is the only one whose exit depends on
+  // the data), then one filter for the whole probe.
   std::size_t n = 0;
+  std::uint32_t* list = batch.open(0);
   RowRun run;
   for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
     if (a.interior) {
@@ -1075,39 +1063,37 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
     } else if (!row_run(*probe, a.pos, g, start, run)) {
       continue;  // beyond the zone
     }
-    if (list.size() < n + (run.end - run.first) + 64) list.resize(2 * (n + (run.end - run.first) + 64));
+    list = batch.open(n + (run.end - run.first));
 #if SWARMGRID_CEP_X86_SIMD
     if constexpr (K == Kernel::avx512) {
-      n = row_hits_avx512<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
+      n = row_hits_avx512<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
     } else if constexpr (K == Kernel::avx2) {
-      n = row_hits_avx2<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
+      n = row_hits_avx2<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
     } else {
-      n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
+      n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
     }
 #else
-    n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list.data(), n);
+    n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
 #endif
   }
-  const EmitArgs e{a.me,
-                   other.events_data(),
-                   static_cast<std::uint32_t>(other.mask()),
-                   static_cast<std::uint32_t>(other.tail()),
-                   static_cast<std::uint32_t>(a.horizon - other.tail()),
-                   static_cast<std::uint32_t>(a.my_seq),
-                   a.my_seq != kNotInStore,
-                   a.o->arrive == 0,
-                   a.o->skip_self};
-  Match* out = batch.reserve_more(2 * n + 4);
+  const FilterArgs f{static_cast<std::uint32_t>(other.tail()),
+                     static_cast<std::uint32_t>(a.horizon - other.tail()),
+                     static_cast<std::uint32_t>(a.my_seq),
+                     a.my_seq != kNotInStore,
+                     kMirrored,
+                     a.o->skip_self};
+  Kept kept;
 #if SWARMGRID_CEP_X86_SIMD
   if constexpr (K == Kernel::avx512) {
-    out = emit_avx512<kMirrored>(e, list.data(), n, out);
+    kept = filter_avx512(f, list, n);
   } else {
-    out = emit_portable<kMirrored>(e, list.data(), n, out);
+    kept = filter_portable(f, list, n);
   }
 #else
-  out = emit_portable<kMirrored>(e, list.data(), n, out);
+  kept = filter_portable(f, list, n);
 #endif
-  batch.commit(out);
+  const std::uint32_t flags = kMirrored ? MatchBuffer::Run::kMirrored : a.o->arrive == 0 ? MatchBuffer::Run::kFirst : 0u;
+  batch.close(a.me, other.events_data(), other.mask(), flags, kept.seqs, kept.matches);
 }
 
 template <bool kMirrored, bool kDistinctNames>
@@ -1224,7 +1210,8 @@ struct CepStage::Impl {
 
   ScanKernel kernel;  // StageConfig::scan, best resolved for this CPU
   BlockGrid grid;     // the zone's index blocks, shared by every window
-  std::vector<std::uint32_t> hit_scratch;  // a probe's hit seqs (scan_blocks), grown as needed, never shrunk
+  std::vector<std::uint32_t> found_seqs;   // a general or residual probe's kept seqs (low 32 bits), and
+  std::size_t found_matches = 0;           // the matches they make (close_found)
   Tick tick_now = 0;                       // the tick being run
   double sink_in_match_ns = 0;             // this tick's sink calls made while matching
 
@@ -1587,7 +1574,10 @@ struct CepStage::Impl {
         const Event& me = mine.event(mine.tick_first() + k);
         if (c.query.streams.size() == 1) {
           const Event* tuple[2] = {&me, nullptr};
-          if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({&me, nullptr});
+          if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
+            c.batch.open(1);
+            c.batch.close(&me, nullptr, 0, MatchBuffer::Run::kFirst, 1, 1);
+          }
           continue;
         }
         // My own copy in the other window, if that window is over my stream (a self-join): the candidate
@@ -1606,7 +1596,8 @@ struct CepStage::Impl {
     }
   }
 
-  // One candidate found by a probe (general residual conditions): emits the match(es) if they hold.
+  // One candidate found by a probe (general residual conditions): keeps its seq in the probe's run
+  // (found_seqs, found_matches) if the conditions hold.
   void consider(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other, std::uint64_t seq,
                 NameId name, bool itself) {
     if (o.skip_self && itself) return;
@@ -1619,12 +1610,18 @@ struct CepStage::Impl {
         if (evaluate(c.query, r, tuple) == 0) return;
       }
     }
-    if (o.mirrored) {
-      c.batch.push_back({&me, found});
-      if (!itself) c.batch.push_back({found, &me});
-    } else {
-      c.batch.push_back(o.arrive == 0 ? Match{&me, found} : Match{found, &me});
-    }
+    found_seqs.push_back(static_cast<std::uint32_t>(seq));
+    found_matches += o.mirrored && !itself ? 2 : 1;
+  }
+
+  // Writes the probe's run from found_seqs (the general and the residual paths).
+  void close_found(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other) {
+    std::uint32_t* const out = c.batch.open(found_seqs.size());
+    std::copy(found_seqs.begin(), found_seqs.end(), out);
+    const std::uint32_t flags = o.mirrored ? MatchBuffer::Run::kMirrored : o.arrive == 0 ? MatchBuffer::Run::kFirst : 0u;
+    c.batch.close(&me, other.events_data(), other.mask(), flags, found_seqs.size(), found_matches);
+    found_seqs.clear();
+    found_matches = 0;
   }
 
   void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, NameId my_name, const BlockPos& pos,
@@ -1637,7 +1634,7 @@ struct CepStage::Impl {
       const bool names = c.residual_is_distinct_names;
       const bool interior = b[0] + o.reach_lo[0] >= 0 && b[1] + o.reach_lo[1] >= 0 && b[2] + o.reach_lo[2] >= 0 &&
                             b[0] + o.reach_hi[0] < grid.bx && b[1] + o.reach_hi[1] < grid.by && b[2] + o.reach_hi[2] < grid.bz;
-      const ScanArgs args{&c.batch, &o, &me, my_name, my_seq, horizon, &other, first, last, pos, &hit_scratch, interior};
+      const ScanArgs args{&c.batch, &o, &me, my_name, my_seq, horizon, &other, first, last, pos, interior};
       if (o.mirrored) {
         names ? scan_fast<true, true>(args, kernel) : scan_fast<true, false>(args, kernel);
       } else {
@@ -1661,6 +1658,7 @@ struct CepStage::Impl {
         consider(c, o, me, other, seq, cand.name, seq == my_seq);
       }
     }
+    close_found(c, o, me, other);
   }
 
   void probe_general(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon) {
@@ -1669,8 +1667,12 @@ struct CepStage::Impl {
       if (other.unique() && other.replaced_by(s) < horizon) continue;  // replaced before I arrived
       if (o.skip_self && s == my_seq) continue;
       const Event* tuple[2] = {o.arrive == 0 ? &me : &other.event(s), o.arrive == 0 ? &other.event(s) : &me};
-      if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) c.batch.push_back({tuple[0], tuple[1]});
+      if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
+        found_seqs.push_back(static_cast<std::uint32_t>(s));
+        ++found_matches;
+      }
     }
+    close_found(c, o, me, other);
   }
 };
 

@@ -60,6 +60,8 @@
 // multi-producer side and may be used from any thread concurrently with process_tick.
 
 #include <cstdint>
+#include <cstring>
+#include <iterator>
 #include <functional>
 #include <memory>
 #include <span>
@@ -139,16 +141,104 @@ struct Match {
   const Event* b = nullptr;
 };
 
+namespace detail {
+// How the stage hands matches over (stage.cpp writes them, MatchView reads them): a sequence of runs, each
+// one arriving event and the seqs of the events it matched in the other window, instead of a pair of
+// pointers per match. A run is this 32-byte header and `count` 32-bit seqs after it (padded to a multiple
+// of two, so the next header is 8-byte aligned); the event of seq s is ring[s & mask]. An arrival's ~29
+// matches at the paper's density cost ~100 bytes so, not 464.
+struct MatchRun {
+  static constexpr std::uint32_t kFirst = 1;     // me is the match's a (else its b)
+  static constexpr std::uint32_t kMirrored = 2;  // per seq, (me, f) then (f, me); (me, me) once (a self-join's both orientations)
+  static constexpr std::size_t kBytes = 32;
+  const Event* me;          // the arriving event (its copy in its window)
+  const Event* ring;        // the other window's ring; null for a one-stream match (me alone, count 1, no seq read)
+  std::uint32_t mask;       // the ring's mask
+  std::uint32_t count;      // seqs in the run, at least 1
+  std::uint32_t flags;
+  std::uint32_t reserved;
+  static std::size_t bytes(std::uint32_t count) noexcept { return kBytes + 4 * ((static_cast<std::size_t>(count) + 1) & ~std::size_t{1}); }
+};
+static_assert(sizeof(MatchRun) == MatchRun::kBytes);
+}  // namespace detail
+
+// A batch's matches as a forward range of Match (values, decoded from the runs as they are read).
+class MatchView {
+ public:
+  class iterator {
+   public:
+    using value_type = Match;
+    using difference_type = std::ptrdiff_t;
+    using iterator_concept = std::forward_iterator_tag;
+    iterator() = default;
+    Match operator*() const noexcept {
+      if (!run_.ring) return {run_.me, nullptr};
+      const Event* f = found();
+      if (run_.flags & detail::MatchRun::kMirrored) return second_ ? Match{f, run_.me} : Match{run_.me, f};
+      return run_.flags & detail::MatchRun::kFirst ? Match{run_.me, f} : Match{f, run_.me};
+    }
+    iterator& operator++() noexcept {
+      if ((run_.flags & detail::MatchRun::kMirrored) && !second_ && found() != run_.me) {
+        second_ = true;
+        return *this;
+      }
+      second_ = false;
+      if (++i_ < run_.count) return *this;
+      at_ += detail::MatchRun::bytes(run_.count);
+      i_ = 0;
+      load();
+      return *this;
+    }
+    iterator operator++(int) noexcept {
+      iterator before = *this;
+      ++*this;
+      return before;
+    }
+    bool operator==(const iterator& o) const noexcept { return at_ == o.at_ && i_ == o.i_ && second_ == o.second_; }
+
+   private:
+    friend class MatchView;
+    iterator(const unsigned char* at, const unsigned char* end) noexcept : at_(at), end_(end) { load(); }
+    void load() noexcept {
+      if (at_ != end_) std::memcpy(&run_, at_, sizeof run_);
+    }
+    const Event* found() const noexcept {
+      std::uint32_t seq;
+      std::memcpy(&seq, at_ + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(i_), sizeof seq);
+      return run_.ring + (seq & run_.mask);
+    }
+    const unsigned char* at_ = nullptr;
+    const unsigned char* end_ = nullptr;
+    detail::MatchRun run_{};
+    std::uint32_t i_ = 0;
+    bool second_ = false;
+  };
+
+  MatchView() = default;
+  // [begin, end): whole runs, as stage.cpp writes them; size: the matches they hold.
+  MatchView(const unsigned char* begin, const unsigned char* end, std::size_t size) noexcept : begin_(begin), end_(end), size_(size) {}
+  iterator begin() const noexcept { return {begin_, end_}; }
+  iterator end() const noexcept { return {end_, end_}; }
+  std::size_t size() const noexcept { return size_; }
+  bool empty() const noexcept { return size_ == 0; }
+
+ private:
+  const unsigned char* begin_ = nullptr;
+  const unsigned char* end_ = nullptr;
+  std::size_t size_ = 0;
+};
+
 class MatchBatch {
  public:
-  MatchBatch(const Query& q, Tick tick, std::span<const Match> matches, bool first_of_tick = true, bool last_of_tick = true)
+  MatchBatch(const Query& q, Tick tick, MatchView matches, bool first_of_tick = true, bool last_of_tick = true)
       : query_(&q), tick_(tick), matches_(matches), first_(first_of_tick), last_(last_of_tick) {}
   Tick tick() const noexcept { return tick_; }
   // This call is the tick's first (last) for this query: a tick's matches are the union of its calls, in
   // order, from first_of_tick() to last_of_tick() (StageConfig::sink_batch).
   bool first_of_tick() const noexcept { return first_; }
   bool last_of_tick() const noexcept { return last_; }
-  std::span<const Match> matches() const noexcept { return matches_; }
+  // The matches, in emission order: `for (const Match& m : batch.matches())`.
+  const MatchView& matches() const noexcept { return matches_; }
   std::size_t size() const noexcept { return matches_.size(); }
   const Query& query() const noexcept { return *query_; }
   // The value of select item `column` (in select-list order) for match m.
@@ -159,7 +249,7 @@ class MatchBatch {
  private:
   const Query* query_;
   Tick tick_;
-  std::span<const Match> matches_;
+  MatchView matches_;
   bool first_, last_;
 };
 
