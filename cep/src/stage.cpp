@@ -182,7 +182,7 @@ struct BlockGrid {
 // A time window's rebuild, 16 entries a step: copies the entries [in, end) still in the window (seq - tail
 // < span) to out.. and returns the new out. Writes up to 16 entries past it (the rebuild's target has
 // IndexColumns::kPad more) and reads up to 15 past end.
-__attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(const std::uint32_t* in_seq, const NameId* in_name,
+inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(const std::uint32_t* in_seq, const NameId* in_name,
                                                                       const std::uint8_t* in_cell, std::size_t in, std::size_t end,
                                                                       std::uint32_t* out_seq, NameId* out_name, std::uint8_t* out_cell,
                                                                       std::size_t out, std::uint32_t tail, std::uint32_t span) noexcept {
@@ -299,27 +299,55 @@ class WindowStore {
     indexed_tail_ = tail_;
     const std::uint64_t blocks = grid_.blocks();
     next_.resize(entries_.size() + (head_ - tick_first_));
+    std::size_t out;
+#if SWARMGRID_CEP_X86_SIMD
+    out = vector && !unique() ? merge_avx512() : merge_blocks<false>();
+#else
+    out = merge_blocks<false>();
+#endif
+    if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
+        head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
+      throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
+    }
+    block_start_[blocks] = static_cast<std::uint32_t>(out);
+    next_.resize(out);
+    entries_.swap(next_);
+  }
+
+  // The full seq of an index entry (its low 32 bits): the one in [tail - 2^31, tail + 2^31) with them.
+  std::uint64_t seq_of(std::uint32_t low) const noexcept {
+    return tail_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(static_cast<std::int32_t>(low - static_cast<std::uint32_t>(tail_))));
+  }
+
+ private:
+  // The rebuild's merge (rebuild_index): block by block, the block's entries still in the window, then
+  // its arrivals of this tick; returns the entries written to next_ and sets block_start_. kVector: the
+  // survivors of a time window copied 16 at a time (keep_live_avx512), inlined here so that a block costs
+  // no call (merge_avx512 compiles this loop for AVX-512).
+  template <bool kVector>
+  [[gnu::always_inline]] inline std::size_t merge_blocks() {
+    const std::uint64_t blocks = grid_.blocks();
     const std::uint32_t* const in_seq = entries_.seq();
     const NameId* const in_name = entries_.name();
     const std::uint8_t* const in_cell = entries_.cell();
     std::uint32_t* const out_seq = next_.seq();
     NameId* const out_name = next_.name();
     std::uint8_t* const out_cell = next_.cell();
+    std::uint32_t* const starts = block_start_.data();
     std::size_t in = 0, out = 0;
     std::uint64_t fresh = tick_first_;
     const auto tail = static_cast<std::uint32_t>(tail_);
-    const std::uint32_t live_span = static_cast<std::uint32_t>(head_ - tail_);  // < 2^31 (checked below)
+    const std::uint32_t live_span = static_cast<std::uint32_t>(head_ - tail_);  // < 2^31 (rebuild_index checks)
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
-    vector = vector && !unique_window;
     // The block of the next of this tick's arrivals (they come in block order), `blocks` after the last.
     auto block_at = [&](std::uint64_t seq) { return seq < head_ ? block_of(events_[seq & mask_]) : blocks; };
     std::uint64_t fresh_block = block_at(fresh);
     for (std::uint64_t b = 0; b < blocks; ++b) {
-      const std::size_t end = block_start_[b + 1];
-      block_start_[b] = static_cast<std::uint32_t>(out);
+      const std::size_t end = starts[b + 1];
+      starts[b] = static_cast<std::uint32_t>(out);
 #if SWARMGRID_CEP_X86_SIMD
-      if (vector) {
+      if constexpr (kVector) {
         out = keep_live_avx512(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tail, live_span);
         in = end;
       }
@@ -339,21 +367,12 @@ class WindowStore {
       for (; fresh_block == b; fresh_block = block_at(++fresh)) next_.set(out++, entry_of(fresh));
     }
     assert(fresh == head_);
-    if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
-        head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
-      throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
-    }
-    block_start_[blocks] = static_cast<std::uint32_t>(out);
-    next_.resize(out);
-    entries_.swap(next_);
+    return out;
   }
+#if SWARMGRID_CEP_X86_SIMD
+  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_avx512() { return merge_blocks<true>(); }
+#endif
 
-  // The full seq of an index entry (its low 32 bits): the one in [tail - 2^31, tail + 2^31) with them.
-  std::uint64_t seq_of(std::uint32_t low) const noexcept {
-    return tail_ + static_cast<std::uint64_t>(static_cast<std::int64_t>(static_cast<std::int32_t>(low - static_cast<std::uint32_t>(tail_))));
-  }
-
- private:
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
     const Event& e = events_[seq & mask_];
     return BlockEntry{static_cast<std::uint32_t>(seq), e.name, static_cast<std::uint8_t>(grid_.cell_of(e))};
