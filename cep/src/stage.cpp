@@ -534,6 +534,7 @@ struct Orientation {
   // A self-join over one shared window whose offsets and residual are symmetric: both orientations find
   // the same candidates, so one probe emits (e, f) and (f, e), and (e, e) once.
   bool mirrored = false;
+  bool short_rows = false;  // spatial: every row spans at most 2 blocks (boxes up to 5 cells along x)
   // Spatial: for each position of the arriving event within its block (0..63), the rows of blocks to
   // read, probes[probe_start[p] .. probe_start[p + 1]).
   std::vector<RowProbe> probes;
@@ -939,6 +940,48 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
   }
   return n;
 }
+
+// The same for a row of at most 2 blocks (StageConfig's boxes up to 5 cells wide along x: the paper's),
+// entries [first, end) with the second block from split: the table is the row's two masks (16 bytes), and
+// one boundary is added instead of three.
+template <bool kDistinct>
+__attribute__((target(SWARMGRID_AVX512))) std::size_t short_row_hits_avx512(std::size_t first, std::size_t split, std::size_t end,
+                                                                           const std::uint64_t* mask, const std::uint8_t* cell,
+                                                                           const NameId* name, const std::uint32_t* seq, NameId my_name,
+                                                                           std::uint32_t* hits, std::size_t n) noexcept {
+  const __m512i table = _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(mask)));  // bytes 0..15 indexed
+  const __m512i bit_of = _mm512_load_si512(kBitOf.data());
+  const __m512i byte_of = _mm512_load_si512(kByteOf.data());
+  const __m512i lane_bytes = _mm512_load_si512(kLaneBytes.data());
+  const __m512i eight = _mm512_set1_epi8(8);
+  const __m512i me = _mm512_set1_epi32(static_cast<int>(my_name));
+  for (std::size_t at = first; at < end; at += 64) {
+    const __m512i c = _mm512_loadu_si512(cell + at);
+    const __m512i byte = _mm512_mask_add_epi8(_mm512_permutexvar_epi8(c, byte_of), lanes_from(static_cast<std::uint32_t>(split), at),
+                                              _mm512_permutexvar_epi8(c, byte_of), eight);
+    const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(end - at, 64)));
+    __mmask64 m = _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
+    if (kDistinct) {
+      const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at), me);
+      const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 16), me);
+      const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 32), me);
+      const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 48), me);
+      m = _kand_mask64(m, _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0)));
+    }
+    const __m512i packed = _mm512_maskz_compress_epi8(m, lane_bytes);
+    const __m512i s0 = _mm512_loadu_si512(seq + at), s1 = _mm512_loadu_si512(seq + at + 16);
+    const __m512i s2 = _mm512_loadu_si512(seq + at + 32), s3 = _mm512_loadu_si512(seq + at + 48);
+    _mm512_storeu_si512(hits + n, pick16(s0, s1, s2, s3, _mm512_castsi512_si128(packed)));
+    const auto count = static_cast<std::size_t>(std::popcount(static_cast<std::uint64_t>(m)));
+    if (count > 16) [[unlikely]] {
+      _mm512_storeu_si512(hits + n + 16, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 1)));
+      _mm512_storeu_si512(hits + n + 32, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 2)));
+      _mm512_storeu_si512(hits + n + 48, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 3)));
+    }
+    n += count;
+  }
+  return n;
+}
 #endif
 
 // The row run of `row` for an arrival at `pos`, clipped to the zone; false if none of it is inside.
@@ -1076,7 +1119,26 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
   std::size_t n = 0;
   std::uint32_t* list = batch.open(0);
   RowRun run;
+#if SWARMGRID_CEP_X86_SIMD
+  // An interior arrival whose rows are all short (the paper's boxes): each row's three offsets read
+  // directly, no clipping.
+  if constexpr (K == Kernel::avx512) {
+    if (a.interior && a.o->short_rows) {
+      for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
+        const std::uint32_t* const s = start + static_cast<std::uint64_t>(static_cast<std::int64_t>(a.pos.block) + probe->delta);
+        const std::uint32_t first = s[0], split = s[1], end = s[probe->len];
+        list = batch.open(n + (end - first));
+        n = short_row_hits_avx512<kDistinctNames>(first, split, end, probe->mask, cells, names, seqs, my_name, list, n);
+      }
+    }
+  }
+#endif
   for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
+#if SWARMGRID_CEP_X86_SIMD
+    if constexpr (K == Kernel::avx512) {
+      if (a.interior && a.o->short_rows) break;  // done above
+    }
+#endif
     if (a.interior) {
       row_run_interior(*probe, a.pos.block, start, run);
     } else if (!row_run(*probe, a.pos, g, start, run)) {
@@ -1383,6 +1445,7 @@ struct CepStage::Impl {
           o.reach_lo[a] = std::numeric_limits<std::int32_t>::max();
           o.reach_hi[a] = std::numeric_limits<std::int32_t>::min();
         }
+        o.short_rows = std::all_of(o.probes.begin(), o.probes.end(), [](const RowProbe& row) { return row.len <= 2; });
         for (RowProbe& row : o.probes) {
           for (int m = 1; m < kRowBlocks; ++m) row.upto[m - 1] = static_cast<std::uint8_t>(std::min(m, row.len));
           const std::int32_t first_block[3] = {row.dbx, row.dby, row.dbz};
