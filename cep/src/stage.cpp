@@ -1196,13 +1196,22 @@ __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_blocks_avx512(const
 #pragma GCC diagnostic pop
 #endif
 
+using ScanFn = void (*)(const ScanArgs&);
+
 template <bool kMirrored, bool kDistinctNames>
-void scan_fast(const ScanArgs& a, [[maybe_unused]] ScanKernel kernel) {
+ScanFn scan_for(ScanKernel kernel) {
 #if SWARMGRID_CEP_X86_SIMD
-  if (kernel == ScanKernel::avx512) return scan_blocks_avx512<kMirrored, kDistinctNames>(a);
-  if (kernel == ScanKernel::avx2) return scan_blocks_avx2<kMirrored, kDistinctNames>(a);
+  if (kernel == ScanKernel::avx512) return &scan_blocks_avx512<kMirrored, kDistinctNames>;
+  if (kernel == ScanKernel::avx2) return &scan_blocks_avx2<kMirrored, kDistinctNames>;
 #endif
-  scan_blocks_portable<kMirrored, kDistinctNames>(a);
+  (void)kernel;
+  return &scan_blocks_portable<kMirrored, kDistinctNames>;
+}
+
+// The scan of an orientation: mirrored or not, with the name test or not, on this kernel.
+ScanFn scan_for(bool mirrored, bool distinct_names, ScanKernel kernel) {
+  if (mirrored) return distinct_names ? scan_for<true, true>(kernel) : scan_for<true, false>(kernel);
+  return distinct_names ? scan_for<false, true>(kernel) : scan_for<false, false>(kernel);
 }
 
 ScanKernel resolve(ScanKernel k) {
@@ -1271,7 +1280,24 @@ struct CepStage::Impl {
   std::vector<std::unique_ptr<WindowStore>> stores;
   std::vector<std::unique_ptr<CompiledQuery>> queries;
   std::vector<std::size_t> stores_by_stream[kStreamTypes];
-  std::vector<QueryId> queries_by_stream[kStreamTypes];
+  // What an arrival of each stream does: one task per (query, orientation) over it, in query order,
+  // resolved when a query is added so that an arrival does not walk the queries' structures (arrive()).
+  struct Task {
+    enum class Kind : std::uint8_t { one_stream, general, scan, residual };
+    Kind kind;
+    bool self;           // the other window is over my stream (a self-join): my own copy is a candidate
+    bool last_of_query;  // the query's last task for this stream: its buffer may be handed over after it
+    CompiledQuery* c;
+    const Orientation* o;
+    const WindowStore* mine;   // my window in the position I fill
+    const WindowStore* other;  // the candidates' window
+    ScanFn scan;               // Kind::scan
+    // Kind::scan: the arrival's block b is interior (every row inside the zone) iff b[a] - lo[a] <= span[a]
+    // in unsigned 32-bit arithmetic on each axis (lo = INT32_MIN, span = 0 when no block is interior).
+    std::int32_t lo[3];
+    std::uint32_t span[3];
+  };
+  std::vector<Task> tasks[kStreamTypes];
   std::size_t stream_count[kStreamTypes] = {0, 0, 0};  // this tick's admitted events per stream
   std::size_t stream_begin[kStreamTypes] = {0, 0, 0};  // where each stream's run starts in `ordered`
   std::vector<Event> drained;
@@ -1328,13 +1354,44 @@ struct CepStage::Impl {
     compile(*c);
     queries.push_back(std::move(c));
     const auto id = static_cast<QueryId>(queries.size() - 1);
-    bool listed[kStreamTypes] = {false, false, false};
-    for (const auto& s : queries.back()->query.streams) {
-      const auto k = static_cast<std::size_t>(s.stream);
-      if (!listed[k]) queries_by_stream[k].push_back(id);
-      listed[k] = true;
-    }
+    add_tasks(*queries.back());
     return id;
+  }
+
+  void add_tasks(CompiledQuery& c) {
+    for (std::size_t s = 0; s < kStreamTypes; ++s) {
+      const std::size_t before = tasks[s].size();
+      for (const Orientation& o : c.by_stream[s]) {
+        Task t{};
+        t.c = &c;
+        t.o = &o;
+        t.mine = stores[c.store[o.arrive]].get();
+        t.other = stores[o.other_store].get();
+        t.self = t.other->stream() == static_cast<StreamType>(s);
+        if (c.query.streams.size() == 1) {
+          t.kind = Task::Kind::one_stream;
+        } else if (c.plan.kind != PlanKind::spatial) {
+          t.kind = Task::Kind::general;
+        } else if (!t.other->unique() && (c.residual_is_distinct_names || c.residual.empty())) {
+          t.kind = Task::Kind::scan;
+          t.scan = scan_for(o.mirrored, c.residual_is_distinct_names, kernel);
+          const std::int32_t blocks[3] = {grid.bx, grid.by, grid.bz};
+          for (int a = 0; a < 3; ++a) {
+            // interior: b + reach_lo >= 0 and b + reach_hi < blocks, i.e. b in [-reach_lo, blocks - 1 - reach_hi]
+            const std::int64_t lo = -static_cast<std::int64_t>(o.reach_lo[a]);
+            const std::int64_t hi = static_cast<std::int64_t>(blocks[a]) - 1 - o.reach_hi[a];
+            t.lo[a] = static_cast<std::int32_t>(lo);
+            // An empty range: no b passes (b - lo as unsigned is at most 2^31 + blocks < the span below).
+            t.span[a] = hi >= lo ? static_cast<std::uint32_t>(hi - lo) : 0u;
+            if (hi < lo) t.lo[a] = std::numeric_limits<std::int32_t>::min();
+          }
+        } else {
+          t.kind = Task::Kind::residual;
+        }
+        tasks[s].push_back(t);
+      }
+      if (tasks[s].size() > before) tasks[s].back().last_of_query = true;
+    }
   }
 
   void compile(CompiledQuery& c) {
@@ -1649,32 +1706,39 @@ struct CepStage::Impl {
     // and only its address is needed below).
     const BlockPos pos = grid.position(e);
     const std::uint64_t cell = grid.cell_index(e.x, e.y, e.z);
-    for (QueryId id : queries_by_stream[s]) {
-      CompiledQuery& c = *queries[id];
-      for (const Orientation& o : c.by_stream[s]) {
-        const WindowStore& mine = *stores[c.store[o.arrive]];
-        const Event& me = mine.event(mine.tick_first() + k);
-        if (c.query.streams.size() == 1) {
+    for (const Task& t : tasks[s]) {
+      CompiledQuery& c = *t.c;
+      const Orientation& o = *t.o;
+      const Event& me = t.mine->event(t.mine->tick_first() + k);
+      // My own copy in the other window, if that window is over my stream (a self-join): the candidate
+      // that is this very event.
+      const std::uint64_t my_seq = t.self ? t.other->tick_first() + k : kNotInStore;
+      switch (t.kind) {
+        case Task::Kind::scan: {
+          if (o.cover.active() && !o.cover.may_find(cell)) break;  // nothing within reach
+          const bool interior = static_cast<std::uint32_t>(pos.b[0]) - static_cast<std::uint32_t>(t.lo[0]) <= t.span[0] &&
+                                static_cast<std::uint32_t>(pos.b[1]) - static_cast<std::uint32_t>(t.lo[1]) <= t.span[1] &&
+                                static_cast<std::uint32_t>(pos.b[2]) - static_cast<std::uint32_t>(t.lo[2]) <= t.span[2];
+          const ScanArgs args{&c.batch, &o, &me, e.name, my_seq, horizon(*t.other, e.type, k), t.other,
+                              o.probes.data() + o.probe_start[pos.cell], o.probes.data() + o.probe_start[pos.cell + 1], pos, interior};
+          t.scan(args);
+          break;
+        }
+        case Task::Kind::residual:
+          if (o.cover.active() && !o.cover.may_find(cell)) break;
+          probe_spatial(c, o, me, pos, my_seq, horizon(*t.other, e.type, k));
+          break;
+        case Task::Kind::general: probe_general(c, o, me, my_seq, horizon(*t.other, e.type, k)); break;
+        case Task::Kind::one_stream: {
           const Event* tuple[2] = {&me, nullptr};
           if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
             c.batch.open(1);
             c.batch.close(&me, nullptr, 0, MatchBuffer::Run::kFirst, 1, 1);
           }
-          continue;
-        }
-        // My own copy in the other window, if that window is over my stream (a self-join): the candidate
-        // that is this very event.
-        const WindowStore& other = *stores[o.other_store];
-        const std::uint64_t my_seq = other.stream() == e.type ? other.tick_first() + k : kNotInStore;
-        const std::uint64_t h = horizon(other, e.type, k);
-        if (c.plan.kind == PlanKind::spatial) {
-          if (o.cover.active() && !o.cover.may_find(cell)) continue;  // nothing within reach
-          probe_spatial(c, o, me, e.name, pos, my_seq, h);
-        } else {
-          probe_general(c, o, me, my_seq, h);
+          break;
         }
       }
-      deliver_if_full(c);
+      if (t.last_of_query) deliver_if_full(c);
     }
   }
 
@@ -1706,24 +1770,13 @@ struct CepStage::Impl {
     found_matches = 0;
   }
 
-  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, NameId my_name, const BlockPos& pos,
-                     std::uint64_t my_seq, std::uint64_t horizon) {
+  // A spatial probe with conditions beyond the scan's (a unique window, or residual conditions other than
+  // distinct names): each candidate in the rows is considered one by one.
+  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, const BlockPos& pos, std::uint64_t my_seq,
+                     std::uint64_t horizon) {
     const WindowStore& other = *stores[o.other_store];
-    const std::int32_t* const b = pos.b;
     const RowProbe* first = o.probes.data() + o.probe_start[pos.cell];
     const RowProbe* last = o.probes.data() + o.probe_start[pos.cell + 1];
-    if (!other.unique() && (c.residual_is_distinct_names || c.residual.empty())) {
-      const bool names = c.residual_is_distinct_names;
-      const bool interior = b[0] + o.reach_lo[0] >= 0 && b[1] + o.reach_lo[1] >= 0 && b[2] + o.reach_lo[2] >= 0 &&
-                            b[0] + o.reach_hi[0] < grid.bx && b[1] + o.reach_hi[1] < grid.by && b[2] + o.reach_hi[2] < grid.bz;
-      const ScanArgs args{&c.batch, &o, &me, my_name, my_seq, horizon, &other, first, last, pos, interior};
-      if (o.mirrored) {
-        names ? scan_fast<true, true>(args, kernel) : scan_fast<true, false>(args, kernel);
-      } else {
-        names ? scan_fast<false, true>(args, kernel) : scan_fast<false, false>(args, kernel);
-      }
-      return;
-    }
     const IndexColumns& all = other.entries();
     const std::uint32_t* const start = other.block_start();
     RowRun run;
