@@ -1164,6 +1164,9 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
                      kMirrored,
                      a.o->skip_self};
   Kept kept;
+  if (!kMirrored && a.my_seq == kNotInStore && a.horizon >= other.head()) {
+    kept = {n, n};  // every hit arrived before me (a window over a stream processed before mine) and none is me
+  } else
 #if SWARMGRID_CEP_X86_SIMD
   if constexpr (K == Kernel::avx512) {
     kept = filter_avx512(f, list, n);
