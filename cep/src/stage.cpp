@@ -1311,9 +1311,13 @@ struct CepStage::Impl {
     std::uint64_t secondary;  // cell within the block << 32 | name id
     std::uint32_t index;      // into admitted
   };
-  BigVector<Key> keys;
-  BigVector<Key> sorted_keys;                 // order()'s scratch
-  BigVector<std::uint32_t> key_counts;        // order()'s counting sort
+  BigVector<Key> keys;                        // order()'s comparison sort (few events in a large zone)
+  struct BlockKey {
+    std::uint32_t primary;  // stream order * (blocks in the zone) + the event's block
+    std::uint32_t index;    // into admitted
+  };
+  BigVector<BlockKey> block_keys, sorted_block_keys;  // order()'s counting sort
+  BigVector<std::uint32_t> key_counts;
   BigVector<Event> ordered;  // the admitted events in processing order, contiguous
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
   std::optional<Tick> last_tick;
@@ -1661,36 +1665,47 @@ struct CepStage::Impl {
   // block order, which its index rebuild relies on.
   void order() {
     const std::size_t n = admitted.size();
-    keys.resize(n);
     const std::uint64_t blocks = grid.blocks();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Event& e = admitted[i];
-      keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e),
-                 static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name, static_cast<std::uint32_t>(i)};
-    }
-    auto by_secondary = [](const Key& a, const Key& b) { return a.secondary < b.secondary; };
     const std::uint64_t range = 3 * blocks;
-    if (range <= 16 * static_cast<std::uint64_t>(n) + 65536) {
+    ordered.resize(n);
+    if (range <= 16 * static_cast<std::uint64_t>(n) + 65536 && range < (std::uint64_t{1} << 32)) {
+      // Counting sort of 8-byte keys (stream and block, and where the event is in `admitted`), then one
+      // gather, so that the probes read their events in order instead of each waiting on a random load;
+      // a block's few events are then sorted by cell and name in place.
+      block_keys.resize(n);
       key_counts.assign(range + 1, 0);
-      for (const Key& k : keys) ++key_counts[k.primary + 1];
+      for (std::size_t i = 0; i < n; ++i) {
+        const Event& e = admitted[i];
+        const auto primary = static_cast<std::uint32_t>(static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e));
+        block_keys[i] = {primary, static_cast<std::uint32_t>(i)};
+        ++key_counts[primary + 1];
+      }
       for (std::uint64_t c = 1; c <= range; ++c) key_counts[c] += key_counts[c - 1];
-      sorted_keys.resize(n);
-      for (const Key& k : keys) sorted_keys[key_counts[k.primary]++] = k;
-      keys.swap(sorted_keys);
+      sorted_block_keys.resize(n);
+      for (const BlockKey& k : block_keys) sorted_block_keys[key_counts[k.primary]++] = k;
+      for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[sorted_block_keys[i].index];
+      auto by_cell_and_name = [&](const Event& a, const Event& b) {
+        const std::uint32_t ca = grid.cell_of(a), cb = grid.cell_of(b);
+        return ca != cb ? ca < cb : a.name < b.name;
+      };
       for (std::size_t i = 0; i < n;) {
         std::size_t j = i + 1;
-        while (j < n && keys[j].primary == keys[i].primary) ++j;
-        if (j - i > 1) std::sort(keys.begin() + static_cast<std::ptrdiff_t>(i), keys.begin() + static_cast<std::ptrdiff_t>(j), by_secondary);
+        while (j < n && sorted_block_keys[j].primary == sorted_block_keys[i].primary) ++j;
+        if (j - i > 1) std::sort(ordered.begin() + static_cast<std::ptrdiff_t>(i), ordered.begin() + static_cast<std::ptrdiff_t>(j), by_cell_and_name);
         i = j;
       }
     } else {  // few events in a large zone: the counts would cost more than a comparison sort
+      keys.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Event& e = admitted[i];
+        keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e),
+                   static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name, static_cast<std::uint32_t>(i)};
+      }
       std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
         return a.primary != b.primary ? a.primary < b.primary : a.secondary < b.secondary;
       });
+      for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[keys[i].index];
     }
-    // One gather, so that the probes read their events in order instead of each waiting on a random load.
-    ordered.resize(n);
-    for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[keys[i].index];
     for (std::size_t s = 0; s < kStreamTypes; ++s) stream_count[s] = 0;
     for (const Event& e : ordered) ++stream_count[static_cast<std::size_t>(e.type)];
     for (std::size_t i = n; i-- > 0;) stream_begin[static_cast<std::size_t>(ordered[i].type)] = i;
