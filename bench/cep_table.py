@@ -54,6 +54,12 @@ def main(path):
         if best and others:
             text = ", ".join(f"{k.lower()} {v / 1e6:.2f} M/s (best {best / v:.2f}x)" for k, v in others)
             print(f"\nStage/PaperQueries at {n:,}: {label.get(('Stage/PaperQueries', n), 'best')} kernel {best / 1e6:.2f} M/s; {text}")
+    # Matches handed to the sinks in batches (StageConfig::sink_batch, the default) against one call per tick.
+    for n in sizes:
+        batched, whole = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesWholeTickSink", n))
+        if batched and whole:
+            print(f"\nStage/PaperQueries at {n:,}: sink batches of 8,192 {batched / 1e6:.2f} M/s; one sink call per tick"
+                  f" {whole / 1e6:.2f} M/s (batches {batched / whole:.2f}x)")
     # Flatness: the most expensive size's cost per event over the cheapest's, across all sizes.
     for case in ("Stage/PaperQueries", "Stage/Listing1"):
         rates = {n: rate[(case, n)] for n in sizes if (case, n) in rate}

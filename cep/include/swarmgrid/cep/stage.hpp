@@ -55,6 +55,8 @@
 // spatial window's block index (18 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
 // offsets; a window holds at most 2^31 events (std::length_error beyond). A spatial probe of a sparse
 // window (its events cover under a quarter of the zone's cells) keeps a cell filter, 1 bit per zone cell (zones up to 2^30 cells).
+// A query's matches waiting for its sink: at most sink_batch plus one arrival's (about 3.5 bytes a match at
+// the paper's density: runs of 32-bit seqs, MatchView), whatever the tick's count.
 //
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
 // multi-producer side and may be used from any thread concurrently with process_tick.
