@@ -890,6 +890,35 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
   return _mm512_mask_blend_epi32(_mm512_test_epi32_mask(j, _mm512_set1_epi32(32)), low, high);
 }
 
+// One 64-entry step of the AVX-512 row kernels, from the entries' cells c (at name, seq) and each one's
+// byte in the row's mask table: the hit bits (the entry's bit, cell % 8, of that byte, within `inside`; with
+// kDistinct, its name not mine), the hit lanes compressed as bytes and their seqs picked by permutes,
+// appended at hits[n..]; returns the new n.
+template <bool kDistinct>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t step_hits_avx512(
+    __m512i c, __m512i byte, __mmask64 inside, __m512i table, __m512i bit_of, __m512i lane_bytes, __m512i me, const NameId* name,
+    const std::uint32_t* seq, std::uint32_t* hits, std::size_t n) noexcept {
+  __mmask64 m = _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
+  if (kDistinct) {
+    const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name), me);
+    const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 16), me);
+    const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 32), me);
+    const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 48), me);
+    m = _kand_mask64(m, _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0)));
+  }
+  const __m512i packed = _mm512_maskz_compress_epi8(m, lane_bytes);
+  const __m512i s0 = _mm512_loadu_si512(seq), s1 = _mm512_loadu_si512(seq + 16);
+  const __m512i s2 = _mm512_loadu_si512(seq + 32), s3 = _mm512_loadu_si512(seq + 48);
+  _mm512_storeu_si512(hits + n, pick16(s0, s1, s2, s3, _mm512_castsi512_si128(packed)));
+  const auto count = static_cast<std::size_t>(std::popcount(static_cast<std::uint64_t>(m)));
+  if (count > 16) [[unlikely]] {
+    _mm512_storeu_si512(hits + n + 16, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 1)));
+    _mm512_storeu_si512(hits + n + 32, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 2)));
+    _mm512_storeu_si512(hits + n + 48, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 3)));
+  }
+  return n + count;
+}
+
 // The AVX-512 kernel: the step's hit lanes are compressed as bytes in one instruction, and their seqs
 // picked, 16 at a time, from the step's 64 seqs (4 vectors) by two permutes and a blend; a step has more
 // than 16 hits rarely (at the bench's density a row of the drone window holds ~32 entries and ~5 hits). A
@@ -918,25 +947,7 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
     byte = _mm512_mask_add_epi8(byte, from[1], byte, eight);
     byte = _mm512_mask_add_epi8(byte, from[2], byte, eight);
     const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(r.end - at, 64)));
-    __mmask64 m = _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
-    if (kDistinct) {
-      const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at), me);
-      const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 16), me);
-      const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 32), me);
-      const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 48), me);
-      m = _kand_mask64(m, _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0)));
-    }
-    const __m512i packed = _mm512_maskz_compress_epi8(m, lane_bytes);
-    const __m512i s0 = _mm512_loadu_si512(seq + at), s1 = _mm512_loadu_si512(seq + at + 16);
-    const __m512i s2 = _mm512_loadu_si512(seq + at + 32), s3 = _mm512_loadu_si512(seq + at + 48);
-    _mm512_storeu_si512(hits + n, pick16(s0, s1, s2, s3, _mm512_castsi512_si128(packed)));
-    const auto count = static_cast<std::size_t>(std::popcount(static_cast<std::uint64_t>(m)));
-    if (count > 16) [[unlikely]] {
-      _mm512_storeu_si512(hits + n + 16, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 1)));
-      _mm512_storeu_si512(hits + n + 32, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 2)));
-      _mm512_storeu_si512(hits + n + 48, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 3)));
-    }
-    n += count;
+    n = step_hits_avx512<kDistinct>(c, byte, inside, table, bit_of, lane_bytes, me, name + at, seq + at, hits, n);
   }
   return n;
 }
@@ -960,25 +971,7 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t short_row_hits_avx512(std:
     const __m512i byte = _mm512_mask_add_epi8(_mm512_permutexvar_epi8(c, byte_of), lanes_from(static_cast<std::uint32_t>(split), at),
                                               _mm512_permutexvar_epi8(c, byte_of), eight);
     const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(end - at, 64)));
-    __mmask64 m = _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
-    if (kDistinct) {
-      const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at), me);
-      const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 16), me);
-      const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 32), me);
-      const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + at + 48), me);
-      m = _kand_mask64(m, _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0)));
-    }
-    const __m512i packed = _mm512_maskz_compress_epi8(m, lane_bytes);
-    const __m512i s0 = _mm512_loadu_si512(seq + at), s1 = _mm512_loadu_si512(seq + at + 16);
-    const __m512i s2 = _mm512_loadu_si512(seq + at + 32), s3 = _mm512_loadu_si512(seq + at + 48);
-    _mm512_storeu_si512(hits + n, pick16(s0, s1, s2, s3, _mm512_castsi512_si128(packed)));
-    const auto count = static_cast<std::size_t>(std::popcount(static_cast<std::uint64_t>(m)));
-    if (count > 16) [[unlikely]] {
-      _mm512_storeu_si512(hits + n + 16, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 1)));
-      _mm512_storeu_si512(hits + n + 32, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 2)));
-      _mm512_storeu_si512(hits + n + 48, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 3)));
-    }
-    n += count;
+    n = step_hits_avx512<kDistinct>(c, byte, inside, table, bit_of, lane_bytes, me, name + at, seq + at, hits, n);
   }
   return n;
 }
