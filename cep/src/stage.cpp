@@ -1184,7 +1184,7 @@ __attribute__((target("avx2"))) void scan_blocks_avx2(const ScanArgs& a) {
   scan_blocks<kMirrored, kDistinctNames, Kernel::avx2>(a);
 }
 
-// flatten: the row and emission kernels inlined (always_inline cannot cross scan_blocks, which has no target).
+// flatten: the row and filter kernels inlined (always_inline cannot cross scan_blocks, which has no target).
 template <bool kMirrored, bool kDistinctNames>
 __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_blocks_avx512(const ScanArgs& a) {
   scan_blocks<kMirrored, kDistinctNames, Kernel::avx512>(a);

@@ -90,7 +90,7 @@ struct Zone {
 };
 
 // The loop that scans a spatial window's index (stage.cpp): `best` is the fastest one the CPU has, checked
-// at run time (avx512: AVX-512 F/BW/VL/VBMI2, 64 entries a step, and a vector emission of the matches;
+// at run time (avx512: AVX-512 F/BW/VL/VBMI2, 64 entries a step, and a vector filter of the hits;
 // avx2: 8 entries a step; portable: plain C++). The matches are the same whichever runs
 // (tests/cep_differential_test.cpp runs every one the CPU has).
 enum class ScanKernel : std::uint8_t { best, avx512, avx2, portable };
