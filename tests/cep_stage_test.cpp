@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <iterator>
 #include <ranges>
+#include <stdexcept>
 #include <tuple>
 #include <vector>
 
@@ -332,6 +333,43 @@ TEST(CepStage, SinkBatchesCarryWholeArrivalsAndTogetherTheTicksMatches) {
   }
   EXPECT_GT(mid_tick_calls, 5u);
   for (Tick t = 0; t < 6; ++t) EXPECT_EQ(gathered[static_cast<std::size_t>(t)], whole[t].pairs) << "tick " << t;
+}
+
+// A sink that throws mid-tick: process_tick lets the exception out, and the next tick's matches are what a
+// stage whose sink never threw emits (the windows hold the interrupted tick's events).
+TEST(CepStage, AfterASinkThrowsMidTickTheNextTickRunsNormally) {
+  auto run = [](bool throw_once) {
+    StageConfig config{Zone{12, 12, 12}, 50, 4096};
+    config.sink_batch = 4;
+    CepStage stage(config);
+    bool armed = throw_once;
+    std::vector<std::pair<NameId, NameId>> got;
+    stage.add_query(parse_epl(paper_query_text(1)), [&](const MatchBatch& b) {
+      if (armed && b.tick() == 1) {
+        armed = false;
+        throw std::runtime_error("sink failed");
+      }
+      if (b.first_of_tick()) got.clear();
+      for (const Match& m : b.matches()) got.emplace_back(m.a->name, m.b->name);
+    });
+    for (Tick t = 0; t < 3; ++t) {
+      std::vector<Event> events;
+      for (NameId d = 0; d < 8; ++d) {
+        events.push_back(Event::of(DroneLocEvent{d, static_cast<std::int32_t>(3 + t + d % 2), 3 + static_cast<std::int32_t>(d / 2 % 2),
+                                                 3 + static_cast<std::int32_t>(d / 4), 50 * t},
+                                   t));
+      }
+      if (throw_once && t == 1) {
+        EXPECT_THROW(stage.process_tick(t, events), std::runtime_error);
+      } else {
+        stage.process_tick(t, events);
+      }
+    }
+    return got;  // tick 2's matches
+  };
+  const auto normal = run(false), after_throw = run(true);
+  EXPECT_FALSE(normal.empty());
+  EXPECT_EQ(after_throw, normal);
 }
 
 TEST(CepStage, AScanKernelTheCpuCannotRunIsRefusedAndBestResolvesToOneItCan) {

@@ -33,7 +33,9 @@
 //      buffer stays small, in cache, and its memory bounded by the batch size and one arrival's matches
 //      instead of growing with the tick), and once after the last arrival with the rest, even when there
 //      are none (MatchBatch::last_of_tick(); first_of_tick() marks the tick's first call). The calls come
-//      in emission order; a sink that needs the whole tick gathers until last_of_tick().
+//      in emission order; a sink that needs the whole tick gathers until last_of_tick(). A sink must not call
+//      back into the stage; an exception it throws leaves process_tick, and that tick's later arrivals are
+//      not matched (the windows hold them: the next tick runs normally).
 //
 // QUERIES: a two-stream query whose where clause bounds the two events' x, y and z differences with range
 // tests (x in [B.x - 2 : B.x + 2], or equalities A.x = B.x) compiles to a SPATIAL join: both windows keep a
