@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <iostream>
 #include <random>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -206,6 +207,54 @@ TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindow
                  "select A.droneName from DroneLocEvent.std:unique(droneName) A, DroneLocEvent.win:time(300 msec) B "
                  "where A.x = B.x and A.y < B.y",
                  40, base + 1);
+}
+
+// Several queries on ONE stage, as PredictionSinks and the runtime use it: the paper's three share the drone
+// window (one store, one index, probed by two queries), an arrival runs the tasks of every query over its
+// stream, and batches are handed over per query. Each query's matches equal its own reference's, tick by tick.
+void run_together(const std::vector<std::string>& epls, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
+               std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch));
+  std::mt19937_64 rng(seed);
+  World w = make_world(setup, rng);
+  StageConfig config{w.zone, 50, 4096};
+  config.scan = kernel;
+  config.sink_batch = sink_batch;
+  CepStage stage(config);
+  std::vector<ReferenceEvaluator> references;
+  std::vector<std::vector<MatchKey>> fast(epls.size());
+  for (std::size_t q = 0; q < epls.size(); ++q) {
+    stage.add_query(parse_epl(epls[q]), collect_into(fast[q]));
+    references.emplace_back(config, parse_epl(epls[q]));
+  }
+  std::vector<std::size_t> total(epls.size(), 0);
+  for (Tick t = 0; t < 60; ++t) {
+    const std::vector<Event> events = random_tick(w, t, rng);
+    stage.process_tick(t, events);
+    for (std::size_t q = 0; q < epls.size(); ++q) {
+      std::vector<MatchKey> slow;
+      for (const ReferenceMatch& m : references[q].process_tick(t, events)) slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
+      std::sort(fast[q].begin(), fast[q].end());
+      std::sort(slow.begin(), slow.end());
+      ASSERT_EQ(fast[q], slow) << "tick " << t << ", query " << q;
+      total[q] += slow.size();
+    }
+  }
+  for (std::size_t q = 0; q < epls.size(); ++q) EXPECT_GT(total[q], 0u) << "query " << q << " never matched: the comparison would prove nothing";
+}
+
+TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
+  const auto base = swarmgrid::testing::test_seed();
+  std::vector<std::string> epls;
+  for (int listing = 1; listing <= 3; ++listing) epls.emplace_back(paper_query_text(listing));
+  epls.emplace_back(kQueries[1]);  // a unique window over the drones beside the shared time window
+  epls.emplace_back(kQueries[4]);  // a general-path query over the same windows' streams
+  for (ScanKernel kernel : {ScanKernel::best, ScanKernel::portable}) {
+    run_together(epls, base + 7000, kSmall, kernel, 3);
+    run_together(epls, base + 7100, kLarge, kernel, StageConfig{}.sink_batch);
+    run_together(epls, base + 7200, kSparse, kernel, 5);
+  }
 }
 
 TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
