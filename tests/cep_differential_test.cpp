@@ -127,40 +127,51 @@ Sink collect_into(std::vector<MatchKey>& into) {
   };
 }
 
+// A stream is drawn from `seed`; a stream on which the query never matches would prove nothing (a sparse
+// zone's birds may never come near its static obstacles), so up to kAttempts streams are drawn, each from
+// the seed derived from the one before, until one has matches. Replay: SWARMGRID_SEED is the test's base
+// seed (traced by the TEST); the stream's own seed is traced here.
+constexpr int kAttempts = 16;
+std::uint64_t next_stream_seed(std::uint64_t seed) { return seed * 6364136223846793005ull + 1442695040888963407ull; }
+
 // sink_batch: StageConfig::sink_batch (a small one hands the matches over in many calls within each tick).
 void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
-  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   SCOPED_TRACE(epl);
   SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
                std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch));
-  std::mt19937_64 rng(seed);
-  World w = make_world(setup, rng);
-  StageConfig config{w.zone, 50, 4096};
-  config.scan = kernel;
-  config.sink_batch = sink_batch;
-  CepStage stage(config);
-  ASSERT_EQ(stage.scan_kernel(), kernel);
-  ReferenceEvaluator reference(config, parse_epl(epl));
-  std::vector<MatchKey> fast;
-  stage.add_query(parse_epl(epl), collect_into(fast));
-  std::size_t total = 0;
-  for (Tick t = 0; t < 80; ++t) {
-    const std::vector<Event> events = random_tick(w, t, rng);
-    stage.process_tick(t, events);
-    std::vector<MatchKey> slow;
-    for (const ReferenceMatch& m : reference.process_tick(t, events)) {
-      slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
+  for (int attempt = 0; attempt < kAttempts; ++attempt, seed = next_stream_seed(seed)) {
+    SCOPED_TRACE("stream seed " + std::to_string(seed) + " (attempt " + std::to_string(attempt + 1) + ")");
+    std::mt19937_64 rng(seed);
+    World w = make_world(setup, rng);
+    StageConfig config{w.zone, 50, 4096};
+    config.scan = kernel;
+    config.sink_batch = sink_batch;
+    CepStage stage(config);
+    ASSERT_EQ(stage.scan_kernel(), kernel);
+    ReferenceEvaluator reference(config, parse_epl(epl));
+    std::vector<MatchKey> fast;
+    stage.add_query(parse_epl(epl), collect_into(fast));
+    std::size_t total = 0;
+    for (Tick t = 0; t < 80; ++t) {
+      const std::vector<Event> events = random_tick(w, t, rng);
+      stage.process_tick(t, events);
+      std::vector<MatchKey> slow;
+      for (const ReferenceMatch& m : reference.process_tick(t, events)) {
+        slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
+      }
+      std::sort(fast.begin(), fast.end());
+      std::sort(slow.begin(), slow.end());
+      ASSERT_EQ(fast.size(), slow.size()) << "tick " << t;
+      ASSERT_EQ(fast, slow) << "tick " << t;
+      total += fast.size();
     }
-    std::sort(fast.begin(), fast.end());
-    std::sort(slow.begin(), slow.end());
-    ASSERT_EQ(fast.size(), slow.size()) << "tick " << t;
-    ASSERT_EQ(fast, slow) << "tick " << t;
-    total += fast.size();
+    if (total == 0) continue;  // proves nothing: draw another stream
+    EXPECT_GT(stage.counters().duplicates, 0u);
+    EXPECT_GT(stage.counters().late, 0u);
+    EXPECT_GT(stage.counters().out_of_range, 0u);
+    return;
   }
-  EXPECT_GT(total, 0u) << "the stream produced no match at all: the comparison would prove nothing";
-  EXPECT_GT(stage.counters().duplicates, 0u);
-  EXPECT_GT(stage.counters().late, 0u);
-  EXPECT_GT(stage.counters().out_of_range, 0u);
+  ADD_FAILURE() << kAttempts << " streams produced no match at all: the comparison would prove nothing";
 }
 
 // A spatial query added to a running stage indexes the events its windows already hold: from the tick
@@ -168,7 +179,7 @@ void run_differential(const std::string& epl, std::uint64_t seed, const Setup& s
 // exist before (a general-path query over the same streams and windows creates them), so the late query's
 // index is built from the ring mid-stream (make_spatial), not from an empty window.
 void run_added_late(const std::string& late, const std::string& carrier, Tick add_at, std::uint64_t seed) {
-  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  SCOPED_TRACE("stream seed " + std::to_string(seed));
   SCOPED_TRACE(late);
   std::mt19937_64 rng(seed);
   World w = make_world(kLarge, rng);
@@ -197,6 +208,7 @@ void run_added_late(const std::string& late, const std::string& carrier, Tick ad
 
 TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindowsHold) {
   const auto base = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(base));  // the streams' seeds derive from it
   // Listing 1 over windows a general-path query created.
   run_added_late(std::string(paper_query_text(1)),
                  "select A.droneName from DroneLocEvent.win:time(1 sec) A, DroneLocEvent.win:time(1 sec) B "
@@ -213,39 +225,44 @@ TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindow
 // window (one store, one index, probed by two queries), an arrival runs the tasks of every query over its
 // stream, and batches are handed over per query. Each query's matches equal its own reference's, tick by tick.
 void run_together(const std::vector<std::string>& epls, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
-  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
                std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch));
-  std::mt19937_64 rng(seed);
-  World w = make_world(setup, rng);
-  StageConfig config{w.zone, 50, 4096};
-  config.scan = kernel;
-  config.sink_batch = sink_batch;
-  CepStage stage(config);
-  std::vector<ReferenceEvaluator> references;
-  std::vector<std::vector<MatchKey>> fast(epls.size());
-  for (std::size_t q = 0; q < epls.size(); ++q) {
-    stage.add_query(parse_epl(epls[q]), collect_into(fast[q]));
-    references.emplace_back(config, parse_epl(epls[q]));
-  }
-  std::vector<std::size_t> total(epls.size(), 0);
-  for (Tick t = 0; t < 60; ++t) {
-    const std::vector<Event> events = random_tick(w, t, rng);
-    stage.process_tick(t, events);
+  for (int attempt = 0; attempt < kAttempts; ++attempt, seed = next_stream_seed(seed)) {
+    SCOPED_TRACE("stream seed " + std::to_string(seed) + " (attempt " + std::to_string(attempt + 1) + ")");
+    std::mt19937_64 rng(seed);
+    World w = make_world(setup, rng);
+    StageConfig config{w.zone, 50, 4096};
+    config.scan = kernel;
+    config.sink_batch = sink_batch;
+    CepStage stage(config);
+    std::vector<ReferenceEvaluator> references;
+    std::vector<std::vector<MatchKey>> fast(epls.size());
     for (std::size_t q = 0; q < epls.size(); ++q) {
-      std::vector<MatchKey> slow;
-      for (const ReferenceMatch& m : references[q].process_tick(t, events)) slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
-      std::sort(fast[q].begin(), fast[q].end());
-      std::sort(slow.begin(), slow.end());
-      ASSERT_EQ(fast[q], slow) << "tick " << t << ", query " << q;
-      total[q] += slow.size();
+      stage.add_query(parse_epl(epls[q]), collect_into(fast[q]));
+      references.emplace_back(config, parse_epl(epls[q]));
     }
+    std::vector<std::size_t> total(epls.size(), 0);
+    for (Tick t = 0; t < 60; ++t) {
+      const std::vector<Event> events = random_tick(w, t, rng);
+      stage.process_tick(t, events);
+      for (std::size_t q = 0; q < epls.size(); ++q) {
+        std::vector<MatchKey> slow;
+        for (const ReferenceMatch& m : references[q].process_tick(t, events)) slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
+        std::sort(fast[q].begin(), fast[q].end());
+        std::sort(slow.begin(), slow.end());
+        ASSERT_EQ(fast[q], slow) << "tick " << t << ", query " << q;
+        total[q] += slow.size();
+      }
+    }
+    if (std::all_of(total.begin(), total.end(), [](std::size_t n) { return n > 0; })) return;
+    // some query never matched: this stream proves nothing for it, draw another
   }
-  for (std::size_t q = 0; q < epls.size(); ++q) EXPECT_GT(total[q], 0u) << "query " << q << " never matched: the comparison would prove nothing";
+  ADD_FAILURE() << kAttempts << " streams left some query without a match: the comparison would prove nothing for it";
 }
 
 TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
   const auto base = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(base));  // the streams' seeds derive from it
   std::vector<std::string> epls;
   for (int listing = 1; listing <= 3; ++listing) epls.emplace_back(paper_query_text(listing));
   epls.emplace_back(kQueries[1]);  // a unique window over the drones beside the shared time window
@@ -259,6 +276,7 @@ TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
 
 TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
   const auto base = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(base));  // the streams' seeds derive from it
   std::vector<std::string> queries;
   for (int listing = 1; listing <= 3; ++listing) queries.emplace_back(paper_query_text(listing));
   for (const char* q : kQueries) {
