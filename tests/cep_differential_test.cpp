@@ -134,44 +134,17 @@ Sink collect_into(std::vector<MatchKey>& into) {
 constexpr int kAttempts = 16;
 std::uint64_t next_stream_seed(std::uint64_t seed) { return seed * 6364136223846793005ull + 1442695040888963407ull; }
 
+std::string describe(const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
+  return std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
+         std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch);
+}
+
 // sink_batch: StageConfig::sink_batch (a small one hands the matches over in many calls within each tick).
-void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
-  SCOPED_TRACE(epl);
-  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
-               std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch));
-  for (int attempt = 0; attempt < kAttempts; ++attempt, seed = next_stream_seed(seed)) {
-    SCOPED_TRACE("stream seed " + std::to_string(seed) + " (attempt " + std::to_string(attempt + 1) + ")");
-    std::mt19937_64 rng(seed);
-    World w = make_world(setup, rng);
-    StageConfig config{w.zone, 50, 4096};
-    config.scan = kernel;
-    config.sink_batch = sink_batch;
-    CepStage stage(config);
-    ASSERT_EQ(stage.scan_kernel(), kernel);
-    ReferenceEvaluator reference(config, parse_epl(epl));
-    std::vector<MatchKey> fast;
-    stage.add_query(parse_epl(epl), collect_into(fast));
-    std::size_t total = 0;
-    for (Tick t = 0; t < 80; ++t) {
-      const std::vector<Event> events = random_tick(w, t, rng);
-      stage.process_tick(t, events);
-      std::vector<MatchKey> slow;
-      for (const ReferenceMatch& m : reference.process_tick(t, events)) {
-        slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
-      }
-      std::sort(fast.begin(), fast.end());
-      std::sort(slow.begin(), slow.end());
-      ASSERT_EQ(fast.size(), slow.size()) << "tick " << t;
-      ASSERT_EQ(fast, slow) << "tick " << t;
-      total += fast.size();
-    }
-    if (total == 0) continue;  // proves nothing: draw another stream
-    EXPECT_GT(stage.counters().duplicates, 0u);
-    EXPECT_GT(stage.counters().late, 0u);
-    EXPECT_GT(stage.counters().out_of_range, 0u);
-    return;
-  }
-  ADD_FAILURE() << kAttempts << " streams produced no match at all: the comparison would prove nothing";
+StageConfig config_for(const World& w, ScanKernel kernel, std::size_t sink_batch) {
+  StageConfig config{w.zone, 50, 4096};
+  config.scan = kernel;
+  config.sink_batch = sink_batch;
+  return config;
 }
 
 // A spatial query added to a running stage indexes the events its windows already hold: from the tick
@@ -221,20 +194,22 @@ TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindow
                  40, base + 1);
 }
 
-// Several queries on ONE stage, as PredictionSinks and the runtime use it: the paper's three share the drone
-// window (one store, one index, probed by two queries), an arrival runs the tasks of every query over its
-// stream, and batches are handed over per query. Each query's matches equal its own reference's, tick by tick.
-void run_together(const std::vector<std::string>& epls, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
-  SCOPED_TRACE(std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
-               std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch));
+// The queries on ONE stage (one query: the differential case proper; several: as PredictionSinks and the
+// runtime use it, the paper's three sharing the drone window, one store and one index probed by two queries,
+// an arrival running the tasks of every query over its stream, batches handed over per query), each against
+// its own reference, tick by tick, for `ticks` ticks.
+void run_together(const std::vector<std::string>& epls, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch,
+                  Tick ticks = 60) {
+  SCOPED_TRACE(describe(setup, kernel, sink_batch));
   for (int attempt = 0; attempt < kAttempts; ++attempt, seed = next_stream_seed(seed)) {
     SCOPED_TRACE("stream seed " + std::to_string(seed) + " (attempt " + std::to_string(attempt + 1) + ")");
     std::mt19937_64 rng(seed);
     World w = make_world(setup, rng);
-    StageConfig config{w.zone, 50, 4096};
-    config.scan = kernel;
-    config.sink_batch = sink_batch;
+    const StageConfig config = config_for(w, kernel, sink_batch);
     CepStage stage(config);
+    if (kernel != ScanKernel::best) {
+      ASSERT_EQ(stage.scan_kernel(), kernel);
+    }
     std::vector<ReferenceEvaluator> references;
     std::vector<std::vector<MatchKey>> fast(epls.size());
     for (std::size_t q = 0; q < epls.size(); ++q) {
@@ -242,7 +217,7 @@ void run_together(const std::vector<std::string>& epls, std::uint64_t seed, cons
       references.emplace_back(config, parse_epl(epls[q]));
     }
     std::vector<std::size_t> total(epls.size(), 0);
-    for (Tick t = 0; t < 60; ++t) {
+    for (Tick t = 0; t < ticks; ++t) {
       const std::vector<Event> events = random_tick(w, t, rng);
       stage.process_tick(t, events);
       for (std::size_t q = 0; q < epls.size(); ++q) {
@@ -250,14 +225,24 @@ void run_together(const std::vector<std::string>& epls, std::uint64_t seed, cons
         for (const ReferenceMatch& m : references[q].process_tick(t, events)) slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
         std::sort(fast[q].begin(), fast[q].end());
         std::sort(slow.begin(), slow.end());
+        ASSERT_EQ(fast[q].size(), slow.size()) << "tick " << t << ", query " << q;
         ASSERT_EQ(fast[q], slow) << "tick " << t << ", query " << q;
         total[q] += slow.size();
       }
     }
-    if (std::all_of(total.begin(), total.end(), [](std::size_t n) { return n > 0; })) return;
-    // some query never matched: this stream proves nothing for it, draw another
+    // A query that never matched on this stream: the stream proves nothing for it, draw another.
+    if (!std::all_of(total.begin(), total.end(), [](std::size_t n) { return n > 0; })) continue;
+    EXPECT_GT(stage.counters().duplicates, 0u);
+    EXPECT_GT(stage.counters().late, 0u);
+    EXPECT_GT(stage.counters().out_of_range, 0u);
+    return;
   }
   ADD_FAILURE() << kAttempts << " streams left some query without a match: the comparison would prove nothing for it";
+}
+
+void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
+  SCOPED_TRACE(epl);
+  run_together({epl}, seed, setup, kernel, sink_batch, 80);
 }
 
 TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
