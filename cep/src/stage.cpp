@@ -545,6 +545,10 @@ struct Orientation {
   // Spatial: the offsets from a candidate back to the arrivals that find it, and the filter built on them.
   std::vector<std::array<std::int32_t, 3>> back;
   CellCover cover;
+  // How its matches' runs read (detail::MatchRun): both orientations per seq, or me as the first or second.
+  std::uint32_t run_flags() const noexcept {
+    return mirrored ? detail::MatchRun::kMirrored : arrive == 0 ? detail::MatchRun::kFirst : 0u;
+  }
 };
 
 // The matches of one query, as runs (stage.hpp, detail::MatchRun): an arriving event and the seqs it
@@ -1111,44 +1115,43 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
   // the data), then one filter for the whole probe.
   std::size_t n = 0;
   std::uint32_t* list = batch.open(0);
-  RowRun run;
+  // An interior arrival whose rows are all short (the paper's boxes), on the AVX-512 kernel: each row's
+  // three offsets read directly, no clipping, and the short form of the kernel.
 #if SWARMGRID_CEP_X86_SIMD
-  // An interior arrival whose rows are all short (the paper's boxes): each row's three offsets read
-  // directly, no clipping.
-  if constexpr (K == Kernel::avx512) {
-    if (a.interior && a.o->short_rows) {
-      for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
-        const std::uint32_t* const s = start + static_cast<std::uint64_t>(static_cast<std::int64_t>(a.pos.block) + probe->delta);
-        const std::uint32_t first = s[0], split = s[1], end = s[probe->len];
-        list = batch.open(n + (end - first));
-        n = short_row_hits_avx512<kDistinctNames>(first, split, end, probe->mask, cells, names, seqs, my_name, list, n);
-      }
-    }
-  }
-#endif
-  for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
-#if SWARMGRID_CEP_X86_SIMD
-    if constexpr (K == Kernel::avx512) {
-      if (a.interior && a.o->short_rows) break;  // done above
-    }
-#endif
-    if (a.interior) {
-      row_run_interior(*probe, a.pos.block, start, run);
-    } else if (!row_run(*probe, a.pos, g, start, run)) {
-      continue;  // beyond the zone
-    }
-    list = batch.open(n + (run.end - run.first));
-#if SWARMGRID_CEP_X86_SIMD
-    if constexpr (K == Kernel::avx512) {
-      n = row_hits_avx512<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
-    } else if constexpr (K == Kernel::avx2) {
-      n = row_hits_avx2<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
-    } else {
-      n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
-    }
+  constexpr bool kShortForm = K == Kernel::avx512;
 #else
-    n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
+  constexpr bool kShortForm = false;
 #endif
+  if (kShortForm && a.interior && a.o->short_rows) {
+#if SWARMGRID_CEP_X86_SIMD
+    for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
+      const std::uint32_t* const s = start + static_cast<std::uint64_t>(static_cast<std::int64_t>(a.pos.block) + probe->delta);
+      const std::uint32_t first = s[0], split = s[1], end = s[probe->len];
+      list = batch.open(n + (end - first));
+      n = short_row_hits_avx512<kDistinctNames>(first, split, end, probe->mask, cells, names, seqs, my_name, list, n);
+    }
+#endif
+  } else {
+    RowRun run;
+    for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
+      if (a.interior) {
+        row_run_interior(*probe, a.pos.block, start, run);
+      } else if (!row_run(*probe, a.pos, g, start, run)) {
+        continue;  // beyond the zone
+      }
+      list = batch.open(n + (run.end - run.first));
+#if SWARMGRID_CEP_X86_SIMD
+      if constexpr (K == Kernel::avx512) {
+        n = row_hits_avx512<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
+      } else if constexpr (K == Kernel::avx2) {
+        n = row_hits_avx2<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
+      } else {
+        n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
+      }
+#else
+      n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
+#endif
+    }
   }
   const FilterArgs f{static_cast<std::uint32_t>(other.tail()),
                      static_cast<std::uint32_t>(a.horizon - other.tail()),
@@ -1169,8 +1172,7 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
 #else
   kept = filter_portable(f, list, n);
 #endif
-  const std::uint32_t flags = kMirrored ? MatchBuffer::Run::kMirrored : a.o->arrive == 0 ? MatchBuffer::Run::kFirst : 0u;
-  batch.close(a.me, other.events_data(), other.mask(), flags, kept.seqs, kept.matches);
+  batch.close(a.me, other.events_data(), other.mask(), a.o->run_flags(), kept.seqs, kept.matches);
 }
 
 template <bool kMirrored, bool kDistinctNames>
@@ -1661,6 +1663,7 @@ struct CepStage::Impl {
     const std::uint64_t blocks = grid.blocks();
     const std::uint64_t range = 3 * blocks;
     ordered.resize(n);
+    auto primary_of = [&](const Event& e) { return static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e); };
     if (range <= 16 * static_cast<std::uint64_t>(n) + 65536 && range < (std::uint64_t{1} << 32)) {
       // Counting sort of 8-byte keys (stream and block, and where the event is in `admitted`), then one
       // gather, so that the probes read their events in order instead of each waiting on a random load;
@@ -1669,7 +1672,7 @@ struct CepStage::Impl {
       key_counts.assign(range + 1, 0);
       for (std::size_t i = 0; i < n; ++i) {
         const Event& e = admitted[i];
-        const auto primary = static_cast<std::uint32_t>(static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e));
+        const auto primary = static_cast<std::uint32_t>(primary_of(e));
         block_keys[i] = {primary, static_cast<std::uint32_t>(i)};
         ++key_counts[primary + 1];
       }
@@ -1691,7 +1694,7 @@ struct CepStage::Impl {
       keys.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
         const Event& e = admitted[i];
-        keys[i] = {static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e),
+        keys[i] = {primary_of(e),
                    static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name, static_cast<std::uint32_t>(i)};
       }
       std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
@@ -1737,9 +1740,9 @@ struct CepStage::Impl {
         }
         case Task::Kind::residual:
           if (o.cover.active() && !o.cover.may_find(cell)) break;
-          probe_spatial(c, o, me, pos, my_seq, horizon(*t.other, e.type, k));
+          probe_spatial(c, o, *t.other, me, pos, my_seq, horizon(*t.other, e.type, k));
           break;
-        case Task::Kind::general: probe_general(c, o, me, my_seq, horizon(*t.other, e.type, k)); break;
+        case Task::Kind::general: probe_general(c, o, *t.other, me, my_seq, horizon(*t.other, e.type, k)); break;
         case Task::Kind::one_stream: {
           const Event* tuple[2] = {&me, nullptr};
           if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
@@ -1775,17 +1778,15 @@ struct CepStage::Impl {
   void close_found(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other) {
     std::uint32_t* const out = c.batch.open(found_seqs.size());
     std::copy(found_seqs.begin(), found_seqs.end(), out);
-    const std::uint32_t flags = o.mirrored ? MatchBuffer::Run::kMirrored : o.arrive == 0 ? MatchBuffer::Run::kFirst : 0u;
-    c.batch.close(&me, other.events_data(), other.mask(), flags, found_seqs.size(), found_matches);
+    c.batch.close(&me, other.events_data(), other.mask(), o.run_flags(), found_seqs.size(), found_matches);
     found_seqs.clear();
     found_matches = 0;
   }
 
   // A spatial probe with conditions beyond the scan's (a unique window, or residual conditions other than
   // distinct names): each candidate in the rows is considered one by one.
-  void probe_spatial(CompiledQuery& c, const Orientation& o, const Event& me, const BlockPos& pos, std::uint64_t my_seq,
-                     std::uint64_t horizon) {
-    const WindowStore& other = *stores[o.other_store];
+  void probe_spatial(CompiledQuery& c, const Orientation& o, const WindowStore& other, const Event& me, const BlockPos& pos,
+                     std::uint64_t my_seq, std::uint64_t horizon) {
     const RowProbe* first = o.probes.data() + o.probe_start[pos.cell];
     const RowProbe* last = o.probes.data() + o.probe_start[pos.cell + 1];
     const IndexColumns& all = other.entries();
@@ -1807,8 +1808,8 @@ struct CepStage::Impl {
     close_found(c, o, me, other);
   }
 
-  void probe_general(CompiledQuery& c, const Orientation& o, const Event& me, std::uint64_t my_seq, std::uint64_t horizon) {
-    const WindowStore& other = *stores[o.other_store];
+  void probe_general(CompiledQuery& c, const Orientation& o, const WindowStore& other, const Event& me, std::uint64_t my_seq,
+                     std::uint64_t horizon) {
     for (std::uint64_t s = other.tail(); s < horizon; ++s) {
       if (other.unique() && other.replaced_by(s) < horizon) continue;  // replaced before I arrived
       if (o.skip_self && s == my_seq) continue;
