@@ -46,6 +46,16 @@ const char* const kQueries[] = {
     "where A.droneName != B.droneName and A.x in [B.x-9:B.x+9] and A.y in [B.y-1:B.y+1] and A.z = B.z",
 };
 
+// Two queries of Listing 3's shape over a 2-second birds' window and the static obstacles' window: on the
+// AVX-512 kernel a drone's probes of the two run as one paired scan (the windows share an index), beside
+// the paper's Listing 1 and 3 pair; the static obstacles' window is then probed alone, tagged, by Listing 2.
+const char* const kPairedShape[] = {
+    "select A.droneName from DroneLocEvent.win:time(1 sec) A, MObsEvent.win:time(2 sec) O where A.x in [O.x-2:O.x+2] "
+    "and A.y in [O.y-2:O.y+2] and A.z in [O.z-2:O.z+2] and (A.x = O.x or A.y = O.y or A.z = O.z)",
+    "select A.droneName from DroneLocEvent.win:time(1 sec) A, SObsEvent.win:time(1 hour) O where A.x in [O.x-2:O.x+2] "
+    "and A.y in [O.y-2:O.y+2] and A.z in [O.z-2:O.z+2] and (A.x = O.x or A.y = O.y or A.z = O.z)",
+};
+
 struct World {
   Zone zone;
   std::vector<std::array<int, 3>> drones, birds, statics;
@@ -252,11 +262,64 @@ TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
   for (int listing = 1; listing <= 3; ++listing) epls.emplace_back(paper_query_text(listing));
   epls.emplace_back(kQueries[1]);  // a unique window over the drones beside the shared time window
   epls.emplace_back(kQueries[4]);  // a general-path query over the same windows' streams
+  for (const char* q : kPairedShape) epls.emplace_back(q);  // a second paired scan (AVX-512)
   for (ScanKernel kernel : {ScanKernel::best, ScanKernel::portable}) {
     run_together(epls, base + 7000, kSmall, kernel, 3);
     run_together(epls, base + 7100, kLarge, kernel, StageConfig{}.sink_batch);
     run_together(epls, base + 7200, kSparse, kernel, 5);
   }
+}
+
+// Two windows that start sharing an index mid-stream (a query added to a running stage pairs a scan with
+// one of an earlier query's: the index is rebuilt from both windows' rings): the earlier query keeps
+// emitting what its reference emits, every tick, and the added one, from the tick after it is added, what
+// the same query emits on a stage that had it from the start.
+TEST(CepDifferential, WindowsThatStartSharingAnIndexMidStreamEmitWhatTheirReferencesEmit) {
+  const auto base = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(base));
+  const std::uint64_t seed = base + 9000;
+  SCOPED_TRACE("stream seed " + std::to_string(seed));
+  std::mt19937_64 rng(seed);
+  World w = make_world(kLarge, rng);
+  const StageConfig config{w.zone, 50, 4096};
+  const std::string first(paper_query_text(1)), late(paper_query_text(3));
+  CepStage stage(config), from_start(config);
+  ReferenceEvaluator reference(config, parse_epl(first));
+  std::vector<MatchKey> got_first, got_late, want_late;
+  const QueryId id_first = stage.add_query(parse_epl(first), collect_into(got_first));
+  // The birds' window exists from the start (a general-path query over it), so the added query's windows
+  // hold the same history as the other stage's.
+  stage.add_query(parse_epl("select A.droneName from DroneLocEvent.win:time(1 sec) A, MObsEvent.win:time(1 sec) O "
+                            "where A.x = O.x and A.y < O.y"),
+                  [](const MatchBatch&) {});
+  from_start.add_query(parse_epl(late), collect_into(want_late));
+  constexpr Tick kAddAt = 15;
+  const bool pairs = scan_kernel_supported(ScanKernel::avx512);
+  std::size_t compared_first = 0, compared_late = 0;
+  for (Tick t = 0; t < 60; ++t) {
+    const std::vector<Event> events = random_tick(w, t, rng);
+    stage.process_tick(t, events);
+    from_start.process_tick(t, events);
+    std::vector<MatchKey> slow;
+    for (const ReferenceMatch& m : reference.process_tick(t, events)) slow.emplace_back(key_of(m.a), m.has_b ? key_of(m.b) : Key{});
+    std::sort(got_first.begin(), got_first.end());
+    std::sort(slow.begin(), slow.end());
+    ASSERT_EQ(got_first, slow) << "tick " << t << ", the first query";
+    compared_first += slow.size();
+    if (t == kAddAt) {
+      const QueryId id_late = stage.add_query(parse_epl(late), collect_into(got_late));
+      if (pairs) {
+        ASSERT_EQ(stage.plan(id_first).paired_with, std::vector<QueryId>{id_late});
+      }
+    } else if (t > kAddAt) {
+      std::sort(got_late.begin(), got_late.end());
+      std::sort(want_late.begin(), want_late.end());
+      ASSERT_EQ(got_late, want_late) << "tick " << t << ", the added query";
+      compared_late += got_late.size();
+    }
+  }
+  EXPECT_GT(compared_first, 0u) << "the first query never matched: the test would prove nothing";
+  EXPECT_GT(compared_late, 0u) << "the added query never matched: the test would prove nothing";
 }
 
 TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {

@@ -139,12 +139,19 @@ struct BlockPos {
 };
 
 // The zone's blocks: the one place that maps cells to blocks (the windows' indexes, the processing order
-// and the probes all use it).
+// and the probes all use it). The zone's blocks are surrounded by kBlockPad layers of blocks that hold no
+// event, so that a probe reaching up to kBlockPad blocks beyond its arrival's block reads only blocks of
+// the grid, whatever the arrival: every arrival is interior to the paper's queries (reach 1), and none
+// takes the clipped path (Orientation::reach_lo, Task::interior_at).
+constexpr std::int32_t kBlockPad = 1;
 struct BlockGrid {
   Zone zone;
-  std::int32_t bx = 1, by = 1, bz = 1;  // blocks per axis
+  std::int32_t bx = 1, by = 1, bz = 1;  // blocks per axis, the padding included
   explicit BlockGrid(const Zone& z = {})
-      : zone(z), bx((z.x + kBlockSide - 1) / kBlockSide), by((z.y + kBlockSide - 1) / kBlockSide), bz((z.z + kBlockSide - 1) / kBlockSide) {}
+      : zone(z),
+        bx((z.x + kBlockSide - 1) / kBlockSide + 2 * kBlockPad),
+        by((z.y + kBlockSide - 1) / kBlockSide + 2 * kBlockPad),
+        bz((z.z + kBlockSide - 1) / kBlockSide + 2 * kBlockPad) {}
   std::uint64_t blocks() const noexcept {
     return static_cast<std::uint64_t>(bx) * static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(bz);
   }
@@ -155,46 +162,56 @@ struct BlockGrid {
     return static_cast<std::uint64_t>(x) +
            static_cast<std::uint64_t>(bx) * (static_cast<std::uint64_t>(y) + static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(z));
   }
-  // For an event inside the zone.
-  std::uint64_t block_of(const Event& e) const noexcept {
-    return linear((e.x - zone.x0) >> kBlockShift, (e.y - zone.y0) >> kBlockShift, (e.z - zone.z0) >> kBlockShift);
-  }
+  // The block coordinates of an event inside the zone (the padding counted).
+  std::int32_t block_x(const Event& e) const noexcept { return ((e.x - zone.x0) >> kBlockShift) + kBlockPad; }
+  std::int32_t block_y(const Event& e) const noexcept { return ((e.y - zone.y0) >> kBlockShift) + kBlockPad; }
+  std::int32_t block_z(const Event& e) const noexcept { return ((e.z - zone.z0) >> kBlockShift) + kBlockPad; }
+  std::uint64_t block_of(const Event& e) const noexcept { return linear(block_x(e), block_y(e), block_z(e)); }
   std::uint32_t cell_of(const Event& e) const noexcept {
     return cell_in_block((e.x - zone.x0) & (kBlockSide - 1), (e.y - zone.y0) & (kBlockSide - 1), (e.z - zone.z0) & (kBlockSide - 1));
   }
-  // A cell's index in the zone, x fastest (the cell filters' bits).
-  std::uint64_t cell_index(std::int32_t x, std::int32_t y, std::int32_t z) const noexcept {
-    return static_cast<std::uint64_t>(x - zone.x0) +
-           static_cast<std::uint64_t>(zone.x) * (static_cast<std::uint64_t>(y - zone.y0) +
-                                                 static_cast<std::uint64_t>(zone.y) * static_cast<std::uint64_t>(z - zone.z0));
-  }
-  BlockPos position(const Event& e) const noexcept {
-    BlockPos p{{(e.x - zone.x0) >> kBlockShift, (e.y - zone.y0) >> kBlockShift, (e.z - zone.z0) >> kBlockShift}, 0, cell_of(e)};
+  // The block and cell of a cell inside the zone.
+  BlockPos position(std::int32_t x, std::int32_t y, std::int32_t z) const noexcept {
+    const std::int32_t rx = x - zone.x0, ry = y - zone.y0, rz = z - zone.z0;
+    BlockPos p{{(rx >> kBlockShift) + kBlockPad, (ry >> kBlockShift) + kBlockPad, (rz >> kBlockShift) + kBlockPad},
+               0,
+               cell_in_block(rx & (kBlockSide - 1), ry & (kBlockSide - 1), rz & (kBlockSide - 1))};
     p.block = linear(p.b[0], p.b[1], p.b[2]);
     return p;
   }
+  BlockPos position(const Event& e) const noexcept { return position(e.x, e.y, e.z); }
 };
 
 #if SWARMGRID_CEP_X86_SIMD
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's AVX-512 headers (see the scan kernels below)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// A time window's rebuild, 16 entries a step: copies the entries [in, end) still in the window (seq - tail
-// < span) to out.. and returns the new out. Writes up to 16 entries past it (the rebuild's target has
-// IndexColumns::kPad more) and reads up to 15 past end.
-inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(const std::uint32_t* in_seq, const NameId* in_name,
-                                                                      const std::uint8_t* in_cell, std::size_t in, std::size_t end,
-                                                                      std::uint32_t* out_seq, NameId* out_name, std::uint8_t* out_cell,
-                                                                      std::size_t out, std::uint32_t tail, std::uint32_t span) noexcept {
-  const __m512i t = _mm512_set1_epi32(static_cast<int>(tail)), limit = _mm512_set1_epi32(static_cast<int>(span));
+// A time window's rebuild, 16 entries a step: copies the entries [in, end) still in their window (seq - tail
+// < span, with kShared the tail and span of the entry's tag, bit 6 of its cell byte) to out.. and returns the
+// new out. Writes up to 16 entries past it (the rebuild's target has IndexColumns::kPad more) and reads up to
+// 15 past end.
+template <bool kShared>
+inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
+    const std::uint32_t* in_seq, const NameId* in_name, const std::uint8_t* in_cell, std::size_t in, std::size_t end,
+    std::uint32_t* out_seq, NameId* out_name, std::uint8_t* out_cell, std::size_t out, const std::uint32_t (&tails)[2],
+    const std::uint32_t (&spans)[2]) noexcept {
+  const __m512i t0 = _mm512_set1_epi32(static_cast<int>(tails[0])), limit0 = _mm512_set1_epi32(static_cast<int>(spans[0]));
+  const __m512i t1 = _mm512_set1_epi32(static_cast<int>(tails[1])), limit1 = _mm512_set1_epi32(static_cast<int>(spans[1]));
+  const __m128i guest_bit = _mm_set1_epi8(0x40);
   for (; in < end; in += 16) {
     const auto valid = static_cast<__mmask16>(_bzhi_u32(0xFFFFu, static_cast<unsigned>(std::min<std::size_t>(end - in, 16))));
     const __m512i seq = _mm512_loadu_si512(in_seq + in);
+    const __m128i cell = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + in));
+    __m512i t = t0, limit = limit0;
+    if constexpr (kShared) {
+      const __mmask16 guest = _mm_test_epi8_mask(cell, guest_bit);
+      t = _mm512_mask_blend_epi32(guest, t0, t1);
+      limit = _mm512_mask_blend_epi32(guest, limit0, limit1);
+    }
     const __mmask16 keep = _mm512_mask_cmplt_epu32_mask(valid, _mm512_sub_epi32(seq, t), limit);
     _mm512_storeu_si512(out_seq + out, _mm512_maskz_compress_epi32(keep, seq));
     _mm512_storeu_si512(out_name + out, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(in_name + in)));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + out),
-                     _mm_maskz_compress_epi8(keep, _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + in))));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + out), _mm_maskz_compress_epi8(keep, cell));
     out += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
   }
   return out;
@@ -223,15 +240,36 @@ class WindowStore {
   bool replaced(std::uint64_t seq) const noexcept { return replaced_by(seq) != kNever; }
   const Event* events_data() const noexcept { return events_.data(); }
   std::uint64_t mask() const noexcept { return mask_; }
-  bool spatial() const noexcept { return !block_start_.empty(); }
+  bool spatial() const noexcept { return !owner().block_start_.empty(); }
   const BlockGrid& grid() const noexcept { return grid_; }
-  const IndexColumns& entries() const noexcept { return entries_; }
-  const std::uint32_t* block_start() const noexcept { return block_start_.data(); }
+  // The index this window's events are in: its own, or its host's (share_index).
+  const IndexColumns& entries() const noexcept { return owner().entries_; }
+  const std::uint32_t* block_start() const noexcept { return owner().block_start_.data(); }
+  // Its entries' tag in that index (the cell byte's bits 6-7): 0 unless it is a guest.
+  std::uint8_t tag() const noexcept { return tag_; }
+  bool shared() const noexcept { return host_ != nullptr || guest_ != nullptr; }
+  const WindowStore* partner() const noexcept { return host_ ? host_ : guest_; }
 
   void make_spatial() {
     if (spatial()) return;
     block_start_.assign(grid_.blocks() + 1, 0);
     rebuild_from_ring();
+  }
+
+  // SHARED INDEX: this window's index also holds `guest`'s entries, tagged 1 in the cell byte's bit 6 (its
+  // own stay tagged 0), so that a probe of both windows with the same rows reads each row once (stage.cpp:
+  // the paired scan). Both must be spatial time windows over the same zone, neither shared yet. The guest
+  // drops its own index and reads this one (entries(), block_start()); this one rebuilds for both, at its
+  // next rebuild_index, from the two rings. A probe of either window keeps only its tag's entries.
+  void share_index(WindowStore& guest) {
+    assert(this != &guest && !shared() && !guest.shared() && !unique() && !guest.unique() && spatial() && guest.spatial());
+    guest_ = &guest;
+    guest.host_ = this;
+    guest.tag_ = 1;
+    guest.block_start_ = {};
+    guest.entries_ = {};
+    guest.next_ = {};
+    rebuild_from_ring_pending_ = true;
   }
 
   std::uint64_t block_of(const Event& e) const noexcept { return grid_.block_of(e); }
@@ -287,26 +325,31 @@ class WindowStore {
   // After this tick's inserts: merges them (in block order, as the arrivals are sorted) into the index,
   // dropping what expired or was replaced in an earlier tick.
   // vector: the AVX-512 survivor copy (time windows; the CPU has it).
+  // A guest's index is its host's: the host rebuilds it for both (after both took this tick's inserts).
   void rebuild_index([[maybe_unused]] bool vector = false) {
-    if (!spatial()) return;
+    if (!spatial() || host_) return;
     if (rebuild_from_ring_pending_) {
       rebuild_from_ring();
       return;
     }
     // Nothing arrived, expired or was replaced since the last rebuild (a static obstacles' window, most
     // ticks): the index is already exact.
-    if (head_ == tick_first_ && tail_ == indexed_tail_ && !unique()) return;
+    const bool guest_same = !guest_ || (guest_->head_ == guest_->tick_first_ && guest_->tail_ == guest_->indexed_tail_);
+    if (head_ == tick_first_ && tail_ == indexed_tail_ && !unique() && guest_same) return;
     indexed_tail_ = tail_;
+    if (guest_) guest_->indexed_tail_ = guest_->tail_;
     const std::uint64_t blocks = grid_.blocks();
-    next_.resize(entries_.size() + (head_ - tick_first_));
+    next_.resize(entries_.size() + (head_ - tick_first_) + (guest_ ? guest_->head_ - guest_->tick_first_ : 0));
     std::size_t out;
 #if SWARMGRID_CEP_X86_SIMD
-    out = vector && !unique() ? merge_avx512() : merge_blocks<false>();
+    out = guest_ ? (vector ? merge_shared_avx512() : merge_blocks<false, true>())
+                 : vector && !unique() ? merge_avx512() : merge_blocks<false, false>();
 #else
-    out = merge_blocks<false>();
+    out = guest_ ? merge_blocks<false, true>() : merge_blocks<false, false>();
 #endif
     if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
-        head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
+        head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()) ||
+        (guest_ && guest_->head_ - guest_->tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))) {
       throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
     }
     block_start_[blocks] = static_cast<std::uint32_t>(out);
@@ -320,11 +363,12 @@ class WindowStore {
   }
 
  private:
-  // The rebuild's merge (rebuild_index): block by block, the block's entries still in the window, then
-  // its arrivals of this tick; returns the entries written to next_ and sets block_start_. kVector: the
-  // survivors of a time window copied 16 at a time (keep_live_avx512), inlined here so that a block costs
-  // no call (merge_avx512 compiles this loop for AVX-512).
-  template <bool kVector>
+  // The rebuild's merge (rebuild_index): block by block, the block's entries still in their window, then
+  // its arrivals of this tick (then, with kShared, the guest's); returns the entries written to next_ and
+  // sets block_start_. Within a block, each tag's entries stay in seq order. kVector: the survivors of time
+  // windows copied 16 at a time (keep_live_avx512), inlined here so that a block costs no call
+  // (merge_avx512 and merge_shared_avx512 compile this loop for AVX-512).
+  template <bool kVector, bool kShared>
   [[gnu::always_inline]] inline std::size_t merge_blocks() {
     const std::uint64_t blocks = grid_.blocks();
     const std::uint32_t* const in_seq = entries_.seq();
@@ -335,65 +379,90 @@ class WindowStore {
     std::uint8_t* const out_cell = next_.cell();
     std::uint32_t* const starts = block_start_.data();
     std::size_t in = 0, out = 0;
-    std::uint64_t fresh = tick_first_;
-    const auto tail = static_cast<std::uint32_t>(tail_);
-    const std::uint32_t live_span = static_cast<std::uint32_t>(head_ - tail_);  // < 2^31 (rebuild_index checks)
+    // Per tag: the window's tail and span (low 32 bits; < 2^31, rebuild_index checks).
+    std::uint32_t tails[2] = {static_cast<std::uint32_t>(tail_), 0}, spans[2] = {static_cast<std::uint32_t>(head_ - tail_), 0};
+    if constexpr (kShared) {
+      tails[1] = static_cast<std::uint32_t>(guest_->tail_);
+      spans[1] = static_cast<std::uint32_t>(guest_->head_ - guest_->tail_);
+    }
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
-    // The block of the next of this tick's arrivals (they come in block order), `blocks` after the last.
-    auto block_at = [&](std::uint64_t seq) { return seq < head_ ? block_of(events_[seq & mask_]) : blocks; };
-    std::uint64_t fresh_block = block_at(fresh);
+    // The next of this tick's arrivals of a window and its block (they come in block order), `blocks` after the last.
+    struct Fresh {
+      const WindowStore* w;
+      std::uint64_t seq, block;
+      void advance(std::uint64_t blocks) noexcept { block = ++seq < w->head_ ? w->block_of(w->event(seq)) : blocks; }
+    };
+    auto fresh_of = [&](const WindowStore* w) {
+      return Fresh{w, w->tick_first_, w->tick_first_ < w->head_ ? w->block_of(w->event(w->tick_first_)) : blocks};
+    };
+    Fresh mine = fresh_of(this), theirs = fresh_of(kShared ? guest_ : this);
     for (std::uint64_t b = 0; b < blocks; ++b) {
       const std::size_t end = starts[b + 1];
       starts[b] = static_cast<std::uint32_t>(out);
 #if SWARMGRID_CEP_X86_SIMD
       if constexpr (kVector) {
-        out = keep_live_avx512(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tail, live_span);
+        out = keep_live_avx512<kShared>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
         in = end;
       }
 #endif
       // Survivors, without a data-dependent branch: every entry is copied and the cursor advances if it is
-      // still in the window (time: seq >= tail; unique: not replaced before this tick).
+      // still in its window (time: seq >= tail; unique: not replaced before this tick).
       for (; in != end; ++in) {
         out_seq[out] = in_seq[in];
         out_name[out] = in_name[in];
         out_cell[out] = in_cell[in];
         // seq >= tail, in 32 bits: an expired entry is at most one window below the tail, so its
-        // difference wraps to >= 2^31 > live_span.
-        bool keep = static_cast<std::uint32_t>(in_seq[in] - tail) < live_span;
+        // difference wraps to >= 2^31 > span.
+        const unsigned tag = kShared ? in_cell[in] >> 6 : 0u;
+        bool keep = static_cast<std::uint32_t>(in_seq[in] - tails[tag]) < spans[tag];
         if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[in]) & mask_] >= first;
         out += keep ? 1 : 0;
       }
-      for (; fresh_block == b; fresh_block = block_at(++fresh)) next_.set(out++, entry_of(fresh));
+      for (; mine.block == b; mine.advance(blocks)) next_.set(out++, entry_of(mine.seq));
+      if constexpr (kShared) {
+        for (; theirs.block == b; theirs.advance(blocks)) next_.set(out++, guest_->entry_of(theirs.seq));
+      }
     }
-    assert(fresh == head_);
+    assert(mine.seq == head_ && (!kShared || theirs.seq == guest_->head_));
     return out;
   }
 #if SWARMGRID_CEP_X86_SIMD
-  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_avx512() { return merge_blocks<true>(); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_avx512() { return merge_blocks<true, false>(); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_shared_avx512() { return merge_blocks<true, true>(); }
 #endif
 
+  // An event's index entry (its cell byte carries this window's tag).
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
     const Event& e = events_[seq & mask_];
-    return BlockEntry{static_cast<std::uint32_t>(seq), e.name, static_cast<std::uint8_t>(grid_.cell_of(e))};
+    return BlockEntry{static_cast<std::uint32_t>(seq), e.name, static_cast<std::uint8_t>(grid_.cell_of(e) | (tag_ << 6))};
   }
 
-  // The index from the ring's events in [tail, head) that are live or replaced this tick (a counting
-  // sort by block; used when the index is made and after a unique window renumbered its events).
+  // The index from the ring's events in [tail, head) that are live or replaced this tick, and the guest's
+  // (a counting sort by block; used when the index is made or first shared, and after a unique window
+  // renumbered its events).
   void rebuild_from_ring() {
     rebuild_from_ring_pending_ = false;
     indexed_tail_ = tail_;
+    if (guest_) guest_->indexed_tail_ = guest_->tail_;
     const std::uint64_t blocks = grid_.blocks();
     std::fill(block_start_.begin(), block_start_.end(), 0);
-    auto visible = [&](std::uint64_t s) { return !unique() || replaced_by_[s & mask_] >= tick_first_; };
-    for (std::uint64_t s = tail_; s < head_; ++s) {
-      if (visible(s)) ++block_start_[block_of(event(s)) + 1];
+    auto visible = [](const WindowStore& w, std::uint64_t s) { return !w.unique() || w.replaced_by_[s & w.mask_] >= w.tick_first_; };
+    const WindowStore* const members[2] = {this, guest_};
+    for (const WindowStore* w : members) {
+      if (!w) continue;
+      for (std::uint64_t s = w->tail_; s < w->head_; ++s) {
+        if (visible(*w, s)) ++block_start_[block_of(w->event(s)) + 1];
+      }
     }
     for (std::uint64_t b = 0; b < blocks; ++b) block_start_[b + 1] += block_start_[b];
     entries_.resize(block_start_[blocks]);
     std::vector<std::uint32_t> fill(block_start_.begin(), block_start_.end() - 1);
-    for (std::uint64_t s = tail_; s < head_; ++s) {
-      if (visible(s)) entries_.set(fill[block_of(event(s))]++, entry_of(s));
+    for (const WindowStore* w : members) {  // mine first, then the guest's: each tag in seq order per block
+      if (!w) continue;
+      for (std::uint64_t s = w->tail_; s < w->head_; ++s) {
+        if (visible(*w, s)) entries_.set(fill[block_of(w->event(s))]++, w->entry_of(s));
+      }
     }
   }
 
@@ -457,6 +526,10 @@ class WindowStore {
   IndexColumns entries_, next_;                 // spatial only: the index, and the rebuild's target
   bool rebuild_from_ring_pending_ = false;
   std::uint64_t indexed_tail_ = 0;              // spatial only: the tail when the index was last rebuilt
+  WindowStore* guest_ = nullptr;                // share_index: the window whose entries this index also holds
+  WindowStore* host_ = nullptr;                 // share_index: the window whose index holds this one's
+  std::uint8_t tag_ = 0;                        // this window's entries' tag in the index (1: a guest)
+  const WindowStore& owner() const noexcept { return host_ ? *host_ : *this; }
   std::vector<std::uint64_t> latest_by_name_;   // unique by a name: seq + 1 per name id
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
@@ -467,19 +540,21 @@ class WindowStore {
 // the probe is skipped. Kept while the window's events could cover under a quarter of the zone's cells
 // (each covers as many cells as the query has offsets; the static obstacles' window at the paper's density
 // covers ~11%), dropped (bits freed) above a half (a drone window covers every cell): 1 bit per zone cell
-// while kept, and never kept for a zone of more than kMaxCells cells. Brought up to date once per tick,
+// while kept, and never kept for a zone of more than kMaxCells cells. The bits are in block order, one
+// 64-bit word per index block (bit: the cell within the block), so that arrivals, which come in block
+// order, read them in order (1 bit per cell of the padded grid). Brought up to date once per tick,
 // after the tick's inserts and before any arrival is matched, so this tick's arrivals are in it too (a
 // superset of what any arrival's horizon lets it see).
 class CellCover {
  public:
   static constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 30;  // 128 MiB of bits at most
   bool active() const noexcept { return !bits_.empty(); }
-  bool may_find(std::uint64_t cell) const noexcept { return (bits_[cell >> 6] >> (cell & 63)) & 1u; }
+  bool may_find(const BlockPos& at) const noexcept { return (bits_[at.block] >> at.cell) & 1u; }
 
   // back: the offsets from a candidate's cell to the cells of the arrivals that find it.
   void update(const WindowStore& other, const BlockGrid& grid, const std::vector<std::array<std::int32_t, 3>>& back) {
     const Zone& zone = grid.zone;
-    if (zone.cells() > kMaxCells) return;  // the bits would outweigh what they save
+    if (grid.blocks() * 64 > kMaxCells) return;  // the bits would outweigh what they save
     const double covered = static_cast<double>(other.live()) * static_cast<double>(back.size()) / static_cast<double>(zone.cells());
     if (active() && covered > 0.5) {
       bits_ = {};
@@ -488,7 +563,7 @@ class CellCover {
     const bool stale = other.tail() - rebuilt_tail_ > other.live() + 1024;  // many of its events have left
     if (!active() || stale) {
       if (covered > 0.25) return;
-      bits_.assign(static_cast<std::size_t>((zone.cells() + 63) / 64), 0);
+      bits_.assign(static_cast<std::size_t>(grid.blocks()), 0);
       covered_upto_ = other.tail();
       rebuilt_tail_ = other.tail();
     }
@@ -501,8 +576,8 @@ class CellCover {
     for (const auto& d : back) {
       const std::int32_t x = e.x + d[0], y = e.y + d[1], z = e.z + d[2];
       if (!grid.zone.contains(x, y, z)) continue;
-      const std::uint64_t cell = grid.cell_index(x, y, z);
-      bits_[cell >> 6] |= std::uint64_t{1} << (cell & 63);
+      const BlockPos at = grid.position(x, y, z);
+      bits_[at.block] |= std::uint64_t{1} << at.cell;
     }
   }
 
@@ -606,6 +681,7 @@ class MatchBuffer {
 };
 
 struct CompiledQuery {
+  QueryId id = 0;
   Query query;
   Sink sink;
   QueryPlan plan;
@@ -894,22 +970,34 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
   return _mm512_mask_blend_epi32(_mm512_test_epi32_mask(j, _mm512_set1_epi32(32)), low, high);
 }
 
-// One 64-entry step of the AVX-512 row kernels, from the entries' cells c (at name, seq) and each one's
-// byte in the row's mask table: the hit bits (the entry's bit, cell % 8, of that byte, within `inside`; with
-// kDistinct, its name not mine), the hit lanes compressed as bytes and their seqs picked by permutes,
-// appended at hits[n..]; returns the new n.
-template <bool kDistinct>
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t step_hits_avx512(
-    __m512i c, __m512i byte, __mmask64 inside, __m512i table, __m512i bit_of, __m512i lane_bytes, __m512i me, const NameId* name,
-    const std::uint32_t* seq, std::uint32_t* hits, std::size_t n) noexcept {
-  __mmask64 m = _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
-  if (kDistinct) {
-    const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name), me);
-    const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 16), me);
-    const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 32), me);
-    const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 48), me);
-    m = _kand_mask64(m, _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0)));
-  }
+// The pieces of one 64-entry step of the AVX-512 row kernels. hit_lanes: from the entries' cells c and each
+// one's byte in the row's mask table, the lanes within `inside` whose bit (cell % 8 of that byte) is set.
+// The cell's low 6 bits index the tables; its bits 6-7 are the entry's tag in a shared index (share_index).
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __mmask64 hit_lanes(__m512i c, __m512i byte, __mmask64 inside,
+                                                                                          __m512i table, __m512i bit_of) noexcept {
+  return _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
+}
+
+// The lanes of `lanes` whose entry has the tag `tag_bits` (the tag << 6, in every byte).
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __mmask64 with_tag(__mmask64 lanes, __m512i c,
+                                                                                         __m512i tag_bits) noexcept {
+  return _mm512_mask_testn_epi8_mask(lanes, _mm512_xor_si512(c, tag_bits), _mm512_set1_epi8(static_cast<char>(0xC0)));
+}
+
+// The lanes whose name (64 of them from `name`) is not mine.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __mmask64 names_differ(const NameId* name, __m512i me) noexcept {
+  const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name), me);
+  const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 16), me);
+  const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 32), me);
+  const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 48), me);
+  return _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0));
+}
+
+// The hit lanes m compressed as bytes and their seqs (64 of them from `seq`) picked by permutes, appended at
+// hits[n..]; returns the new n.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t append_hits(__mmask64 m, __m512i lane_bytes,
+                                                                                              const std::uint32_t* seq, std::uint32_t* hits,
+                                                                                              std::size_t n) noexcept {
   const __m512i packed = _mm512_maskz_compress_epi8(m, lane_bytes);
   const __m512i s0 = _mm512_loadu_si512(seq), s1 = _mm512_loadu_si512(seq + 16);
   const __m512i s2 = _mm512_loadu_si512(seq + 32), s3 = _mm512_loadu_si512(seq + 48);
@@ -923,20 +1011,34 @@ template <bool kDistinct>
   return n + count;
 }
 
+// One 64-entry step: the hit lanes (with kTagged, only entries of my window's tag; with kDistinct, only
+// names not mine), their seqs appended at hits[n..]; returns the new n.
+template <bool kDistinct, bool kTagged>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t step_hits_avx512(
+    __m512i c, __m512i byte, __mmask64 inside, __m512i table, __m512i bit_of, __m512i lane_bytes, __m512i me, __m512i tag_bits,
+    const NameId* name, const std::uint32_t* seq, std::uint32_t* hits, std::size_t n) noexcept {
+  if (kTagged) inside = with_tag(inside, c, tag_bits);
+  __mmask64 m = hit_lanes(c, byte, inside, table, bit_of);
+  if (kDistinct) m = _kand_mask64(m, names_differ(name, me));
+  return append_hits(m, lane_bytes, seq, hits, n);
+}
+
 // The AVX-512 kernel: the step's hit lanes are compressed as bytes in one instruction, and their seqs
 // picked, 16 at a time, from the step's 64 seqs (4 vectors) by two permutes and a blend; a step has more
 // than 16 hits rarely (at the bench's density a row of the drone window holds ~32 entries and ~5 hits). A
 // row of at most 64 entries (almost all of them) is one step whose block boundaries need no clamping.
-template <bool kDistinct>
+// tag: my window's tag in a shared index (kTagged).
+template <bool kDistinct, bool kTagged>
 __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowRun& r, const std::uint8_t* cell, const NameId* name,
-                                                                     const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
-                                                                     std::size_t n) noexcept {
+                                                                     const std::uint32_t* seq, NameId my_name, std::uint8_t tag,
+                                                                     std::uint32_t* hits, std::size_t n) noexcept {
   const __m512i table = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask)));
   const __m512i bit_of = _mm512_load_si512(kBitOf.data());
   const __m512i byte_of = _mm512_load_si512(kByteOf.data());
   const __m512i lane_bytes = _mm512_load_si512(kLaneBytes.data());
   const __m512i eight = _mm512_set1_epi8(8);
   const __m512i me = _mm512_set1_epi32(static_cast<int>(my_name));
+  const __m512i tag_bits = _mm512_set1_epi8(static_cast<char>(tag << 6));
   const bool one_step = r.end - r.first <= 64;
   for (std::size_t at = r.first; at < r.end; at += 64) {
     std::uint64_t from[3];
@@ -951,34 +1053,106 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
     byte = _mm512_mask_add_epi8(byte, from[1], byte, eight);
     byte = _mm512_mask_add_epi8(byte, from[2], byte, eight);
     const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(r.end - at, 64)));
-    n = step_hits_avx512<kDistinct>(c, byte, inside, table, bit_of, lane_bytes, me, name + at, seq + at, hits, n);
+    n = step_hits_avx512<kDistinct, kTagged>(c, byte, inside, table, bit_of, lane_bytes, me, tag_bits, name + at, seq + at, hits, n);
   }
   return n;
 }
 
-// The same for a row of at most 2 blocks (StageConfig's boxes up to 5 cells wide along x: the paper's),
-// entries [first, end) with the second block from split: the table is the row's two masks (16 bytes), and
-// one boundary is added instead of three.
-template <bool kDistinct>
-__attribute__((target(SWARMGRID_AVX512))) std::size_t short_row_hits_avx512(std::size_t first, std::size_t split, std::size_t end,
-                                                                           const std::uint64_t* mask, const std::uint8_t* cell,
-                                                                           const NameId* name, const std::uint32_t* seq, NameId my_name,
-                                                                           std::uint32_t* hits, std::size_t n) noexcept {
-  const __m512i table = _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(mask)));  // bytes 0..15 indexed
+// The short rows [probe, last) of an interior arrival (rows of at most 2 blocks: StageConfig's boxes up to
+// 5 cells wide along x, the paper's), its block's entry in the block starts at `at_block`: each row's three
+// offsets read directly (no clipping), 16 rows at a time, the hits' room made once for them
+// (hits.reserve), then each row's entries [first, end), the second block from split, as one 64-entry step
+// (or more for a row of more than 64 entries): the cells' bytes in the row's table of two masks (16 bytes;
+// one boundary added) and the hit lanes, handed to `hits(at, c, m)` (one window's hits, OneWindowHits, or a
+// paired scan's two, TwoWindowHits).
+template <class Hits>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void short_rows_avx512(const RowProbe* probe, const RowProbe* last,
+                                                                                             const std::uint32_t* at_block,
+                                                                                             const std::uint8_t* cell, Hits& hits) noexcept {
   const __m512i bit_of = _mm512_load_si512(kBitOf.data());
   const __m512i byte_of = _mm512_load_si512(kByteOf.data());
-  const __m512i lane_bytes = _mm512_load_si512(kLaneBytes.data());
   const __m512i eight = _mm512_set1_epi8(8);
-  const __m512i me = _mm512_set1_epi32(static_cast<int>(my_name));
-  for (std::size_t at = first; at < end; at += 64) {
-    const __m512i c = _mm512_loadu_si512(cell + at);
-    const __m512i byte = _mm512_mask_add_epi8(_mm512_permutexvar_epi8(c, byte_of), lanes_from(static_cast<std::uint32_t>(split), at),
-                                              _mm512_permutexvar_epi8(c, byte_of), eight);
-    const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(end - at, 64)));
-    n = step_hits_avx512<kDistinct>(c, byte, inside, table, bit_of, lane_bytes, me, name + at, seq + at, hits, n);
+  constexpr std::size_t kRows = 16;
+  while (probe != last) {
+    const std::size_t rows = std::min<std::size_t>(static_cast<std::size_t>(last - probe), kRows);
+    std::uint32_t first[kRows], split[kRows], end[kRows];
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      const std::uint32_t* const s = at_block + probe[r].delta;
+      first[r] = s[0];
+      split[r] = s[1];
+      end[r] = s[probe[r].len];
+      total += end[r] - first[r];
+    }
+    hits.reserve(total);
+    for (std::size_t r = 0; r < rows; ++r) {
+      const __m512i table = _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));  // bytes 0..15
+      if (end[r] - first[r] <= 64) [[likely]] {  // one step: split - first and end - first are at most 64
+        const __m512i c = _mm512_loadu_si512(cell + first[r]);
+        const __m512i index = _mm512_permutexvar_epi8(c, byte_of);
+        const __m512i byte = _mm512_mask_add_epi8(index, ~_bzhi_u64(~std::uint64_t{0}, split[r] - first[r]), index, eight);
+        hits(first[r], c, hit_lanes(c, byte, _bzhi_u64(~std::uint64_t{0}, end[r] - first[r]), table, bit_of));
+        continue;
+      }
+      for (std::size_t at = first[r]; at < end[r]; at += 64) {
+        const __m512i c = _mm512_loadu_si512(cell + at);
+        const __m512i index = _mm512_permutexvar_epi8(c, byte_of);
+        const __m512i byte = _mm512_mask_add_epi8(index, lanes_from(split[r], at), index, eight);
+        const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(end[r] - at, 64)));
+        hits(at, c, hit_lanes(c, byte, inside, table, bit_of));
+      }
+    }
+    probe += rows;
   }
-  return n;
 }
+
+// One window's hits of a short row's step (with kTagged only its tag's entries; with kDistinct only names
+// not mine), appended to the batch's open run.
+template <bool kDistinct, bool kTagged>
+struct OneWindowHits {
+  MatchBuffer* batch;
+  const NameId* name;
+  const std::uint32_t* seq;
+  std::uint32_t* hits;
+  std::size_t n;
+  __m512i me, tag_bits, lane_bytes;
+  void reserve(std::size_t more) { hits = batch->open(n + more); }
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void operator()(std::size_t at, __m512i c, __mmask64 m) noexcept {
+    if (kTagged) m = with_tag(m, c, tag_bits);
+    if (kDistinct) m = _kand_mask64(m, names_differ(name + at, me));
+    n = append_hits(m, lane_bytes, seq + at, hits, n);
+  }
+};
+
+// A paired scan's hits of a short row's step (stage.cpp: the paired scan): the row's entries of the host
+// (tag 0) and of the guest (tag 1) split into the two windows' runs, each with its own name test.
+// first_is_guest: the first run's window is the guest.
+template <bool kDistinct1, bool kDistinct2>
+struct TwoWindowHits {
+  MatchBuffer* batch[2];
+  const NameId* name;
+  const std::uint32_t* seq;
+  std::uint32_t* hits[2];
+  std::size_t n[2];
+  bool first_is_guest;
+  __m512i me, lane_bytes;
+  void reserve(std::size_t more) {
+    hits[0] = batch[0]->open(n[0] + more);
+    hits[1] = batch[1]->open(n[1] + more);
+  }
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void operator()(std::size_t at, __m512i c, __mmask64 m) noexcept {
+    const __mmask64 guest = _mm512_test_epi8_mask(c, _mm512_set1_epi8(0x40));
+    const __mmask64 firsts = first_is_guest ? guest : _knot_mask64(guest);
+    __mmask64 m1 = _kand_mask64(m, firsts), m2 = _kandn_mask64(firsts, m);
+    if (kDistinct1 || kDistinct2) {
+      const __mmask64 d = names_differ(name + at, me);
+      if (kDistinct1) m1 = _kand_mask64(m1, d);
+      if (kDistinct2) m2 = _kand_mask64(m2, d);
+    }
+    n[0] = append_hits(m1, lane_bytes, seq + at, hits[0], n[0]);
+    n[1] = append_hits(m2, lane_bytes, seq + at, hits[1], n[1]);
+  }
+};
 #endif
 
 // The row run of `row` for an arrival at `pos`, clipped to the zone; false if none of it is inside.
@@ -1098,10 +1272,54 @@ __attribute__((target(SWARMGRID_AVX512))) Kept filter_avx512(const FilterArgs& f
 }
 #endif
 
+#if SWARMGRID_CEP_X86_SIMD
+// An interior arrival's probe of one window whose rows are all short: its hits into the batch's open run
+// (list: where it is after the last row's room was made); returns how many.
+template <bool kDistinct, bool kTagged>
+__attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const ScanArgs& a, std::uint32_t*& list) noexcept {
+  const WindowStore& other = *a.other;
+  const IndexColumns& all = other.entries();
+  OneWindowHits<kDistinct, kTagged> h{a.batch, all.name(), all.seq(), list, 0, _mm512_set1_epi32(static_cast<int>(a.my_name)),
+                                      _mm512_set1_epi8(static_cast<char>(other.tag() << 6)), _mm512_load_si512(kLaneBytes.data())};
+  short_rows_avx512(a.probe, a.last, other.block_start() + a.pos.block, all.cell(), h);
+  list = h.hits;
+  return h.n;
+}
+#endif
+
 enum class Kernel : std::uint8_t { portable, avx2, avx512 };
 
-template <bool kMirrored, bool kDistinctNames, Kernel K>
+// The end of a probe: its hits list[0, n) filtered (those that arrived before me; the second orientation of
+// a self-join drops me) and the run closed.
+template <bool kMirrored, Kernel K>
+[[gnu::always_inline]] inline void finish_probe(const ScanArgs& a, std::uint32_t* list, std::size_t n) {
+  const WindowStore& other = *a.other;
+  const FilterArgs f{static_cast<std::uint32_t>(other.tail()),
+                     static_cast<std::uint32_t>(a.horizon - other.tail()),
+                     static_cast<std::uint32_t>(a.my_seq),
+                     a.my_seq != kNotInStore,
+                     kMirrored,
+                     a.o->skip_self};
+  Kept kept;
+  if (!kMirrored && a.my_seq == kNotInStore && a.horizon >= other.head()) {
+    kept = {n, n};  // every hit arrived before me (a window over a stream processed before mine) and none is me
+  } else
+#if SWARMGRID_CEP_X86_SIMD
+  if constexpr (K == Kernel::avx512) {
+    kept = filter_avx512(f, list, n);
+  } else {
+    kept = filter_portable(f, list, n);
+  }
+#else
+  kept = filter_portable(f, list, n);
+#endif
+  a.batch->close(a.me, other.events_data(), other.mask(), a.o->run_flags(), kept.seqs, kept.matches);
+}
+
+// kTagged: the other window shares its index (share_index; AVX-512 only), and only its tag's entries count.
+template <bool kMirrored, bool kDistinctNames, bool kTagged, Kernel K>
 [[gnu::always_inline]] inline void scan_blocks(const ScanArgs& a) {
+  static_assert(!kTagged || K == Kernel::avx512, "only the AVX-512 kernels read a shared index");
   MatchBuffer& batch = *a.batch;
   const WindowStore& other = *a.other;
   const IndexColumns& all = other.entries();
@@ -1124,12 +1342,7 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
 #endif
   if (kShortForm && a.interior && a.o->short_rows) {
 #if SWARMGRID_CEP_X86_SIMD
-    for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
-      const std::uint32_t* const s = start + static_cast<std::uint64_t>(static_cast<std::int64_t>(a.pos.block) + probe->delta);
-      const std::uint32_t first = s[0], split = s[1], end = s[probe->len];
-      list = batch.open(n + (end - first));
-      n = short_row_hits_avx512<kDistinctNames>(first, split, end, probe->mask, cells, names, seqs, my_name, list, n);
-    }
+    n = short_scan_avx512<kDistinctNames, kTagged>(a, list);
 #endif
   } else {
     RowRun run;
@@ -1142,7 +1355,7 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
       list = batch.open(n + (run.end - run.first));
 #if SWARMGRID_CEP_X86_SIMD
       if constexpr (K == Kernel::avx512) {
-        n = row_hits_avx512<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
+        n = row_hits_avx512<kDistinctNames, kTagged>(run, cells, names, seqs, my_name, other.tag(), list, n);
       } else if constexpr (K == Kernel::avx2) {
         n = row_hits_avx2<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
       } else {
@@ -1153,64 +1366,82 @@ template <bool kMirrored, bool kDistinctNames, Kernel K>
 #endif
     }
   }
-  const FilterArgs f{static_cast<std::uint32_t>(other.tail()),
-                     static_cast<std::uint32_t>(a.horizon - other.tail()),
-                     static_cast<std::uint32_t>(a.my_seq),
-                     a.my_seq != kNotInStore,
-                     kMirrored,
-                     a.o->skip_self};
-  Kept kept;
-  if (!kMirrored && a.my_seq == kNotInStore && a.horizon >= other.head()) {
-    kept = {n, n};  // every hit arrived before me (a window over a stream processed before mine) and none is me
-  } else
-#if SWARMGRID_CEP_X86_SIMD
-  if constexpr (K == Kernel::avx512) {
-    kept = filter_avx512(f, list, n);
-  } else {
-    kept = filter_portable(f, list, n);
-  }
-#else
-  kept = filter_portable(f, list, n);
-#endif
-  batch.close(a.me, other.events_data(), other.mask(), a.o->run_flags(), kept.seqs, kept.matches);
+  finish_probe<kMirrored, K>(a, list, n);
 }
 
 template <bool kMirrored, bool kDistinctNames>
 void scan_blocks_portable(const ScanArgs& a) {
-  scan_blocks<kMirrored, kDistinctNames, Kernel::portable>(a);
+  scan_blocks<kMirrored, kDistinctNames, false, Kernel::portable>(a);
 }
 
 #if SWARMGRID_CEP_X86_SIMD
 template <bool kMirrored, bool kDistinctNames>
 __attribute__((target("avx2"))) void scan_blocks_avx2(const ScanArgs& a) {
-  scan_blocks<kMirrored, kDistinctNames, Kernel::avx2>(a);
+  scan_blocks<kMirrored, kDistinctNames, false, Kernel::avx2>(a);
 }
 
 // flatten: the row and filter kernels inlined (always_inline cannot cross scan_blocks, which has no target).
-template <bool kMirrored, bool kDistinctNames>
+template <bool kMirrored, bool kDistinctNames, bool kTagged>
 __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_blocks_avx512(const ScanArgs& a) {
-  scan_blocks<kMirrored, kDistinctNames, Kernel::avx512>(a);
+  scan_blocks<kMirrored, kDistinctNames, kTagged, Kernel::avx512>(a);
+}
+
+// THE PAIRED SCAN: one arrival's probes of two windows that share an index (share_index: a host, its entries
+// tagged 0, and its guest, tagged 1) with the same rows (the same cell offsets: the drone's Listing 1 and
+// Listing 3 probes), for an interior arrival whose rows are short, on the AVX-512 kernel: each row is read
+// once, its hits split by tag into the two probes' runs (each with its own name test), and each probe is
+// then filtered and closed as alone. a and b are the two probes' arguments (the same arrival, rows and block;
+// a.other and b.other the two windows); the matches are those of the two probes run apart.
+template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
+__attribute__((target(SWARMGRID_AVX512), flatten)) void scan_pair_avx512(const ScanArgs& a, const ScanArgs& b) {
+  const IndexColumns& all = a.other->entries();
+  const std::uint32_t* const start = a.other->block_start();
+  const std::uint8_t* const cells = all.cell();
+  TwoWindowHits<kDistinct1, kDistinct2> h{{a.batch, b.batch}, all.name(), all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0},
+                                          a.other->tag() == 1, _mm512_set1_epi32(static_cast<int>(a.my_name)),
+                                          _mm512_load_si512(kLaneBytes.data())};
+  short_rows_avx512(a.probe, a.last, start + a.pos.block, cells, h);
+  finish_probe<kMirrored1, Kernel::avx512>(a, h.hits[0], h.n[0]);
+  finish_probe<kMirrored2, Kernel::avx512>(b, h.hits[1], h.n[1]);
 }
 #pragma GCC diagnostic pop
 #endif
 
 using ScanFn = void (*)(const ScanArgs&);
+using PairScanFn = void (*)(const ScanArgs&, const ScanArgs&);
 
 template <bool kMirrored, bool kDistinctNames>
-ScanFn scan_for(ScanKernel kernel) {
+ScanFn scan_for(ScanKernel kernel, bool tagged) {
 #if SWARMGRID_CEP_X86_SIMD
-  if (kernel == ScanKernel::avx512) return &scan_blocks_avx512<kMirrored, kDistinctNames>;
+  if (kernel == ScanKernel::avx512) {
+    return tagged ? &scan_blocks_avx512<kMirrored, kDistinctNames, true> : &scan_blocks_avx512<kMirrored, kDistinctNames, false>;
+  }
   if (kernel == ScanKernel::avx2) return &scan_blocks_avx2<kMirrored, kDistinctNames>;
 #endif
   (void)kernel;
+  (void)tagged;
   return &scan_blocks_portable<kMirrored, kDistinctNames>;
 }
 
-// The scan of an orientation: mirrored or not, with the name test or not, on this kernel.
-ScanFn scan_for(bool mirrored, bool distinct_names, ScanKernel kernel) {
-  if (mirrored) return distinct_names ? scan_for<true, true>(kernel) : scan_for<true, false>(kernel);
-  return distinct_names ? scan_for<false, true>(kernel) : scan_for<false, false>(kernel);
+// The scan of an orientation: mirrored or not, with the name test or not, of a shared index or not (the
+// AVX-512 kernel only: the stage shares indexes only for it), on this kernel.
+ScanFn scan_for(bool mirrored, bool distinct_names, bool tagged, ScanKernel kernel) {
+  if (mirrored) return distinct_names ? scan_for<true, true>(kernel, tagged) : scan_for<true, false>(kernel, tagged);
+  return distinct_names ? scan_for<false, true>(kernel, tagged) : scan_for<false, false>(kernel, tagged);
 }
+
+#if SWARMGRID_CEP_X86_SIMD
+template <bool kMirrored1, bool kDistinct1>
+PairScanFn pair_scan_for(bool mirrored2, bool distinct2) {
+  if (mirrored2) return distinct2 ? &scan_pair_avx512<kMirrored1, kDistinct1, true, true> : &scan_pair_avx512<kMirrored1, kDistinct1, true, false>;
+  return distinct2 ? &scan_pair_avx512<kMirrored1, kDistinct1, false, true> : &scan_pair_avx512<kMirrored1, kDistinct1, false, false>;
+}
+// The paired scan of two orientations (AVX-512 only).
+PairScanFn pair_scan_for(bool mirrored1, bool distinct1, bool mirrored2, bool distinct2) {
+  if (mirrored1) return distinct1 ? pair_scan_for<true, true>(mirrored2, distinct2) : pair_scan_for<true, false>(mirrored2, distinct2);
+  return distinct1 ? pair_scan_for<false, true>(mirrored2, distinct2) : pair_scan_for<false, false>(mirrored2, distinct2);
+}
+#endif
 
 ScanKernel resolve(ScanKernel k) {
   if (!scan_kernel_supported(k)) {
@@ -1280,8 +1511,11 @@ struct CepStage::Impl {
   std::vector<std::size_t> stores_by_stream[kStreamTypes];
   // What an arrival of each stream does: one task per (query, orientation) over it, in query order,
   // resolved when a query is added so that an arrival does not walk the queries' structures (arrive()).
+  // Kind::pair: two scans of windows sharing an index with the same rows (the task and its partner), run
+  // as one paired scan where the arrival allows it (interior, neither window's cell filter active), else
+  // one after the other.
   struct Task {
-    enum class Kind : std::uint8_t { one_stream, general, scan, residual };
+    enum class Kind : std::uint8_t { one_stream, general, scan, residual, pair };
     Kind kind;
     bool self;           // the other window is over my stream (a self-join): my own copy is a candidate
     bool last_of_query;  // the query's last task for this stream: its buffer may be handed over after it
@@ -1289,15 +1523,23 @@ struct CepStage::Impl {
     const Orientation* o;
     const WindowStore* mine;   // my window in the position I fill
     const WindowStore* other;  // the candidates' window
-    ScanFn scan;               // Kind::scan
-    // Kind::scan: the arrival's block b is interior (every row inside the zone) iff b[a] - lo[a] <= span[a]
-    // in unsigned 32-bit arithmetic on each axis (lo = INT32_MIN, span = 0 when no block is interior).
+    ScanFn scan;               // Kind::scan and pair
+    // Kind::scan and pair: the arrival's block b is interior (every row inside the zone) iff b[a] - lo[a] <=
+    // span[a] in unsigned 32-bit arithmetic on each axis (lo = INT32_MIN, span = 0 when no block is interior).
     std::int32_t lo[3];
     std::uint32_t span[3];
+    std::uint32_t partner;  // Kind::pair: the second scan, partners[stream][partner]
+    PairScanFn pair_scan;   // Kind::pair
+    bool interior_at(const BlockPos& pos) const noexcept {
+      return static_cast<std::uint32_t>(pos.b[0]) - static_cast<std::uint32_t>(lo[0]) <= span[0] &&
+             static_cast<std::uint32_t>(pos.b[1]) - static_cast<std::uint32_t>(lo[1]) <= span[1] &&
+             static_cast<std::uint32_t>(pos.b[2]) - static_cast<std::uint32_t>(lo[2]) <= span[2];
+    }
   };
-  std::vector<Task> tasks[kStreamTypes];
+  std::vector<Task> plain_tasks[kStreamTypes];  // every query's tasks, unpaired (add_tasks)
+  std::vector<Task> tasks[kStreamTypes];        // what arrivals run: plain_tasks with pairs joined (pair_tasks)
+  std::vector<Task> partners[kStreamTypes];     // the pairs' second scans
   std::size_t stream_count[kStreamTypes] = {0, 0, 0};  // this tick's admitted events per stream
-  std::size_t stream_begin[kStreamTypes] = {0, 0, 0};  // where each stream's run starts in `ordered`
   std::vector<Event> drained;
   std::vector<Event> pending;         // early events, for later ticks
   std::vector<Event> admitted;
@@ -1308,7 +1550,7 @@ struct CepStage::Impl {
   };
   BigVector<Key> keys;                        // order()'s comparison sort (few events in a large zone)
   struct BlockKey {
-    std::uint32_t primary;  // stream order * (blocks in the zone) + the event's block
+    std::uint32_t primary;  // the event's block
     std::uint32_t index;    // into admitted
   };
   BigVector<BlockKey> block_keys, sorted_block_keys;  // order()'s counting sort
@@ -1353,6 +1595,7 @@ struct CepStage::Impl {
     c->sink = std::move(sink);
     for (std::size_t i = 0; i < q.streams.size(); ++i) c->store[i] = store_for(q.streams[i].stream, q.streams[i].window);
     c->query = std::move(q);
+    c->id = static_cast<QueryId>(queries.size());
     compile(*c);
     queries.push_back(std::move(c));
     const auto id = static_cast<QueryId>(queries.size() - 1);
@@ -1362,7 +1605,8 @@ struct CepStage::Impl {
 
   void add_tasks(CompiledQuery& c) {
     for (std::size_t s = 0; s < kStreamTypes; ++s) {
-      const std::size_t before = tasks[s].size();
+      auto& list = plain_tasks[s];
+      const std::size_t before = list.size();
       for (const Orientation& o : c.by_stream[s]) {
         Task t{};
         t.c = &c;
@@ -1375,8 +1619,7 @@ struct CepStage::Impl {
         } else if (c.plan.kind != PlanKind::spatial) {
           t.kind = Task::Kind::general;
         } else if (!t.other->unique() && (c.residual_is_distinct_names || c.residual.empty())) {
-          t.kind = Task::Kind::scan;
-          t.scan = scan_for(o.mirrored, c.residual_is_distinct_names, kernel);
+          t.kind = Task::Kind::scan;  // its scan function: pair_tasks()
           const std::int32_t blocks[3] = {grid.bx, grid.by, grid.bz};
           for (int a = 0; a < 3; ++a) {
             // interior: b + reach_lo >= 0 and b + reach_hi < blocks, i.e. b in [-reach_lo, blocks - 1 - reach_hi]
@@ -1390,9 +1633,88 @@ struct CepStage::Impl {
         } else {
           t.kind = Task::Kind::residual;
         }
+        list.push_back(t);
+      }
+      if (list.size() > before) list.back().last_of_query = true;
+    }
+    pair_tasks();
+  }
+
+  static bool same_rows(const Orientation& a, const Orientation& b) {
+    if (a.probes.size() != b.probes.size() || !std::equal(std::begin(a.probe_start), std::end(a.probe_start), std::begin(b.probe_start))) {
+      return false;
+    }
+    for (std::size_t i = 0; i < a.probes.size(); ++i) {
+      const RowProbe &x = a.probes[i], &y = b.probes[i];
+      if (x.dbx != y.dbx || x.dby != y.dby || x.dbz != y.dbz || x.len != y.len || x.delta != y.delta ||
+          !std::equal(std::begin(x.mask), std::end(x.mask), std::begin(y.mask))) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // Whether t and u (t first in its stream's plain tasks) can run as one paired scan: both scans with short
+  // rows, the same rows, of two different time windows that share an index or can (neither shares one
+  // yet), on the AVX-512 kernel; u the only task of its query for the stream (so that its query's runs keep
+  // their order when it runs at t's place), t of another query.
+  bool can_pair(const Task& t, const Task& u, std::size_t stream) const {
+    if (kernel != ScanKernel::avx512 || t.kind != Task::Kind::scan || u.kind != Task::Kind::scan || t.c == u.c ||
+        t.other == u.other || !t.o->short_rows || !u.o->short_rows || !same_rows(*t.o, *u.o)) {
+      return false;
+    }
+    const bool time_windows = t.other->spec().kind == WindowKind::time && u.other->spec().kind == WindowKind::time;
+    const bool shareable = t.other->partner() == u.other || (!t.other->shared() && !u.other->shared());
+    const auto of_u = std::count_if(plain_tasks[stream].begin(), plain_tasks[stream].end(), [&](const Task& v) { return v.c == u.c; });
+    return time_windows && shareable && of_u == 1;
+  }
+
+  // The tasks arrivals run, from plain_tasks: scans that can run as one paired scan are joined (their
+  // windows made to share an index: an index stays shared once it is), and every scan's function chosen
+  // for its window (of a shared index or not).
+  void pair_tasks() {
+    std::vector<std::pair<std::size_t, std::size_t>> pairs[kStreamTypes];  // (t, u) in plain_tasks
+    for (auto& q : queries) q->plan.paired_with.clear();
+    for (std::size_t s = 0; s < kStreamTypes; ++s) {
+      const auto& plain = plain_tasks[s];
+      std::vector<bool> taken(plain.size(), false);
+      for (std::size_t i = 0; i < plain.size(); ++i) {
+        for (std::size_t j = i + 1; j < plain.size() && !taken[i]; ++j) {
+          if (taken[j] || !can_pair(plain[i], plain[j], s)) continue;
+          if (!plain[i].other->shared()) stores[plain[i].o->other_store]->share_index(*stores[plain[j].o->other_store]);
+          pairs[s].emplace_back(i, j);
+          taken[i] = taken[j] = true;
+          for (auto [x, y] : {std::pair{&plain[i], &plain[j]}, std::pair{&plain[j], &plain[i]}}) {
+            auto& with = x->c->plan.paired_with;
+            if (std::find(with.begin(), with.end(), y->c->id) == with.end()) with.push_back(y->c->id);
+          }
+        }
+      }
+    }
+    for (std::size_t s = 0; s < kStreamTypes; ++s) {
+      tasks[s].clear();
+      partners[s].clear();
+      std::vector<Task> plain = plain_tasks[s];
+      for (Task& t : plain) {
+        if (t.kind == Task::Kind::scan) t.scan = scan_for(t.o->mirrored, t.c->residual_is_distinct_names, t.other->shared(), kernel);
+      }
+      std::vector<bool> second(plain.size(), false);
+      for (const auto& [i, j] : pairs[s]) second[j] = true;
+      for (std::size_t i = 0; i < plain.size(); ++i) {
+        if (second[i]) continue;
+        Task t = plain[i];
+        for (const auto& [first, j] : pairs[s]) {
+          if (first != i) continue;
+          const Task& u = plain[j];
+          t.kind = Task::Kind::pair;
+          t.partner = static_cast<std::uint32_t>(partners[s].size());
+#if SWARMGRID_CEP_X86_SIMD
+          t.pair_scan = pair_scan_for(t.o->mirrored, t.c->residual_is_distinct_names, u.o->mirrored, u.c->residual_is_distinct_names);
+#endif
+          partners[s].push_back(u);
+        }
         tasks[s].push_back(t);
       }
-      if (tasks[s].size() > before) tasks[s].back().last_of_query = true;
     }
   }
 
@@ -1403,7 +1725,7 @@ struct CepStage::Impl {
       o.arrive = 0;
       o.other_store = c.store[0];
       c.by_stream[static_cast<std::size_t>(q.streams[0].stream)].push_back(o);
-      c.plan = {PlanKind::general, 0, "one stream: each arriving event is tested alone"};
+      c.plan = {PlanKind::general, 0, "one stream: each arriving event is tested alone", {}};
       return;
     }
     // Two streams: try the spatial shape.
@@ -1443,7 +1765,8 @@ struct CepStage::Impl {
       c.residual.clear();
       c.plan = {PlanKind::general, 0,
                 spatial ? "general: the coordinate box is too large for a spatial probe"
-                        : "general: the where clause does not bound the x, y and z differences of the two events"};
+                        : "general: the where clause does not bound the x, y and z differences of the two events",
+                {}};
       return;
     }
     // Enumerate d = second - first over the box (first - second in [lo, hi]  =>  d in [-hi, -lo]) and keep
@@ -1542,7 +1865,8 @@ struct CepStage::Impl {
     c.plan = {PlanKind::spatial, kept.size(),
               "spatial: " + std::to_string(kept.size()) + " cell offsets probed per arriving event" +
                   (symmetric ? " (symmetric self-join: one probe for both orientations), " : ", ") +
-                  std::to_string(c.residual.size()) + " condition(s) checked per candidate"};
+                  std::to_string(c.residual.size()) + " condition(s) checked per candidate",
+              {}};
   }
 
   void run_tick(Tick t, std::span<const Event> incoming) {
@@ -1580,9 +1904,19 @@ struct CepStage::Impl {
       }
     }
     watch.lap(phases.index_ns);
-    for (std::size_t i = 0; i < ordered.size(); ++i) {
+    // While arrival i is matched, the block offsets of the rows arrival i + 2 * kAhead will read are
+    // prefetched, and the first lines of the rows of arrival i + kAhead (its offsets, prefetched kAhead
+    // arrivals ago, are read to find them): the rows of consecutive arrivals are near each other but in
+    // several places at once (a probe's rows lie in 4 planes of blocks), more streams than the hardware
+    // prefetcher follows. Paired: 4% at 10^5 drones (docs/cep.md).
+    constexpr std::size_t kAhead = 4;
+    const std::size_t arrivals = ordered.size();
+    std::size_t arrived[kStreamTypes] = {0, 0, 0};  // per stream: the arrival's place in its stream's order
+    for (std::size_t i = 0; i < arrivals; ++i) {
+      if (i + 2 * kAhead < arrivals) prefetch_rows(ordered[i + 2 * kAhead], false);
+      if (i + kAhead < arrivals) prefetch_rows(ordered[i + kAhead], true);
       const Event& e = ordered[i];
-      arrive(e, i - stream_begin[static_cast<std::size_t>(e.type)]);
+      arrive(e, arrived[static_cast<std::size_t>(e.type)]++);
     }
     watch.lap(phases.match_ns);
     phases.match_ns -= sink_in_match_ns;
@@ -1661,22 +1995,27 @@ struct CepStage::Impl {
   void order() {
     const std::size_t n = admitted.size();
     const std::uint64_t blocks = grid.blocks();
-    const std::uint64_t range = 3 * blocks;
     ordered.resize(n);
-    auto primary_of = [&](const Event& e) { return static_cast<std::uint64_t>(stream_order(e.type)) * blocks + grid.block_of(e); };
-    if (range <= 16 * static_cast<std::uint64_t>(n) + 65536 && range < (std::uint64_t{1} << 32)) {
-      // Counting sort of 8-byte keys (stream and block, and where the event is in `admitted`), then one
-      // gather, so that the probes read their events in order instead of each waiting on a random load;
-      // a block's few events are then sorted by cell and name in place.
+    auto primary_of = [&](const Event& e) { return grid.block_of(e) * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)); };
+    if (blocks <= 16 * static_cast<std::uint64_t>(n) + 65536 && blocks < (std::uint64_t{1} << 32)) {
+      // A stable counting sort by block of 8-byte keys (the block, and where the event is in `admitted`)
+      // whose input is in stream order (a first pass places each stream's keys after the earlier streams'),
+      // so that a block's keys come stream by stream; its counts are one per block (in the core's cache at
+      // 10^5 drones, where one per block and stream were not). Then one gather, so that the probes read
+      // their events in order instead of each waiting on a random load, and a (block, stream) group's few
+      // events sorted by cell and name in place.
+      std::size_t at[kStreamTypes + 1] = {0, 0, 0, 0};  // by stream order
+      for (const Event& e : admitted) ++at[stream_order(e.type) + 1];
+      for (std::size_t k = 1; k <= kStreamTypes; ++k) at[k] += at[k - 1];
       block_keys.resize(n);
-      key_counts.assign(range + 1, 0);
+      key_counts.assign(blocks + 1, 0);
       for (std::size_t i = 0; i < n; ++i) {
         const Event& e = admitted[i];
-        const auto primary = static_cast<std::uint32_t>(primary_of(e));
-        block_keys[i] = {primary, static_cast<std::uint32_t>(i)};
-        ++key_counts[primary + 1];
+        const auto block = static_cast<std::uint32_t>(grid.block_of(e));
+        block_keys[at[stream_order(e.type)]++] = {block, static_cast<std::uint32_t>(i)};
+        ++key_counts[block + 1];
       }
-      for (std::uint64_t c = 1; c <= range; ++c) key_counts[c] += key_counts[c - 1];
+      for (std::uint64_t c = 1; c <= blocks; ++c) key_counts[c] += key_counts[c - 1];
       sorted_block_keys.resize(n);
       for (const BlockKey& k : block_keys) sorted_block_keys[key_counts[k.primary]++] = k;
       for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[sorted_block_keys[i].index];
@@ -1686,7 +2025,7 @@ struct CepStage::Impl {
       };
       for (std::size_t i = 0; i < n;) {
         std::size_t j = i + 1;
-        while (j < n && sorted_block_keys[j].primary == sorted_block_keys[i].primary) ++j;
+        while (j < n && sorted_block_keys[j].primary == sorted_block_keys[i].primary && ordered[j].type == ordered[i].type) ++j;
         if (j - i > 1) std::sort(ordered.begin() + static_cast<std::ptrdiff_t>(i), ordered.begin() + static_cast<std::ptrdiff_t>(j), by_cell_and_name);
         i = j;
       }
@@ -1704,7 +2043,6 @@ struct CepStage::Impl {
     }
     for (std::size_t s = 0; s < kStreamTypes; ++s) stream_count[s] = 0;
     for (const Event& e : ordered) ++stream_count[static_cast<std::size_t>(e.type)];
-    for (std::size_t i = n; i-- > 0;) stream_begin[static_cast<std::size_t>(ordered[i].type)] = i;
   }
 
   // Where the event being matched (the k-th arrival of its stream this tick) stands in store s: the store's
@@ -1714,36 +2052,82 @@ struct CepStage::Impl {
     return stream_order(s.stream()) < stream_order(mine) ? s.head() : s.tick_first();
   }
 
+  // Prefetches (entries: false) the block offsets of the rows e's scans will read, or (true) the first
+  // lines of those rows' cells, seqs and, where a name test reads them, names. Hints only: nothing is
+  // read but the block offsets, which are in the grid (interior arrivals only).
+  void prefetch_rows(const Event& e, bool entries) {
+    const auto s = static_cast<std::size_t>(e.type);
+    const BlockPos pos = grid.position(e);
+    for (const Task& t : tasks[s]) {
+      if ((t.kind != Task::Kind::scan && t.kind != Task::Kind::pair) || t.o->cover.active() || !t.interior_at(pos)) continue;
+      const Orientation& o = *t.o;
+      const std::uint32_t* const start = t.other->block_start() + pos.block;
+      const IndexColumns& all = t.other->entries();
+      for (const RowProbe* probe = o.probes.data() + o.probe_start[pos.cell]; probe != o.probes.data() + o.probe_start[pos.cell + 1]; ++probe) {
+        const std::uint32_t* const sp = start + probe->delta;
+        if (!entries) {
+          __builtin_prefetch(sp);
+          continue;
+        }
+        const std::uint32_t first = sp[0];
+        __builtin_prefetch(all.cell() + first);
+        __builtin_prefetch(all.seq() + first);
+        __builtin_prefetch(all.seq() + first + 16);
+        if (t.c->residual_is_distinct_names || (t.kind == Task::Kind::pair && partners[s][t.partner].c->residual_is_distinct_names)) {
+          __builtin_prefetch(all.name() + first);
+          __builtin_prefetch(all.name() + first + 16);
+        }
+      }
+    }
+  }
+
   void arrive(const Event& e, std::size_t k) {
     const auto s = static_cast<std::size_t>(e.type);
     // From e, read in order from `ordered`, not from its copy in a ring (written a whole tick's inserts ago,
     // and only its address is needed below).
     const BlockPos pos = grid.position(e);
-    const std::uint64_t cell = grid.cell_index(e.x, e.y, e.z);
-    for (const Task& t : tasks[s]) {
-      CompiledQuery& c = *t.c;
+    // A scan task's arguments for this arrival.
+    auto args_of = [&](const Task& t, bool interior) {
       const Orientation& o = *t.o;
-      const Event& me = t.mine->event(t.mine->tick_first() + k);
       // My own copy in the other window, if that window is over my stream (a self-join): the candidate
       // that is this very event.
       const std::uint64_t my_seq = t.self ? t.other->tick_first() + k : kNotInStore;
+      return ScanArgs{&t.c->batch, &o, &t.mine->event(t.mine->tick_first() + k), e.name, my_seq, horizon(*t.other, e.type, k), t.other,
+                      o.probes.data() + o.probe_start[pos.cell], o.probes.data() + o.probe_start[pos.cell + 1], pos, interior};
+    };
+    auto scan = [&](const Task& t) {
+      if (t.o->cover.active() && !t.o->cover.may_find(pos)) return;  // nothing within reach
+      t.scan(args_of(t, t.interior_at(pos)));
+    };
+    for (const Task& t : tasks[s]) {
+      CompiledQuery& c = *t.c;
+      const Orientation& o = *t.o;
       switch (t.kind) {
-        case Task::Kind::scan: {
-          if (o.cover.active() && !o.cover.may_find(cell)) break;  // nothing within reach
-          const bool interior = static_cast<std::uint32_t>(pos.b[0]) - static_cast<std::uint32_t>(t.lo[0]) <= t.span[0] &&
-                                static_cast<std::uint32_t>(pos.b[1]) - static_cast<std::uint32_t>(t.lo[1]) <= t.span[1] &&
-                                static_cast<std::uint32_t>(pos.b[2]) - static_cast<std::uint32_t>(t.lo[2]) <= t.span[2];
-          const ScanArgs args{&c.batch, &o, &me, e.name, my_seq, horizon(*t.other, e.type, k), t.other,
-                              o.probes.data() + o.probe_start[pos.cell], o.probes.data() + o.probe_start[pos.cell + 1], pos, interior};
-          t.scan(args);
+        case Task::Kind::scan: scan(t); break;
+        case Task::Kind::pair: {
+          const Task& u = partners[s][t.partner];
+          if (t.interior_at(pos) && !o.cover.active() && !u.o->cover.active()) {
+            t.pair_scan(args_of(t, true), args_of(u, true));
+          } else {
+            scan(t);
+            scan(u);
+          }
+          if (u.last_of_query) deliver_if_full(*u.c);
           break;
         }
-        case Task::Kind::residual:
-          if (o.cover.active() && !o.cover.may_find(cell)) break;
-          probe_spatial(c, o, *t.other, me, pos, my_seq, horizon(*t.other, e.type, k));
+        case Task::Kind::residual: {
+          if (o.cover.active() && !o.cover.may_find(pos)) break;
+          const ScanArgs a = args_of(t, false);
+          probe_spatial(c, o, *t.other, *a.me, pos, a.my_seq, a.horizon);
           break;
-        case Task::Kind::general: probe_general(c, o, *t.other, me, my_seq, horizon(*t.other, e.type, k)); break;
+        }
+        case Task::Kind::general: {
+          const ScanArgs a = args_of(t, false);
+          probe_general(c, o, *t.other, *a.me, a.my_seq, a.horizon);
+          break;
+        }
         case Task::Kind::one_stream: {
+          const Event& me = t.mine->event(t.mine->tick_first() + k);
           const Event* tuple[2] = {&me, nullptr};
           if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
             c.batch.open(1);
@@ -1798,7 +2182,8 @@ struct CepStage::Impl {
         const BlockEntry cand = all.get(i);
         const unsigned in_row = static_cast<unsigned>(i >= run.split[0]) + static_cast<unsigned>(i >= run.split[1]) +
                                 static_cast<unsigned>(i >= run.split[2]);
-        if (!((run.mask[in_row] >> cand.cell) & 1u)) continue;
+        // The cell's bits 6-7: the entry's window in a shared index (share_index).
+        if ((cand.cell >> 6) != other.tag() || !((run.mask[in_row] >> (cand.cell & 63)) & 1u)) continue;
         const std::uint64_t seq = other.seq_of(cand.seq);
         if (seq >= horizon) continue;
         if (other.unique() && other.replaced_by(seq) < horizon) continue;  // replaced before I arrived

@@ -14,8 +14,13 @@
 //        - duplicate:     a second DroneLocEvent or MObsEvent of the same entity in the same tick, or a second
 //                         SObsEvent of the same static obstacle ever (a static obstacle is reported once):
 //                         the first one drained is kept (for one producer, the first pushed).
-//   3. order: the admitted events by (stream: SObsEvent, MObsEvent, DroneLocEvent; 4x4x4 block of the zone,
-//      from its corner, blocks in x-fastest order; cell within the block, x fastest; name id). Over time
+//   3. order: the admitted events by (4x4x4 block of the zone, from its corner, blocks in x-fastest order;
+//      stream: SObsEvent, MObsEvent, DroneLocEvent; cell within the block, x fastest; name id): within one
+//      stream, by block, cell and name; the streams interleaved block by block, so that a block's arrivals of
+//      every stream, which probe the same rows of the index, run one after another. What an arrival sees of
+//      the tick's other arrivals is fixed by the stream order, not by when it runs: a window over an earlier
+//      stream shows it all of them, one over a later stream none, its own stream's window those before it
+//      in this order (each window's horizon, stage.cpp). Over time
 //      windows the set of matches a tick emits does not depend on this order (a pair is emitted when its
 //      later event arrives, whichever that is); over a std:unique window it does (an arrival replaces its
 //      key's previous event, which the tick's earlier arrivals saw and its later ones do not), which is why
@@ -47,6 +52,11 @@
 // (4 rows of 2 blocks for the paper's 5x5x5 box) and keeps the entries whose cell is in their block's mask
 // (64 at a time with AVX-512, 8 with AVX2, where the CPU has them: StageConfig::scan). An arrival sees only what arrived before it (a horizon per
 // window, stage.cpp). The remaining conditions (A.droneName != B.droneName) are checked per candidate.
+// PAIRED SCANS (AVX-512 kernel): when an arrival probes two time windows with the same rows (the drone's
+// Listing 1 probe of the drone window and Listing 3 probe of the birds' window: the same 5x5x5 shape), the
+// two windows share one index (each entry tagged with its window) and the two probes become one scan of the
+// rows whose hits are split by tag into the two queries' matches (QueryPlan::paired_with); a probe of either
+// window alone keeps its own tag's entries.
 // Every other shape (one stream, no where clause, a condition on absolute values only, an unbounded box)
 // runs on the GENERAL path: a nested loop over the other window. plan() says which.
 //
@@ -54,9 +64,10 @@
 // the SObsEvent window holds one event per detected static obstacle (duplicates are refused), whatever its
 // length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
 // compaction). An event costs 32 bytes (its copy) per window, 8 more in a unique window, and 9 more in each
-// spatial window's block index (18 while it is rebuilt), plus 4 bytes per 64 zone cells for the blocks'
-// offsets; a window holds at most 2^31 events (std::length_error beyond). A spatial probe of a sparse
-// window (its events cover under a quarter of the zone's cells) keeps a cell filter, 1 bit per zone cell (zones up to 2^30 cells).
+// spatial window's block index (18 while it is rebuilt), plus 4 bytes per block of 64 cells for the blocks'
+// offsets (the zone's blocks and one layer of empty blocks around them, so that no probe of the paper's
+// shape needs clipping at the zone's edge); a window holds at most 2^31 events (std::length_error beyond). A spatial probe of a sparse
+// window (its events cover under a quarter of the zone's cells) keeps a cell filter, 1 bit per cell of the padded blocks (grids up to 2^30 cells).
 // A query's matches waiting for its sink: at most sink_batch plus one arrival's (about 3.5 bytes a match at
 // the paper's density: runs of 32-bit seqs, MatchView), whatever the tick's count.
 //
@@ -266,6 +277,10 @@ struct QueryPlan {
   PlanKind kind = PlanKind::general;
   std::size_t offsets = 0;          // spatial: cells probed per arriving event and orientation
   std::string description;          // one line for humans
+  // Spatial: the queries one of whose scans runs with one of this query's as one PAIRED SCAN (the two
+  // windows share one block index and the two probes read the same rows, e.g. a drone's Listing 1 and
+  // Listing 3 probes: each row is read once for both). Kept up to date as queries are added.
+  std::vector<QueryId> paired_with;
 };
 
 class CepStage {
