@@ -7,6 +7,7 @@
 #include <cassert>
 #include <limits>
 #include <map>
+#include <new>
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
@@ -655,9 +656,10 @@ class MatchBuffer {
   // Ends the open run with its first `count` seqs (none: nothing is kept), holding `matches` matches.
   void close(const Event* me, const Event* ring, std::uint64_t mask, std::uint32_t flags, std::size_t count, std::size_t matches) noexcept {
     if (count == 0) return;
-    const Run header{me, ring, static_cast<std::uint32_t>(mask), static_cast<std::uint32_t>(count), flags, 0};
-    std::memcpy(data_ + used_, &header, sizeof header);
-    used_ += Run::bytes(header.count);
+    // The header built in place, field by field (a copy of one built beside it was read back as one
+    // 32-byte load of four smaller stores, which the CPU cannot forward: a stall per run).
+    new (data_ + used_) Run{me, ring, static_cast<std::uint32_t>(mask), static_cast<std::uint32_t>(count), flags, 0};
+    used_ += Run::bytes(static_cast<std::uint32_t>(count));
     matches_ += matches;
   }
 
@@ -993,14 +995,12 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
   return _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0));
 }
 
-// The hit lanes m compressed as bytes and their seqs (64 of them from `seq`) picked by permutes, appended at
-// hits[n..]; returns the new n.
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t append_hits(__mmask64 m, __m512i lane_bytes,
-                                                                                              const std::uint32_t* seq, std::uint32_t* hits,
-                                                                                              std::size_t n) noexcept {
+// The hit lanes m compressed as bytes and their seqs picked by permutes from the step's 64 seqs s0..s3,
+// appended at hits[n..]; returns the new n.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t append_hits(__mmask64 m, __m512i lane_bytes, __m512i s0,
+                                                                                              __m512i s1, __m512i s2, __m512i s3,
+                                                                                              std::uint32_t* hits, std::size_t n) noexcept {
   const __m512i packed = _mm512_maskz_compress_epi8(m, lane_bytes);
-  const __m512i s0 = _mm512_loadu_si512(seq), s1 = _mm512_loadu_si512(seq + 16);
-  const __m512i s2 = _mm512_loadu_si512(seq + 32), s3 = _mm512_loadu_si512(seq + 48);
   _mm512_storeu_si512(hits + n, pick16(s0, s1, s2, s3, _mm512_castsi512_si128(packed)));
   const auto count = static_cast<std::size_t>(std::popcount(static_cast<std::uint64_t>(m)));
   if (count > 16) [[unlikely]] {
@@ -1009,6 +1009,14 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
     _mm512_storeu_si512(hits + n + 48, pick16(s0, s1, s2, s3, _mm512_extracti32x4_epi32(packed, 3)));
   }
   return n + count;
+}
+
+// The same, the 64 seqs read from `seq`.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t append_hits(__mmask64 m, __m512i lane_bytes,
+                                                                                              const std::uint32_t* seq, std::uint32_t* hits,
+                                                                                              std::size_t n) noexcept {
+  return append_hits(m, lane_bytes, _mm512_loadu_si512(seq), _mm512_loadu_si512(seq + 16), _mm512_loadu_si512(seq + 32),
+                     _mm512_loadu_si512(seq + 48), hits, n);
 }
 
 // One 64-entry step: the hit lanes (with kTagged, only entries of my window's tag; with kDistinct, only
@@ -1149,8 +1157,11 @@ struct TwoWindowHits {
       if (kDistinct1) m1 = _kand_mask64(m1, d);
       if (kDistinct2) m2 = _kand_mask64(m2, d);
     }
-    n[0] = append_hits(m1, lane_bytes, seq + at, hits[0], n[0]);
-    n[1] = append_hits(m2, lane_bytes, seq + at, hits[1], n[1]);
+    // The seqs read once for both (the hits' stores in between may alias them as far as the compiler knows).
+    const __m512i s0 = _mm512_loadu_si512(seq + at), s1 = _mm512_loadu_si512(seq + at + 16);
+    const __m512i s2 = _mm512_loadu_si512(seq + at + 32), s3 = _mm512_loadu_si512(seq + at + 48);
+    n[0] = append_hits(m1, lane_bytes, s0, s1, s2, s3, hits[0], n[0]);
+    n[1] = append_hits(m2, lane_bytes, s0, s1, s2, s3, hits[1], n[1]);
   }
 };
 #endif
@@ -1539,7 +1550,7 @@ struct CepStage::Impl {
   std::vector<Task> plain_tasks[kStreamTypes];  // every query's tasks, unpaired (add_tasks)
   std::vector<Task> tasks[kStreamTypes];        // what arrivals run: plain_tasks with pairs joined (pair_tasks)
   std::vector<Task> partners[kStreamTypes];     // the pairs' second scans
-  std::size_t stream_count[kStreamTypes] = {0, 0, 0};  // this tick's admitted events per stream
+  std::size_t stream_count[kStreamTypes] = {0, 0, 0};  // this tick's admitted events per stream (admit)
   std::vector<Event> drained;
   std::vector<Event> pending;         // early events, for later ticks
   std::vector<Event> admitted;
@@ -1904,17 +1915,9 @@ struct CepStage::Impl {
       }
     }
     watch.lap(phases.index_ns);
-    // While arrival i is matched, the block offsets of the rows arrival i + 2 * kAhead will read are
-    // prefetched, and the first lines of the rows of arrival i + kAhead (its offsets, prefetched kAhead
-    // arrivals ago, are read to find them): the rows of consecutive arrivals are near each other but in
-    // several places at once (a probe's rows lie in 4 planes of blocks), more streams than the hardware
-    // prefetcher follows. Paired: 4% at 10^5 drones (docs/cep.md).
-    constexpr std::size_t kAhead = 4;
     const std::size_t arrivals = ordered.size();
     std::size_t arrived[kStreamTypes] = {0, 0, 0};  // per stream: the arrival's place in its stream's order
     for (std::size_t i = 0; i < arrivals; ++i) {
-      if (i + 2 * kAhead < arrivals) prefetch_rows(ordered[i + 2 * kAhead], false);
-      if (i + kAhead < arrivals) prefetch_rows(ordered[i + kAhead], true);
       const Event& e = ordered[i];
       arrive(e, arrived[static_cast<std::size_t>(e.type)]++);
     }
@@ -1943,6 +1946,7 @@ struct CepStage::Impl {
 
   void admit(Tick t, std::span<const Event> incoming) {
     admitted.clear();
+    for (std::size_t s = 0; s < kStreamTypes; ++s) stream_count[s] = 0;
     // Early events held from earlier ticks whose tick has come.
     std::vector<Event> still_pending;
     bool held_back_before = false;  // true while re-considering events held from an earlier tick
@@ -1975,6 +1979,7 @@ struct CepStage::Impl {
       }
       mark = t + 1;
       ++counters.admitted;
+      ++stream_count[static_cast<std::size_t>(e.type)];
       admitted.push_back(e);
     };
     std::vector<Event> held;
@@ -2004,8 +2009,8 @@ struct CepStage::Impl {
       // 10^5 drones, where one per block and stream were not). Then one gather, so that the probes read
       // their events in order instead of each waiting on a random load, and a (block, stream) group's few
       // events sorted by cell and name in place.
-      std::size_t at[kStreamTypes + 1] = {0, 0, 0, 0};  // by stream order
-      for (const Event& e : admitted) ++at[stream_order(e.type) + 1];
+      std::size_t at[kStreamTypes + 1] = {0, 0, 0, 0};  // by stream order: where each stream's keys start
+      for (std::size_t s = 0; s < kStreamTypes; ++s) at[stream_order(static_cast<StreamType>(s)) + 1] = stream_count[s];
       for (std::size_t k = 1; k <= kStreamTypes; ++k) at[k] += at[k - 1];
       block_keys.resize(n);
       key_counts.assign(blocks + 1, 0);
@@ -2041,8 +2046,6 @@ struct CepStage::Impl {
       });
       for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[keys[i].index];
     }
-    for (std::size_t s = 0; s < kStreamTypes; ++s) stream_count[s] = 0;
-    for (const Event& e : ordered) ++stream_count[static_cast<std::size_t>(e.type)];
   }
 
   // Where the event being matched (the k-th arrival of its stream this tick) stands in store s: the store's
@@ -2050,35 +2053,6 @@ struct CepStage::Impl {
   std::uint64_t horizon(const WindowStore& s, StreamType mine, std::size_t k) const noexcept {
     if (s.stream() == mine) return s.tick_first() + k + 1;
     return stream_order(s.stream()) < stream_order(mine) ? s.head() : s.tick_first();
-  }
-
-  // Prefetches (entries: false) the block offsets of the rows e's scans will read, or (true) the first
-  // lines of those rows' cells, seqs and, where a name test reads them, names. Hints only: nothing is
-  // read but the block offsets, which are in the grid (interior arrivals only).
-  void prefetch_rows(const Event& e, bool entries) {
-    const auto s = static_cast<std::size_t>(e.type);
-    const BlockPos pos = grid.position(e);
-    for (const Task& t : tasks[s]) {
-      if ((t.kind != Task::Kind::scan && t.kind != Task::Kind::pair) || t.o->cover.active() || !t.interior_at(pos)) continue;
-      const Orientation& o = *t.o;
-      const std::uint32_t* const start = t.other->block_start() + pos.block;
-      const IndexColumns& all = t.other->entries();
-      for (const RowProbe* probe = o.probes.data() + o.probe_start[pos.cell]; probe != o.probes.data() + o.probe_start[pos.cell + 1]; ++probe) {
-        const std::uint32_t* const sp = start + probe->delta;
-        if (!entries) {
-          __builtin_prefetch(sp);
-          continue;
-        }
-        const std::uint32_t first = sp[0];
-        __builtin_prefetch(all.cell() + first);
-        __builtin_prefetch(all.seq() + first);
-        __builtin_prefetch(all.seq() + first + 16);
-        if (t.c->residual_is_distinct_names || (t.kind == Task::Kind::pair && partners[s][t.partner].c->residual_is_distinct_names)) {
-          __builtin_prefetch(all.name() + first);
-          __builtin_prefetch(all.name() + first + 16);
-        }
-      }
-    }
   }
 
   void arrive(const Event& e, std::size_t k) {
