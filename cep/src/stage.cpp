@@ -1224,7 +1224,7 @@ struct ScanArgs {
   const WindowStore* other;
   const RowProbe *probe, *last;
   BlockPos pos;
-  bool interior;  // every row lies inside the zone
+  bool interior;  // every row lies inside the (padded) grid: none is clipped
 };
 
 // What the filter of one probe's hits needs. Seqs are compared as offsets from the other window's tail
@@ -1535,7 +1535,7 @@ struct CepStage::Impl {
     const WindowStore* mine;   // my window in the position I fill
     const WindowStore* other;  // the candidates' window
     ScanFn scan;               // Kind::scan and pair
-    // Kind::scan and pair: the arrival's block b is interior (every row inside the zone) iff b[a] - lo[a] <=
+    // Kind::scan and pair: the arrival's block b is interior (every row inside the padded grid) iff b[a] - lo[a] <=
     // span[a] in unsigned 32-bit arithmetic on each axis (lo = INT32_MIN, span = 0 when no block is interior).
     std::int32_t lo[3];
     std::uint32_t span[3];
