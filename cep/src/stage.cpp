@@ -163,20 +163,20 @@ struct BlockGrid {
     return static_cast<std::uint64_t>(x) +
            static_cast<std::uint64_t>(bx) * (static_cast<std::uint64_t>(y) + static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(z));
   }
-  // The block coordinates of an event inside the zone (the padding counted).
-  std::int32_t block_x(const Event& e) const noexcept { return ((e.x - zone.x0) >> kBlockShift) + kBlockPad; }
-  std::int32_t block_y(const Event& e) const noexcept { return ((e.y - zone.y0) >> kBlockShift) + kBlockPad; }
-  std::int32_t block_z(const Event& e) const noexcept { return ((e.z - zone.z0) >> kBlockShift) + kBlockPad; }
-  std::uint64_t block_of(const Event& e) const noexcept { return linear(block_x(e), block_y(e), block_z(e)); }
+  // A cell coordinate's block coordinate along its axis (origin: the zone's corner there; the padding counted).
+  static std::int32_t block_coord(std::int32_t v, std::int32_t origin) noexcept { return ((v - origin) >> kBlockShift) + kBlockPad; }
+  // For an event inside the zone.
+  std::uint64_t block_of(const Event& e) const noexcept {
+    return linear(block_coord(e.x, zone.x0), block_coord(e.y, zone.y0), block_coord(e.z, zone.z0));
+  }
   std::uint32_t cell_of(const Event& e) const noexcept {
     return cell_in_block((e.x - zone.x0) & (kBlockSide - 1), (e.y - zone.y0) & (kBlockSide - 1), (e.z - zone.z0) & (kBlockSide - 1));
   }
   // The block and cell of a cell inside the zone.
   BlockPos position(std::int32_t x, std::int32_t y, std::int32_t z) const noexcept {
-    const std::int32_t rx = x - zone.x0, ry = y - zone.y0, rz = z - zone.z0;
-    BlockPos p{{(rx >> kBlockShift) + kBlockPad, (ry >> kBlockShift) + kBlockPad, (rz >> kBlockShift) + kBlockPad},
+    BlockPos p{{block_coord(x, zone.x0), block_coord(y, zone.y0), block_coord(z, zone.z0)},
                0,
-               cell_in_block(rx & (kBlockSide - 1), ry & (kBlockSide - 1), rz & (kBlockSide - 1))};
+               cell_in_block((x - zone.x0) & (kBlockSide - 1), (y - zone.y0) & (kBlockSide - 1), (z - zone.z0) & (kBlockSide - 1))};
     p.block = linear(p.b[0], p.b[1], p.b[2]);
     return p;
   }
@@ -540,10 +540,10 @@ class WindowStore {
 // the bits) lies at one of the query's offsets from a. A clear bit proves the probe would find nothing, and
 // the probe is skipped. Kept while the window's events could cover under a quarter of the zone's cells
 // (each covers as many cells as the query has offsets; the static obstacles' window at the paper's density
-// covers ~11%), dropped (bits freed) above a half (a drone window covers every cell): 1 bit per zone cell
-// while kept, and never kept for a zone of more than kMaxCells cells. The bits are in block order, one
-// 64-bit word per index block (bit: the cell within the block), so that arrivals, which come in block
-// order, read them in order (1 bit per cell of the padded grid). Brought up to date once per tick,
+// covers ~11%), dropped (bits freed) above a half (a drone window covers every cell): 1 bit per cell of the
+// padded block grid while kept, and never kept for a grid of more than kMaxCells cells. The bits are in
+// block order, one 64-bit word per index block (bit: the cell within the block), so that arrivals, which
+// come in block order, read them in order. Brought up to date once per tick,
 // after the tick's inserts and before any arrival is matched, so this tick's arrivals are in it too (a
 // superset of what any arrival's horizon lets it see).
 class CellCover {
@@ -1019,14 +1019,14 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
                      _mm512_loadu_si512(seq + 48), hits, n);
 }
 
-// One 64-entry step: the hit lanes (with kTagged, only entries of my window's tag; with kDistinct, only
-// names not mine), their seqs appended at hits[n..]; returns the new n.
+// One window's hits of a 64-entry step whose cell hits are m (entries c, at name and seq): with kTagged only
+// entries of my window's tag, with kDistinct only names not mine; their seqs appended at hits[n..]; returns
+// the new n. The row kernels' step, general (row_hits_avx512) and short (OneWindowHits).
 template <bool kDistinct, bool kTagged>
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t step_hits_avx512(
-    __m512i c, __m512i byte, __mmask64 inside, __m512i table, __m512i bit_of, __m512i lane_bytes, __m512i me, __m512i tag_bits,
-    const NameId* name, const std::uint32_t* seq, std::uint32_t* hits, std::size_t n) noexcept {
-  if (kTagged) inside = with_tag(inside, c, tag_bits);
-  __mmask64 m = hit_lanes(c, byte, inside, table, bit_of);
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t window_hits(
+    __mmask64 m, __m512i c, __m512i lane_bytes, __m512i me, __m512i tag_bits, const NameId* name, const std::uint32_t* seq,
+    std::uint32_t* hits, std::size_t n) noexcept {
+  if (kTagged) m = with_tag(m, c, tag_bits);
   if (kDistinct) m = _kand_mask64(m, names_differ(name, me));
   return append_hits(m, lane_bytes, seq, hits, n);
 }
@@ -1061,7 +1061,7 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
     byte = _mm512_mask_add_epi8(byte, from[1], byte, eight);
     byte = _mm512_mask_add_epi8(byte, from[2], byte, eight);
     const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(r.end - at, 64)));
-    n = step_hits_avx512<kDistinct, kTagged>(c, byte, inside, table, bit_of, lane_bytes, me, tag_bits, name + at, seq + at, hits, n);
+    n = window_hits<kDistinct, kTagged>(hit_lanes(c, byte, inside, table, bit_of), c, lane_bytes, me, tag_bits, name + at, seq + at, hits, n);
   }
   return n;
 }
@@ -1126,9 +1126,7 @@ struct OneWindowHits {
   __m512i me, tag_bits, lane_bytes;
   void reserve(std::size_t more) { hits = batch->open(n + more); }
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void operator()(std::size_t at, __m512i c, __mmask64 m) noexcept {
-    if (kTagged) m = with_tag(m, c, tag_bits);
-    if (kDistinct) m = _kand_mask64(m, names_differ(name + at, me));
-    n = append_hits(m, lane_bytes, seq + at, hits, n);
+    n = window_hits<kDistinct, kTagged>(m, c, lane_bytes, me, tag_bits, name + at, seq + at, hits, n);
   }
 };
 
@@ -1684,16 +1682,18 @@ struct CepStage::Impl {
   // windows made to share an index: an index stays shared once it is), and every scan's function chosen
   // for its window (of a shared index or not).
   void pair_tasks() {
-    std::vector<std::pair<std::size_t, std::size_t>> pairs[kStreamTypes];  // (t, u) in plain_tasks
+    constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+    std::vector<std::size_t> second_of[kStreamTypes];  // per plain task: the plain task paired after it, or kNone
     for (auto& q : queries) q->plan.paired_with.clear();
     for (std::size_t s = 0; s < kStreamTypes; ++s) {
       const auto& plain = plain_tasks[s];
+      second_of[s].assign(plain.size(), kNone);
       std::vector<bool> taken(plain.size(), false);
       for (std::size_t i = 0; i < plain.size(); ++i) {
         for (std::size_t j = i + 1; j < plain.size() && !taken[i]; ++j) {
           if (taken[j] || !can_pair(plain[i], plain[j], s)) continue;
           if (!plain[i].other->shared()) stores[plain[i].o->other_store]->share_index(*stores[plain[j].o->other_store]);
-          pairs[s].emplace_back(i, j);
+          second_of[s][i] = j;
           taken[i] = taken[j] = true;
           for (auto [x, y] : {std::pair{&plain[i], &plain[j]}, std::pair{&plain[j], &plain[i]}}) {
             auto& with = x->c->plan.paired_with;
@@ -1710,12 +1710,13 @@ struct CepStage::Impl {
         if (t.kind == Task::Kind::scan) t.scan = scan_for(t.o->mirrored, t.c->residual_is_distinct_names, t.other->shared(), kernel);
       }
       std::vector<bool> second(plain.size(), false);
-      for (const auto& [i, j] : pairs[s]) second[j] = true;
+      for (std::size_t j : second_of[s]) {
+        if (j != kNone) second[j] = true;
+      }
       for (std::size_t i = 0; i < plain.size(); ++i) {
         if (second[i]) continue;
         Task t = plain[i];
-        for (const auto& [first, j] : pairs[s]) {
-          if (first != i) continue;
+        if (const std::size_t j = second_of[s][i]; j != kNone) {
           const Task& u = plain[j];
           t.kind = Task::Kind::pair;
           t.partner = static_cast<std::uint32_t>(partners[s].size());
