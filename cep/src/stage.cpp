@@ -1562,7 +1562,7 @@ struct CepStage::Impl {
     std::uint32_t primary;  // the event's block
     std::uint32_t index;    // into admitted
   };
-  BigVector<BlockKey> block_keys, sorted_block_keys;  // order()'s counting sort
+  BigVector<BlockKey> block_keys;  // order()'s counting sort
   BigVector<std::uint32_t> key_counts;
   BigVector<Event> ordered;  // the admitted events in processing order, contiguous
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
@@ -2006,10 +2006,10 @@ struct CepStage::Impl {
     if (blocks <= 16 * static_cast<std::uint64_t>(n) + 65536 && blocks < (std::uint64_t{1} << 32)) {
       // A stable counting sort by block of 8-byte keys (the block, and where the event is in `admitted`)
       // whose input is in stream order (a first pass places each stream's keys after the earlier streams'),
-      // so that a block's keys come stream by stream; its counts are one per block (in the core's cache at
-      // 10^5 drones, where one per block and stream were not). Then one gather, so that the probes read
-      // their events in order instead of each waiting on a random load, and a (block, stream) group's few
-      // events sorted by cell and name in place.
+      // so that a block's events come stream by stream; its counts are one per block (in the core's cache at
+      // 10^5 drones, where one per block and stream were not). The events are copied to their places, so
+      // that the probes read them in order instead of each waiting on a random load, and each (block,
+      // stream) group's few events are then put in cell and name order in place.
       std::size_t at[kStreamTypes + 1] = {0, 0, 0, 0};  // by stream order: where each stream's keys start
       for (std::size_t s = 0; s < kStreamTypes; ++s) at[stream_order(static_cast<StreamType>(s)) + 1] = stream_count[s];
       for (std::size_t k = 1; k <= kStreamTypes; ++k) at[k] += at[k - 1];
@@ -2022,18 +2022,34 @@ struct CepStage::Impl {
         ++key_counts[block + 1];
       }
       for (std::uint64_t c = 1; c <= blocks; ++c) key_counts[c] += key_counts[c - 1];
-      sorted_block_keys.resize(n);
-      for (const BlockKey& k : block_keys) sorted_block_keys[key_counts[k.primary]++] = k;
-      for (std::size_t i = 0; i < n; ++i) ordered[i] = admitted[sorted_block_keys[i].index];
-      auto by_cell_and_name = [&](const Event& a, const Event& b) {
-        const std::uint32_t ca = grid.cell_of(a), cb = grid.cell_of(b);
-        return ca != cb ? ca < cb : a.name < b.name;
+      // The events themselves scattered to their places: the keys are read in order, and within a stream
+      // their events too (admitted in order, skipping the other streams'); the random accesses are stores,
+      // which do not hold the core up as the gather of a key-sorted array's events did.
+      for (const BlockKey& k : block_keys) ordered[key_counts[k.primary]++] = admitted[k.index];
+      // Each (block, stream) group's events by cell, then name: an insertion sort over the whole array
+      // (no ties: names are unique within a stream's tick). Only an event that belongs before the previous
+      // one moves, and an event never passes one of another group (the groups are already in order), so
+      // the common case, an event of its own group or the next of its group in order, is one comparison
+      // that the CPU predicts (a loop over the groups mispredicted its exit at almost every group).
+      auto key_of = [&](const Event& e) {
+        return std::pair{primary_of(e), static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name};
       };
-      for (std::size_t i = 0; i < n;) {
-        std::size_t j = i + 1;
-        while (j < n && sorted_block_keys[j].primary == sorted_block_keys[i].primary && ordered[j].type == ordered[i].type) ++j;
-        if (j - i > 1) std::sort(ordered.begin() + static_cast<std::ptrdiff_t>(i), ordered.begin() + static_cast<std::ptrdiff_t>(j), by_cell_and_name);
-        i = j;
+      if (n > 0) {
+        auto largest = key_of(ordered[0]);  // of ordered[0 .. i)
+        for (std::size_t i = 1; i < n; ++i) {
+          const auto key = key_of(ordered[i]);
+          if (!(key < largest)) {
+            largest = key;
+            continue;
+          }
+          const Event e = ordered[i];
+          std::size_t j = i;
+          do {
+            ordered[j] = ordered[j - 1];
+            --j;
+          } while (j > 0 && key < key_of(ordered[j - 1]));
+          ordered[j] = e;
+        }
       }
     } else {  // few events in a large zone: the counts would cost more than a comparison sort
       keys.resize(n);
