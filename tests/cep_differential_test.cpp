@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <iostream>
 #include <random>
 #include <string>
@@ -56,9 +57,14 @@ const char* const kPairedShape[] = {
     "and A.y in [O.y-2:O.y+2] and A.z in [O.z-2:O.z+2] and (A.x = O.x or A.y = O.y or A.z = O.z)",
 };
 
+// The name an entity reports (its stream, its index, the tick); null: its index.
+using NameMap = std::function<NameId(StreamType, std::size_t, Tick)>;
+
 struct World {
   Zone zone;
   std::vector<std::array<int, 3>> drones, birds, statics;
+  NameMap names;
+  NameId name(StreamType s, std::size_t i, Tick t) const { return names ? names(s, i, t) : static_cast<NameId>(i); }
 };
 
 std::vector<Event> random_tick(World& w, Tick t, std::mt19937_64& rng) {
@@ -73,18 +79,18 @@ std::vector<Event> random_tick(World& w, Tick t, std::mt19937_64& rng) {
   for (std::size_t d = 0; d < w.drones.size(); ++d) {
     if (rng() % 3 != 0) step(w.drones[d]);
     auto& p = w.drones[d];
-    out.push_back(Event::of(DroneLocEvent{static_cast<NameId>(d), p[0], p[1], p[2], 50 * t}, t));
+    out.push_back(Event::of(DroneLocEvent{w.name(StreamType::DroneLocEvent, d, t), p[0], p[1], p[2], 50 * t}, t));
   }
   for (std::size_t b = 0; b < w.birds.size(); ++b) {
     if (rng() % 5 == 0) step(w.birds[b]);
     auto& p = w.birds[b];
-    if (rng() % 4 != 0) out.push_back(Event::of(MObsEvent{static_cast<NameId>(b), p[0], p[1], p[2], 50 * t}, t));
+    if (rng() % 4 != 0) out.push_back(Event::of(MObsEvent{w.name(StreamType::MObsEvent, b, t), p[0], p[1], p[2], 50 * t}, t));
   }
   // Static obstacles are reported when first seen; some twice (duplicates), once much later.
   for (std::size_t s = 0; s < w.statics.size(); ++s) {
     if (rng() % 15 == 0) {
       auto& p = w.statics[s];
-      out.push_back(Event::of(SObsEvent{static_cast<NameId>(s), p[0], p[1], p[2]}, t));
+      out.push_back(Event::of(SObsEvent{w.name(StreamType::SObsEvent, s, t), p[0], p[1], p[2]}, t));
     }
   }
   // Noise: a duplicate drone report, a late one, an early one, an out-of-range one.
@@ -209,12 +215,13 @@ TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindow
 // an arrival running the tasks of every query over its stream, batches handed over per query), each against
 // its own reference, tick by tick, for `ticks` ticks.
 void run_together(const std::vector<std::string>& epls, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch,
-                  Tick ticks = 60) {
+                  Tick ticks = 60, const NameMap& names = nullptr) {
   SCOPED_TRACE(describe(setup, kernel, sink_batch));
   for (int attempt = 0; attempt < kAttempts; ++attempt, seed = next_stream_seed(seed)) {
     SCOPED_TRACE("stream seed " + std::to_string(seed) + " (attempt " + std::to_string(attempt + 1) + ")");
     std::mt19937_64 rng(seed);
     World w = make_world(setup, rng);
+    w.names = names;
     const StageConfig config = config_for(w, kernel, sink_batch);
     CepStage stage(config);
     if (kernel != ScanKernel::best) {
@@ -320,6 +327,36 @@ TEST(CepDifferential, WindowsThatStartSharingAnIndexMidStreamEmitWhatTheirRefere
   }
   EXPECT_GT(compared_first, 0u) << "the first query never matched: the test would prove nothing";
   EXPECT_GT(compared_late, 0u) << "the added query never matched: the test would prove nothing";
+}
+
+// The index keeps names below 2^17 as 16 bits plus the cell byte's bit 7 (narrow), wider ones whole. Names
+// here: pairs of drones (and of birds) whose names differ only in bit 16 (the narrow test must tell them
+// apart); birds' names equal to drones' (a test across streams must find them equal); from tick 25 half
+// the drones report under names of 2^20 and more (new entities: the drones' index turns wide mid-stream,
+// and a drone so named probes the birds' index, still narrow, whose names none can equal, though bird 0's
+// has the same low 17 bits).
+TEST(CepDifferential, NamesAcrossTheNarrowNameColumnsBoundEmitWhatTheirReferencesEmit) {
+  const auto base = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(base));
+  std::vector<std::string> epls;
+  for (int listing = 1; listing <= 3; ++listing) epls.emplace_back(paper_query_text(listing));
+  epls.emplace_back("select A.droneName from DroneLocEvent.win:time(500 msec) A, MObsEvent.win:time(500 msec) O "
+                    "where A.droneName != O.obstacleName and A.x in [O.x-1:O.x+1] and A.y in [O.y-1:O.y+1] and A.z in [O.z-1:O.z+1]");
+  const NameMap names = [](StreamType s, std::size_t i, Tick t) {
+    const auto pair = static_cast<NameId>(i / 2 + (i % 2) * 65536);  // i = 2k and 2k + 1: k and k + 2^16
+    // Renamed: names whose low 17 bits are 0, which the narrow test would take for bird 0's if it compared
+    // only those.
+    if (s == StreamType::DroneLocEvent && t >= 25 && i % 2 == 0) return (NameId{1} << 20) + (static_cast<NameId>(i) << 17);
+    return pair;
+  };
+  std::vector<ScanKernel> kernels;
+  for (ScanKernel k : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
+    if (scan_kernel_supported(k)) kernels.push_back(k);
+  }
+  for (ScanKernel kernel : kernels) {
+    run_together(epls, base + 9500, kSmall, kernel, 3, 50, names);
+    run_together(epls, base + 9600, kLarge, kernel, StageConfig{}.sink_batch, 50, names);
+  }
 }
 
 TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {

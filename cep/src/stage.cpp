@@ -99,36 +99,73 @@ struct BlockEntry {
 class IndexColumns {
  public:
   static constexpr std::size_t kPad = 64;
+  // NARROW NAMES: while every name in the index is below 2^17 (kNarrowNames; interned names are dense, so
+  // a window of fewer than 131,072 entities), a name is kept as its low 16 bits in a 16-bit column and its
+  // bit 16 in the cell byte's bit 7 (7 bytes an entry instead of 9, and half the name lines a probe reads).
+  // The cell byte is then: bits 0-5 the cell, bit 6 the tag (share_index), bit 7 the name's bit 16.
+  static constexpr NameId kNarrowNames = NameId{1} << 17;
+  static constexpr std::uint8_t kNameBit = 0x80;
   std::size_t size() const noexcept { return size_; }
+  bool narrow() const noexcept { return narrow_; }
+  // Switches the name column's width; the entries are then to be rewritten (rebuild_from_ring).
+  void set_narrow(bool on) {
+    narrow_ = on;
+    if (on) {
+      name_ = {};
+    } else {
+      low_ = {};
+    }
+  }
   void resize(std::size_t n) {
     size_ = n;
     seq_.resize(n + kPad, 0);
-    name_.resize(n + kPad, 0);
+    if (narrow_) {
+      low_.resize(n + kPad, 0);
+    } else {
+      name_.resize(n + kPad, 0);
+    }
     cell_.resize(n + kPad, 0);
   }
+  // e.cell: the cell and the tag (bits 0-6).
   void set(std::size_t i, const BlockEntry& e) noexcept {
     seq_[i] = e.seq;
-    name_[i] = e.name;
-    cell_[i] = e.cell;
+    if (narrow_) {
+      assert(e.name < kNarrowNames);
+      low_[i] = static_cast<std::uint16_t>(e.name);
+      cell_[i] = static_cast<std::uint8_t>(e.cell | ((e.name >> 16) << 7));
+    } else {
+      name_[i] = e.name;
+      cell_[i] = e.cell;
+    }
   }
-  BlockEntry get(std::size_t i) const noexcept { return {seq_[i], name_[i], cell_[i]}; }
+  // The entry with its whole name, and its cell byte without the name's bit.
+  BlockEntry get(std::size_t i) const noexcept {
+    if (narrow_) return {seq_[i], low_[i] | (static_cast<NameId>(cell_[i] & kNameBit) << 9), static_cast<std::uint8_t>(cell_[i] & ~kNameBit)};
+    return {seq_[i], name_[i], cell_[i]};
+  }
   const std::uint32_t* seq() const noexcept { return seq_.data(); }
-  const NameId* name() const noexcept { return name_.data(); }
+  const NameId* name() const noexcept { return name_.data(); }        // wide only
+  const std::uint16_t* low() const noexcept { return low_.data(); }   // narrow only
   const std::uint8_t* cell() const noexcept { return cell_.data(); }
   std::uint32_t* seq() noexcept { return seq_.data(); }
   NameId* name() noexcept { return name_.data(); }
+  std::uint16_t* low() noexcept { return low_.data(); }
   std::uint8_t* cell() noexcept { return cell_.data(); }
   void swap(IndexColumns& o) noexcept {
     std::swap(size_, o.size_);
+    std::swap(narrow_, o.narrow_);
     seq_.swap(o.seq_);
     name_.swap(o.name_);
+    low_.swap(o.low_);
     cell_.swap(o.cell_);
   }
 
  private:
   std::size_t size_ = 0;
+  bool narrow_ = true;
   BigVector<std::uint32_t> seq_;
-  BigVector<NameId> name_;
+  BigVector<NameId> name_;          // wide
+  BigVector<std::uint16_t> low_;    // narrow
   BigVector<std::uint8_t> cell_;
 };
 
@@ -190,11 +227,13 @@ struct BlockGrid {
 // A time window's rebuild, 16 entries a step: copies the entries [in, end) still in their window (seq - tail
 // < span, with kShared the tail and span of the entry's tag, bit 6 of its cell byte) to out.. and returns the
 // new out. Writes up to 16 entries past it (the rebuild's target has IndexColumns::kPad more) and reads up to
-// 15 past end.
-template <bool kShared>
+// 15 past end. kNarrow: the names are the narrow column's 16-bit values (IndexColumns).
+template <bool kNarrow>
+using NameColumnT = std::conditional_t<kNarrow, std::uint16_t, NameId>;
+template <bool kShared, bool kNarrow>
 inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
-    const std::uint32_t* in_seq, const NameId* in_name, const std::uint8_t* in_cell, std::size_t in, std::size_t end,
-    std::uint32_t* out_seq, NameId* out_name, std::uint8_t* out_cell, std::size_t out, const std::uint32_t (&tails)[2],
+    const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t in, std::size_t end,
+    std::uint32_t* out_seq, NameColumnT<kNarrow>* out_name, std::uint8_t* out_cell, std::size_t out, const std::uint32_t (&tails)[2],
     const std::uint32_t (&spans)[2]) noexcept {
   const __m512i t0 = _mm512_set1_epi32(static_cast<int>(tails[0])), limit0 = _mm512_set1_epi32(static_cast<int>(spans[0]));
   const __m512i t1 = _mm512_set1_epi32(static_cast<int>(tails[1])), limit1 = _mm512_set1_epi32(static_cast<int>(spans[1]));
@@ -211,7 +250,12 @@ inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
     }
     const __mmask16 keep = _mm512_mask_cmplt_epu32_mask(valid, _mm512_sub_epi32(seq, t), limit);
     _mm512_storeu_si512(out_seq + out, _mm512_maskz_compress_epi32(keep, seq));
-    _mm512_storeu_si512(out_name + out, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(in_name + in)));
+    if constexpr (kNarrow) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + out),
+                          _mm256_maskz_compress_epi16(keep, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + in))));
+    } else {
+      _mm512_storeu_si512(out_name + out, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(in_name + in)));
+    }
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + out), _mm_maskz_compress_epi8(keep, cell));
     out += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
   }
@@ -320,6 +364,7 @@ class WindowStore {
     if (unique()) replaced_by_[seq & mask_] = kNever;
     ++live_;
     if (unique()) remember(e, seq);
+    names_seen_ = std::max<std::uint64_t>(names_seen_, std::uint64_t{e.name} + 1);
     return seq;
   }
 
@@ -329,6 +374,14 @@ class WindowStore {
   // A guest's index is its host's: the host rebuilds it for both (after both took this tick's inserts).
   void rebuild_index([[maybe_unused]] bool vector = false) {
     if (!spatial() || host_) return;
+    // The index's names narrow while every name its windows ever held is below 2^17 (IndexColumns); once
+    // one is not, wide from then on (the switch rewrites the index from the rings).
+    const bool narrow = names_seen_ <= IndexColumns::kNarrowNames && (!guest_ || guest_->names_seen_ <= IndexColumns::kNarrowNames);
+    if (narrow != entries_.narrow()) {
+      entries_.set_narrow(narrow);
+      next_.set_narrow(narrow);
+      rebuild_from_ring_pending_ = true;
+    }
     if (rebuild_from_ring_pending_) {
       rebuild_from_ring();
       return;
@@ -341,13 +394,7 @@ class WindowStore {
     if (guest_) guest_->indexed_tail_ = guest_->tail_;
     const std::uint64_t blocks = grid_.blocks();
     next_.resize(entries_.size() + (head_ - tick_first_) + (guest_ ? guest_->head_ - guest_->tick_first_ : 0));
-    std::size_t out;
-#if SWARMGRID_CEP_X86_SIMD
-    out = guest_ ? (vector ? merge_shared_avx512() : merge_blocks<false, true>())
-                 : vector && !unique() ? merge_avx512() : merge_blocks<false, false>();
-#else
-    out = guest_ ? merge_blocks<false, true>() : merge_blocks<false, false>();
-#endif
+    const std::size_t out = entries_.narrow() ? merge<true>(vector) : merge<false>(vector);
     if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
         head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()) ||
         (guest_ && guest_->head_ - guest_->tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))) {
@@ -369,14 +416,22 @@ class WindowStore {
   // sets block_start_. Within a block, each tag's entries stay in seq order. kVector: the survivors of time
   // windows copied 16 at a time (keep_live_avx512), inlined here so that a block costs no call
   // (merge_avx512 and merge_shared_avx512 compile this loop for AVX-512).
-  template <bool kVector, bool kShared>
+  template <bool kVector, bool kShared, bool kNarrow>
   [[gnu::always_inline]] inline std::size_t merge_blocks() {
+    using Name = NameColumnT<kNarrow>;
     const std::uint64_t blocks = grid_.blocks();
     const std::uint32_t* const in_seq = entries_.seq();
-    const NameId* const in_name = entries_.name();
+    const Name* in_name;
+    Name* out_name;
+    if constexpr (kNarrow) {
+      in_name = entries_.low();
+      out_name = next_.low();
+    } else {
+      in_name = entries_.name();
+      out_name = next_.name();
+    }
     const std::uint8_t* const in_cell = entries_.cell();
     std::uint32_t* const out_seq = next_.seq();
-    NameId* const out_name = next_.name();
     std::uint8_t* const out_cell = next_.cell();
     std::uint32_t* const starts = block_start_.data();
     std::size_t in = 0, out = 0;
@@ -403,7 +458,7 @@ class WindowStore {
       starts[b] = static_cast<std::uint32_t>(out);
 #if SWARMGRID_CEP_X86_SIMD
       if constexpr (kVector) {
-        out = keep_live_avx512<kShared>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
+        out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
         in = end;
       }
 #endif
@@ -415,7 +470,7 @@ class WindowStore {
         out_cell[out] = in_cell[in];
         // seq >= tail, in 32 bits: an expired entry is at most one window below the tail, so its
         // difference wraps to >= 2^31 > span.
-        const unsigned tag = kShared ? in_cell[in] >> 6 : 0u;
+        const unsigned tag = kShared ? (in_cell[in] >> 6) & 1u : 0u;
         bool keep = static_cast<std::uint32_t>(in_seq[in] - tails[tag]) < spans[tag];
         if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[in]) & mask_] >= first;
         out += keep ? 1 : 0;
@@ -429,9 +484,20 @@ class WindowStore {
     return out;
   }
 #if SWARMGRID_CEP_X86_SIMD
-  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_avx512() { return merge_blocks<true, false>(); }
-  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_shared_avx512() { return merge_blocks<true, true>(); }
+  template <bool kNarrow>
+  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_avx512() { return merge_blocks<true, false, kNarrow>(); }
+  template <bool kNarrow>
+  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_shared_avx512() { return merge_blocks<true, true, kNarrow>(); }
 #endif
+
+  template <bool kNarrow>
+  std::size_t merge([[maybe_unused]] bool vector) {
+#if SWARMGRID_CEP_X86_SIMD
+    if (vector && guest_) return merge_shared_avx512<kNarrow>();
+    if (vector && !unique()) return merge_avx512<kNarrow>();
+#endif
+    return guest_ ? merge_blocks<false, true, kNarrow>() : merge_blocks<false, false, kNarrow>();
+  }
 
   // An event's index entry (its cell byte carries this window's tag).
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
@@ -531,6 +597,7 @@ class WindowStore {
   WindowStore* host_ = nullptr;                 // share_index: the window whose index holds this one's
   std::uint8_t tag_ = 0;                        // this window's entries' tag in the index (1: a guest)
   const WindowStore& owner() const noexcept { return host_ ? *host_ : *this; }
+  std::uint64_t names_seen_ = 0;                // the largest name id inserted, + 1 (the index's name width)
   std::vector<std::uint64_t> latest_by_name_;   // unique by a name: seq + 1 per name id
   std::unordered_map<std::int64_t, std::uint64_t> latest_by_value_;  // unique by another property
 };
@@ -860,6 +927,17 @@ struct RowRun {
   const std::uint64_t* mask;
 };
 
+// The index's names as the kernels read them (IndexColumns): 32-bit (wide), or narrow, each name's low 16
+// bits in a 16-bit column and its bit 16 in the cell byte's bit 7.
+struct NameView {
+  const NameId* wide;        // null when narrow
+  const std::uint16_t* low;  // narrow
+  NameId at(std::size_t i, std::uint8_t cell) const noexcept {
+    return wide ? wide[i] : low[i] | (static_cast<NameId>(cell & IndexColumns::kNameBit) << 9);
+  }
+};
+inline NameView names_of(const IndexColumns& c) noexcept { return c.narrow() ? NameView{nullptr, c.low()} : NameView{c.name(), nullptr}; }
+
 // Appends to hits[n..] the seq (low 32 bits) of every entry of the row whose cell is in its block's mask
 // and, with kDistinct, whose name is not my_name; returns the new n. No branch on the data: every entry's
 // seq is written and the cursor advances by whether it is a hit. The caller leaves room for end - first +
@@ -873,14 +951,14 @@ struct RowRun {
 //     lanes are compressed as bytes and their seqs picked by permutes (row_hits_avx512).
 // The vector forms read up to 63 entries past the row (IndexColumns::kPad); lanes past it are cleared.
 template <bool kDistinct>
-[[gnu::always_inline]] inline std::size_t row_hits_portable(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+[[gnu::always_inline]] inline std::size_t row_hits_portable(const RowRun& r, const std::uint8_t* cell, NameView name,
                                                             const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
                                                             std::size_t n) noexcept {
   for (std::size_t idx = r.first; idx < r.end; ++idx) {
     const unsigned block = static_cast<unsigned>(idx >= r.split[0]) + static_cast<unsigned>(idx >= r.split[1]) +
                            static_cast<unsigned>(idx >= r.split[2]);
-    std::uint64_t take = r.mask[block] >> cell[idx];
-    if (kDistinct) take &= static_cast<std::uint64_t>(name[idx] != my_name);
+    std::uint64_t take = r.mask[block] >> (cell[idx] & 63u);  // bits 6-7: the tag and a narrow name's bit 16
+    if (kDistinct) take &= static_cast<std::uint64_t>(name.at(idx, cell[idx]) != my_name);
     hits[n] = seq[idx];
     n += take & 1u;
   }
@@ -910,7 +988,7 @@ constexpr std::array<std::uint64_t, 256> make_lane_positions() {
 constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
 
 template <bool kDistinct>
-__attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+__attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const std::uint8_t* cell, NameView name,
                                                          const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
                                                          std::size_t n) noexcept {
   // The 4 masks as 8 32-bit words, low half first (little-endian): word 2 * block + cell / 32.
@@ -920,18 +998,22 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
   const __m256i s1 = _mm256_set1_epi32(static_cast<int>(r.split[1]) - 1);
   const __m256i s2 = _mm256_set1_epi32(static_cast<int>(r.split[2]) - 1);
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i low5 = _mm256_set1_epi32(31);
+  const __m256i low5 = _mm256_set1_epi32(31), low6 = _mm256_set1_epi32(63);
+  const __m256i name_bit = _mm256_set1_epi32(IndexColumns::kNameBit);
   const __m256i one = _mm256_set1_epi32(1);
   const __m256i me = _mm256_set1_epi32(static_cast<int>(my_name));
   for (std::size_t at = r.first; at < r.end; at += 8) {
     const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(at)), lanes);
     // -1 per split passed, so block = -(sum)
     const __m256i sum = _mm256_add_epi32(_mm256_add_epi32(_mm256_cmpgt_epi32(idx, s0), _mm256_cmpgt_epi32(idx, s1)), _mm256_cmpgt_epi32(idx, s2));
-    const __m256i c = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cell + at)));
+    const __m256i byte = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cell + at)));
+    const __m256i c = _mm256_and_si256(byte, low6);  // the cell (bits 6-7: the tag and a narrow name's bit 16)
     const __m256i w = _mm256_permutevar8x32_epi32(words, _mm256_sub_epi32(_mm256_srli_epi32(c, 5), _mm256_add_epi32(sum, sum)));
     __m256i take = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_srlv_epi32(w, _mm256_and_si256(c, low5)), one), one);
     if (kDistinct) {
-      const __m256i nm = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name + at));
+      const __m256i nm = name.wide ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name.wide + at))
+                                   : _mm256_or_si256(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(name.low + at))),
+                                                     _mm256_slli_epi32(_mm256_and_si256(byte, name_bit), 9));
       take = _mm256_andnot_si256(_mm256_cmpeq_epi32(nm, me), take);
     }
     auto m = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(take)));
@@ -980,19 +1062,41 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
   return _mm512_mask_test_epi8_mask(inside, _mm512_permutexvar_epi8(byte, table), _mm512_permutexvar_epi8(c, bit_of));
 }
 
-// The lanes of `lanes` whose entry has the tag `tag_bits` (the tag << 6, in every byte).
+// The lanes of `lanes` whose entry has the tag `tag_bits` (the tag << 6, in every byte; bit 7 is a narrow
+// name's, IndexColumns).
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __mmask64 with_tag(__mmask64 lanes, __m512i c,
                                                                                          __m512i tag_bits) noexcept {
-  return _mm512_mask_testn_epi8_mask(lanes, _mm512_xor_si512(c, tag_bits), _mm512_set1_epi8(static_cast<char>(0xC0)));
+  return _mm512_mask_testn_epi8_mask(lanes, _mm512_xor_si512(c, tag_bits), _mm512_set1_epi8(0x40));
 }
 
-// The lanes whose name (64 of them from `name`) is not mine.
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __mmask64 names_differ(const NameId* name, __m512i me) noexcept {
-  const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name), me);
-  const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 16), me);
-  const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 32), me);
-  const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 48), me);
-  return _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0));
+// My name as the AVX-512 name test compares it: as 32-bit lanes (a wide column); its low 16 bits as 16-bit
+// lanes and its bit 16 as every byte's bit 7 (a narrow one); all: every lane differs (a narrow column and a
+// name of 2^17 or more, which none of its names can be).
+struct MyName {
+  __m512i wide, low, bit;
+  __mmask64 all;
+};
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) MyName my_name_of(NameId n, const NameView& v) noexcept {
+  return {_mm512_set1_epi32(static_cast<int>(n)), _mm512_set1_epi16(static_cast<short>(n & 0xFFFFu)),
+          _mm512_set1_epi8(static_cast<char>(((n >> 16) & 1u) << 7)),
+          !v.wide && n >= IndexColumns::kNarrowNames ? ~__mmask64{0} : __mmask64{0}};
+}
+
+// The lanes of the 64 entries from `at` (cells c) whose name is not mine.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __mmask64 names_differ(const NameView& v, std::size_t at, __m512i c,
+                                                                                             const MyName& me) noexcept {
+  if (v.wide) {
+    const NameId* const name = v.wide + at;
+    const __mmask16 d0 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name), me.wide);
+    const __mmask16 d1 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 16), me.wide);
+    const __mmask16 d2 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 32), me.wide);
+    const __mmask16 d3 = _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(name + 48), me.wide);
+    return _mm512_kunpackd(_mm512_kunpackw(d3, d2), _mm512_kunpackw(d1, d0));
+  }
+  const __mmask32 lo = _mm512_cmpneq_epi16_mask(_mm512_loadu_si512(v.low + at), me.low);
+  const __mmask32 hi = _mm512_cmpneq_epi16_mask(_mm512_loadu_si512(v.low + at + 32), me.low);
+  const __mmask64 bit16 = _mm512_test_epi8_mask(_mm512_xor_si512(c, me.bit), _mm512_set1_epi8(static_cast<char>(IndexColumns::kNameBit)));
+  return _kor_mask64(_kor_mask64(_mm512_kunpackd(hi, lo), bit16), me.all);
 }
 
 // The hit lanes m compressed as bytes and their seqs picked by permutes from the step's 64 seqs s0..s3,
@@ -1024,10 +1128,10 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
 // the new n. The row kernels' step, general (row_hits_avx512) and short (OneWindowHits).
 template <bool kDistinct, bool kTagged>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) std::size_t window_hits(
-    __mmask64 m, __m512i c, __m512i lane_bytes, __m512i me, __m512i tag_bits, const NameId* name, const std::uint32_t* seq,
-    std::uint32_t* hits, std::size_t n) noexcept {
+    __mmask64 m, __m512i c, __m512i lane_bytes, const MyName& me, __m512i tag_bits, const NameView& names, std::size_t at,
+    const std::uint32_t* seq, std::uint32_t* hits, std::size_t n) noexcept {
   if (kTagged) m = with_tag(m, c, tag_bits);
-  if (kDistinct) m = _kand_mask64(m, names_differ(name, me));
+  if (kDistinct) m = _kand_mask64(m, names_differ(names, at, c, me));
   return append_hits(m, lane_bytes, seq, hits, n);
 }
 
@@ -1037,7 +1141,7 @@ template <bool kDistinct, bool kTagged>
 // row of at most 64 entries (almost all of them) is one step whose block boundaries need no clamping.
 // tag: my window's tag in a shared index (kTagged).
 template <bool kDistinct, bool kTagged>
-__attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowRun& r, const std::uint8_t* cell, const NameId* name,
+__attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowRun& r, const std::uint8_t* cell, const NameView& name,
                                                                      const std::uint32_t* seq, NameId my_name, std::uint8_t tag,
                                                                      std::uint32_t* hits, std::size_t n) noexcept {
   const __m512i table = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask)));
@@ -1045,7 +1149,7 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
   const __m512i byte_of = _mm512_load_si512(kByteOf.data());
   const __m512i lane_bytes = _mm512_load_si512(kLaneBytes.data());
   const __m512i eight = _mm512_set1_epi8(8);
-  const __m512i me = _mm512_set1_epi32(static_cast<int>(my_name));
+  const MyName me = my_name_of(my_name, name);
   const __m512i tag_bits = _mm512_set1_epi8(static_cast<char>(tag << 6));
   const bool one_step = r.end - r.first <= 64;
   for (std::size_t at = r.first; at < r.end; at += 64) {
@@ -1061,7 +1165,7 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
     byte = _mm512_mask_add_epi8(byte, from[1], byte, eight);
     byte = _mm512_mask_add_epi8(byte, from[2], byte, eight);
     const __mmask64 inside = _bzhi_u64(~std::uint64_t{0}, static_cast<unsigned>(std::min<std::size_t>(r.end - at, 64)));
-    n = window_hits<kDistinct, kTagged>(hit_lanes(c, byte, inside, table, bit_of), c, lane_bytes, me, tag_bits, name + at, seq + at, hits, n);
+    n = window_hits<kDistinct, kTagged>(hit_lanes(c, byte, inside, table, bit_of), c, lane_bytes, me, tag_bits, name, at, seq + at, hits, n);
   }
   return n;
 }
@@ -1119,14 +1223,15 @@ template <class Hits>
 template <bool kDistinct, bool kTagged>
 struct OneWindowHits {
   MatchBuffer* batch;
-  const NameId* name;
+  NameView name;
   const std::uint32_t* seq;
   std::uint32_t* hits;
   std::size_t n;
-  __m512i me, tag_bits, lane_bytes;
+  MyName me;
+  __m512i tag_bits, lane_bytes;
   void reserve(std::size_t more) { hits = batch->open(n + more); }
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void operator()(std::size_t at, __m512i c, __mmask64 m) noexcept {
-    n = window_hits<kDistinct, kTagged>(m, c, lane_bytes, me, tag_bits, name + at, seq + at, hits, n);
+    n = window_hits<kDistinct, kTagged>(m, c, lane_bytes, me, tag_bits, name, at, seq + at, hits, n);
   }
 };
 
@@ -1136,12 +1241,13 @@ struct OneWindowHits {
 template <bool kDistinct1, bool kDistinct2>
 struct TwoWindowHits {
   MatchBuffer* batch[2];
-  const NameId* name;
+  NameView name;
   const std::uint32_t* seq;
   std::uint32_t* hits[2];
   std::size_t n[2];
   bool first_is_guest;
-  __m512i me, lane_bytes;
+  MyName me;
+  __m512i lane_bytes;
   void reserve(std::size_t more) {
     hits[0] = batch[0]->open(n[0] + more);
     hits[1] = batch[1]->open(n[1] + more);
@@ -1151,7 +1257,7 @@ struct TwoWindowHits {
     const __mmask64 firsts = first_is_guest ? guest : _knot_mask64(guest);
     __mmask64 m1 = _kand_mask64(m, firsts), m2 = _kandn_mask64(firsts, m);
     if (kDistinct1 || kDistinct2) {
-      const __mmask64 d = names_differ(name + at, me);
+      const __mmask64 d = names_differ(name, at, c, me);
       if (kDistinct1) m1 = _kand_mask64(m1, d);
       if (kDistinct2) m2 = _kand_mask64(m2, d);
     }
@@ -1288,7 +1394,8 @@ template <bool kDistinct, bool kTagged>
 __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const ScanArgs& a, std::uint32_t*& list) noexcept {
   const WindowStore& other = *a.other;
   const IndexColumns& all = other.entries();
-  OneWindowHits<kDistinct, kTagged> h{a.batch, all.name(), all.seq(), list, 0, _mm512_set1_epi32(static_cast<int>(a.my_name)),
+  const NameView names = names_of(all);
+  OneWindowHits<kDistinct, kTagged> h{a.batch, names, all.seq(), list, 0, my_name_of(a.my_name, names),
                                       _mm512_set1_epi8(static_cast<char>(other.tag() << 6)), _mm512_load_si512(kLaneBytes.data())};
   short_rows_avx512(a.probe, a.last, other.block_start() + a.pos.block, all.cell(), h);
   list = h.hits;
@@ -1333,7 +1440,7 @@ template <bool kMirrored, bool kDistinctNames, bool kTagged, Kernel K>
   const WindowStore& other = *a.other;
   const IndexColumns& all = other.entries();
   const std::uint32_t* const seqs = all.seq();
-  const NameId* const names = all.name();
+  const NameView names = names_of(all);
   const std::uint8_t* const cells = all.cell();
   const std::uint32_t* const start = other.block_start();
   const NameId my_name = a.my_name;
@@ -1406,8 +1513,9 @@ __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_pair_avx512(const S
   const IndexColumns& all = a.other->entries();
   const std::uint32_t* const start = a.other->block_start();
   const std::uint8_t* const cells = all.cell();
-  TwoWindowHits<kDistinct1, kDistinct2> h{{a.batch, b.batch}, all.name(), all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0},
-                                          a.other->tag() == 1, _mm512_set1_epi32(static_cast<int>(a.my_name)),
+  const NameView names = names_of(all);
+  TwoWindowHits<kDistinct1, kDistinct2> h{{a.batch, b.batch}, names, all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0},
+                                          a.other->tag() == 1, my_name_of(a.my_name, names),
                                           _mm512_load_si512(kLaneBytes.data())};
   short_rows_avx512(a.probe, a.last, start + a.pos.block, cells, h);
   finish_probe<kMirrored1, Kernel::avx512>(a, h.hits[0], h.n[0]);
