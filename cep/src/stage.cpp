@@ -59,15 +59,16 @@ constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();
 
 // THE SPATIAL INDEX of a window: the zone cut into blocks of 4 x 4 x 4 cells (x fastest), and the window's
 // events as one array of entries sorted by block, and within a block by seq (block_start_[b] ..
-// block_start_[b + 1] are block b's), held as three columns (IndexColumns, 9 bytes an entry): the event's
+// block_start_[b + 1] are block b's), held as three columns (IndexColumns, 7 or 9 bytes an entry): the event's
 // seq, its low 32 bits (which locate it in the ring and identify it), its name (for the residual `A.droneName !=
-// B.droneName` without touching the event) and its cell within the block (0..63, x fastest). A probe reads
+// B.droneName` without touching the event; 16 bits and one more in the cell byte while the names fit) and its
+// cell within the block (0..63, x fastest). A probe reads
 // rows of x-adjacent blocks, each a contiguous run, and keeps the entries whose cell is in its block's
 // 64-bit mask of the cells the query's offsets reach.
 //
 // The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by one
 // sequential merge: each block's surviving entries, then its new ones (the arrivals are sorted by block,
-// so they come in block order). That costs a copy of the window per tick (9 bytes per live event), and it
+// so they come in block order). That costs a copy of the window per tick (7 or 9 bytes per live event), and it
 // buys what a per-block growable bucket did not: the window in one array, neighbouring blocks next to each
 // other, no header to chase, and probes in block order that stream through it.
 //
@@ -90,12 +91,12 @@ struct BlockEntry {
   std::uint8_t cell;  // within the block: lx + 4 * (ly + 4 * lz)
 };
 
-// The index's entries as columns (9 bytes an entry), so that a probe's scan reads only the cells and the
-// names, 8 or 64 at a time, and the seqs of the hits. A seq is kept as its low 32 bits: the events of a
+// The index's entries as columns (7 bytes an entry with narrow names, 9 with wide), so that a probe's scan
+// reads only the cells and the names, 8 or 64 at a time, and the seqs of the hits. A seq is kept as its low 32 bits: the events of a
 // window (and those expired at the start of this tick, until the rebuild drops them) span fewer than 2^31
 // seqs (rebuild_index checks), so seq - tail is exact in 32-bit unsigned arithmetic. kPad elements past
-// the end stay readable, for the vector loads that run over the end of the last block's run (64 cells, or
-// 16 names 4 times, from the run's last step).
+// the end stay readable, for the vector loads that run over the end of the last block's run (64 cells,
+// names or seqs from the run's last step).
 class IndexColumns {
  public:
   static constexpr std::size_t kPad = 64;
