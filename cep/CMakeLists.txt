@@ -19,3 +19,11 @@ target_include_directories(swarmgrid_cep
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(swarmgrid_cep PUBLIC moodycamel::concurrentqueue Threads::Threads PRIVATE swarmgrid::warnings)
+
+# The stage compiled without its x86 vector kernels (the portable kernel alone, as on another CPU): an
+# object library nothing links, so that every build checks that this configuration still compiles.
+add_library(swarmgrid_cep_no_simd_check OBJECT src/stage.cpp)
+target_compile_definitions(swarmgrid_cep_no_simd_check PRIVATE SWARMGRID_CEP_NO_SIMD)
+target_include_directories(swarmgrid_cep_no_simd_check
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(swarmgrid_cep_no_simd_check PRIVATE moodycamel::concurrentqueue swarmgrid::warnings)

@@ -12,7 +12,9 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// SWARMGRID_CEP_NO_SIMD: the portable kernel only, as on a CPU other than x86-64 (cep/CMakeLists.txt compiles
+// this file so too, so that the build without the vector kernels is checked on every build).
+#if !defined(SWARMGRID_CEP_NO_SIMD) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define SWARMGRID_CEP_X86_SIMD 1
 #include <immintrin.h>
 // What the AVX-512 kernels need (scan_kernel_supported checks the same at run time).
@@ -221,6 +223,10 @@ struct BlockGrid {
   BlockPos position(const Event& e) const noexcept { return position(e.x, e.y, e.z); }
 };
 
+// A name column's element: 16-bit narrow, 32-bit wide (IndexColumns).
+template <bool kNarrow>
+using NameColumnT = std::conditional_t<kNarrow, std::uint16_t, NameId>;
+
 #if SWARMGRID_CEP_X86_SIMD
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's AVX-512 headers (see the scan kernels below)
@@ -229,8 +235,6 @@ struct BlockGrid {
 // < span, with kShared the tail and span of the entry's tag, bit 6 of its cell byte) to out.. and returns the
 // new out. Writes up to 16 entries past it (the rebuild's target has IndexColumns::kPad more) and reads up to
 // 15 past end. kNarrow: the names are the narrow column's 16-bit values (IndexColumns).
-template <bool kNarrow>
-using NameColumnT = std::conditional_t<kNarrow, std::uint16_t, NameId>;
 template <bool kShared, bool kNarrow>
 inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
     const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t in, std::size_t end,
