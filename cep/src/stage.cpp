@@ -141,9 +141,11 @@ class IndexColumns {
       cell_[i] = e.cell;
     }
   }
+  // A narrow entry's whole name, from its 16-bit value and its cell byte.
+  static NameId whole_name(std::uint16_t low, std::uint8_t cell) noexcept { return low | (static_cast<NameId>(cell & kNameBit) << 9); }
   // The entry with its whole name, and its cell byte without the name's bit.
   BlockEntry get(std::size_t i) const noexcept {
-    if (narrow_) return {seq_[i], low_[i] | (static_cast<NameId>(cell_[i] & kNameBit) << 9), static_cast<std::uint8_t>(cell_[i] & ~kNameBit)};
+    if (narrow_) return {seq_[i], whole_name(low_[i], cell_[i]), static_cast<std::uint8_t>(cell_[i] & ~kNameBit)};
     return {seq_[i], name_[i], cell_[i]};
   }
   const std::uint32_t* seq() const noexcept { return seq_.data(); }
@@ -938,7 +940,7 @@ struct NameView {
   const NameId* wide;        // null when narrow
   const std::uint16_t* low;  // narrow
   NameId at(std::size_t i, std::uint8_t cell) const noexcept {
-    return wide ? wide[i] : low[i] | (static_cast<NameId>(cell & IndexColumns::kNameBit) << 9);
+    return wide ? wide[i] : IndexColumns::whole_name(low[i], cell);
   }
 };
 inline NameView names_of(const IndexColumns& c) noexcept { return c.narrow() ? NameView{nullptr, c.low()} : NameView{c.name(), nullptr}; }
