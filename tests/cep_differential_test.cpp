@@ -120,6 +120,9 @@ constexpr Setup kLarge{{13, 11, 9, -2, -1, 3}, 45, 15, 30};
 // front of the probes of those windows stays on (their events cover under a quarter of the cells) while
 // drones fly in and out of their reach.
 constexpr Setup kSparse{{16, 16, 12, 0, -4, 0}, 60, 8, 24};
+// A wide one, of 13 x 13 x 13 index blocks (the padding included): more than StageConfig::rebuild_chunk's
+// default step, so that the indexes are rebuilt in several steps a tick.
+constexpr Setup kWide{{44, 43, 41, -3, 0, 2}, 600, 200, 300};
 
 // The setup's entities at random cells of its zone.
 World make_world(const Setup& setup, std::mt19937_64& rng) {
@@ -150,16 +153,21 @@ Sink collect_into(std::vector<MatchKey>& into) {
 constexpr int kAttempts = 16;
 std::uint64_t next_stream_seed(std::uint64_t seed) { return seed * 6364136223846793005ull + 1442695040888963407ull; }
 
-std::string describe(const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
+std::string describe(const Setup& setup, ScanKernel kernel, std::size_t sink_batch, std::size_t rebuild_chunk) {
   return std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
-         std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch);
+         std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch) + ", rebuild_chunk " +
+         std::to_string(rebuild_chunk);
 }
 
 // sink_batch: StageConfig::sink_batch (a small one hands the matches over in many calls within each tick).
-StageConfig config_for(const World& w, ScanKernel kernel, std::size_t sink_batch) {
+// rebuild_chunk: StageConfig::rebuild_chunk. These zones have 48 to 180 index blocks, fewer than the
+// default's 256: 1 (a step before almost every arrival) makes the arrivals read indexes merged only just
+// past their probes' reach, every tick; 0 rebuilds them whole first.
+StageConfig config_for(const World& w, ScanKernel kernel, std::size_t sink_batch, std::size_t rebuild_chunk) {
   StageConfig config{w.zone, 50, 4096};
   config.scan = kernel;
   config.sink_batch = sink_batch;
+  config.rebuild_chunk = rebuild_chunk;
   return config;
 }
 
@@ -215,14 +223,14 @@ TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindow
 // an arrival running the tasks of every query over its stream, batches handed over per query), each against
 // its own reference, tick by tick, for `ticks` ticks.
 void run_together(const std::vector<std::string>& epls, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch,
-                  Tick ticks = 60, const NameMap& names = nullptr) {
-  SCOPED_TRACE(describe(setup, kernel, sink_batch));
+                  Tick ticks = 60, const NameMap& names = nullptr, std::size_t rebuild_chunk = 1) {
+  SCOPED_TRACE(describe(setup, kernel, sink_batch, rebuild_chunk));
   for (int attempt = 0; attempt < kAttempts; ++attempt, seed = next_stream_seed(seed)) {
     SCOPED_TRACE("stream seed " + std::to_string(seed) + " (attempt " + std::to_string(attempt + 1) + ")");
     std::mt19937_64 rng(seed);
     World w = make_world(setup, rng);
     w.names = names;
-    const StageConfig config = config_for(w, kernel, sink_batch);
+    const StageConfig config = config_for(w, kernel, sink_batch, rebuild_chunk);
     CepStage stage(config);
     if (kernel != ScanKernel::best) {
       ASSERT_EQ(stage.scan_kernel(), kernel);
@@ -257,9 +265,10 @@ void run_together(const std::vector<std::string>& epls, std::uint64_t seed, cons
   ADD_FAILURE() << kAttempts << " streams left some query without a match: the comparison would prove nothing for it";
 }
 
-void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch) {
+void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch,
+                      std::size_t rebuild_chunk = 1) {
   SCOPED_TRACE(epl);
-  run_together({epl}, seed, setup, kernel, sink_batch, 80);
+  run_together({epl}, seed, setup, kernel, sink_batch, 80, nullptr, rebuild_chunk);
 }
 
 TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
@@ -273,7 +282,47 @@ TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
   for (ScanKernel kernel : {ScanKernel::best, ScanKernel::portable}) {
     run_together(epls, base + 7000, kSmall, kernel, 3);
     run_together(epls, base + 7100, kLarge, kernel, StageConfig{}.sink_batch);
-    run_together(epls, base + 7200, kSparse, kernel, 5);
+    run_together(epls, base + 7200, kSparse, kernel, 5, 60, nullptr, 2);
+  }
+}
+
+// The indexes rebuilt in steps while the arrivals are matched (StageConfig::rebuild_chunk) emit the same
+// matches in the same order as indexes rebuilt whole before the tick's first arrival: on a zone of 2,197
+// index blocks (the differential zones have at most 180, fewer than the default step of 256), for steps
+// of 1, 7 and 256 blocks against 0, the paper's three queries, a box 19 cells wide (rows of 4 blocks) and a
+// unique window on one stage, on every kernel.
+TEST(CepDifferential, IndexesRebuiltInStepsWhileMatchingEmitWhatWholeRebuildsEmit) {
+  const auto base = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(base));
+  std::vector<std::string> epls;
+  for (int listing = 1; listing <= 3; ++listing) epls.emplace_back(paper_query_text(listing));
+  epls.emplace_back(kQueries[8]);  // the box 19 cells wide
+  epls.emplace_back(kQueries[1]);  // a unique window
+  using Emitted = std::tuple<Tick, std::size_t, Key, Key>;  // tick, query, the match
+  for (ScanKernel kernel : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
+    if (!scan_kernel_supported(kernel)) continue;
+    SCOPED_TRACE(std::string(to_string(kernel)) + " scan kernel");
+    std::vector<std::vector<Emitted>> emitted;
+    for (const std::size_t chunk : std::initializer_list<std::size_t>{0, 1, 7, 256}) {
+      std::mt19937_64 rng(base + 9700);
+      World w = make_world(kWide, rng);
+      StageConfig config{w.zone, 50, 1u << 16};
+      config.scan = kernel;
+      config.rebuild_chunk = chunk;
+      CepStage stage(config);
+      std::vector<Emitted>& out = emitted.emplace_back();
+      for (std::size_t q = 0; q < epls.size(); ++q) {
+        stage.add_query(parse_epl(epls[q]), [&out, q](const MatchBatch& b) {
+          for (const Match& m : b.matches()) out.emplace_back(b.tick(), q, key_of(*m.a), m.b ? key_of(*m.b) : Key{});
+        });
+      }
+      for (Tick t = 0; t < 24; ++t) stage.process_tick(t, random_tick(w, t, rng));
+      ASSERT_GT(out.size(), 10000u) << "too few matches to compare: the test would prove nothing";
+      if (emitted.size() > 1) {
+        ASSERT_EQ(out.size(), emitted[0].size()) << "rebuild_chunk " << chunk;
+        EXPECT_TRUE(out == emitted[0]) << "rebuild_chunk " << chunk << ": other matches, or the same in another order";
+      }
+    }
   }
 }
 
@@ -378,8 +427,9 @@ TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
   for (std::size_t i = 0; i < queries.size(); ++i) {
     for (std::uint64_t run = 0; run < 2; ++run) {
       for (ScanKernel kernel : kernels) {
-        // The second small run hands matches over 3 at a time (many calls per tick), the others in one call.
-        run_differential(queries[i], base + 1000 * i + run, kSmall, kernel, run == 0 ? StageConfig{}.sink_batch : 3);
+        // The second small run hands matches over 3 at a time (many calls per tick), the others in one call;
+        // it rebuilds the indexes whole before matching, the others in steps of one block.
+        run_differential(queries[i], base + 1000 * i + run, kSmall, kernel, run == 0 ? StageConfig{}.sink_batch : 3, run == 0 ? 1 : 0);
         if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, kernel, StageConfig{}.sink_batch);
         if (run == 0) run_differential(queries[i], base + 1000 * i + 200, kSparse, kernel, StageConfig{}.sink_batch);
       }

@@ -341,6 +341,7 @@ TEST(CepStage, AfterASinkThrowsMidTickTheNextTickRunsNormally) {
   auto run = [](bool throw_once) {
     StageConfig config{Zone{12, 12, 12}, 50, 4096};
     config.sink_batch = 4;
+    config.rebuild_chunk = 1;  // the sink throws while the index is still being rebuilt in steps
     CepStage stage(config);
     bool armed = throw_once;
     std::vector<std::pair<NameId, NameId>> got;
@@ -354,9 +355,11 @@ TEST(CepStage, AfterASinkThrowsMidTickTheNextTickRunsNormally) {
     });
     for (Tick t = 0; t < 3; ++t) {
       std::vector<Event> events;
-      for (NameId d = 0; d < 8; ++d) {
+      // Two groups of 8 close drones, 7 cells apart along z: the far group's blocks are beyond what the
+      // index rebuild has reached when the sink throws on the near group's first matches.
+      for (NameId d = 0; d < 16; ++d) {
         events.push_back(Event::of(DroneLocEvent{d, static_cast<std::int32_t>(3 + t + d % 2), 3 + static_cast<std::int32_t>(d / 2 % 2),
-                                                 3 + static_cast<std::int32_t>(d / 4), 50 * t},
+                                                 3 + static_cast<std::int32_t>(d / 4 % 2 + 7 * (d / 8)), 50 * t},
                                    t));
       }
       if (throw_once && t == 1) {

@@ -376,11 +376,34 @@ class WindowStore {
   }
 
   // After this tick's inserts: merges them (in block order, as the arrivals are sorted) into the index,
-  // dropping what expired or was replaced in an earlier tick.
+  // dropping what expired or was replaced in an earlier tick, in one go (begin_rebuild, rebuild_upto,
+  // finish_rebuild below, for a caller that does not match while the index is rebuilt).
   // vector: the AVX-512 survivor copy (time windows; the CPU has it).
   // A guest's index is its host's: the host rebuilds it for both (after both took this tick's inserts).
   void rebuild_index([[maybe_unused]] bool vector = false) {
-    if (!spatial() || host_) return;
+    if (begin_rebuild(vector)) finish_rebuild();
+  }
+
+  // THE REBUILD IN STEPS, so that the stage can match while it rebuilds (CepStage::Impl::run_tick): each
+  // block's new entries are written just before the first arrival whose rows reach it is matched, and the
+  // rows that arrival reads are then in the core's cache, not in memory (the merge of the whole index
+  // before any match wrote a window's worth of entries between a block's write and its first read).
+  //
+  // begin_rebuild(vector): does whatever needs no merge (a rebuild from the rings; nothing to do for an
+  // unchanged window) and returns false, or makes room for the merge and returns true; the index read
+  // from then on (entries(), block_start()) is the new one, exact for blocks [0, rebuilt_upto()) only.
+  // rebuild_upto(u): merges blocks [rebuilt_upto(), u). finish_rebuild(): merges the rest (the index is
+  // then whole again: the INVARIANT above); a no-op when no merge is pending.
+  //
+  // INVARIANT while a merge is pending, with u = rebuilt_upto(): block_start_[b] for b < u is block b's
+  // start in the new index, and block_start_[u] still holds the old index's end of block u - 1 (the merge
+  // of block b reads it before it writes block b's start) unless u is the whole grid, whose end is written
+  // with its last block; so block b's entries [block_start_[b], block_start_[b + 1]) are the new ones for
+  // b + 1 < u, and for every block once u = blocks. A probe may read block_start_[j] for j < u (or any j once
+  // u = blocks). Entries past the written ones are stale but readable (the vector loads that run past a
+  // row's end ignore those lanes).
+  bool begin_rebuild([[maybe_unused]] bool vector) {
+    if (!spatial() || host_) return false;
     // The index's names narrow while every name its windows ever held is below 2^17 (IndexColumns); once
     // one is not, wide from then on (the switch rewrites the index from the rings).
     const bool narrow = names_seen_ <= IndexColumns::kNarrowNames && (!guest_ || guest_->names_seen_ <= IndexColumns::kNarrowNames);
@@ -391,25 +414,58 @@ class WindowStore {
     }
     if (rebuild_from_ring_pending_) {
       rebuild_from_ring();
-      return;
+      return false;
     }
     // Nothing arrived, expired or was replaced since the last rebuild (a static obstacles' window, most
     // ticks): the index is already exact.
     const bool guest_same = !guest_ || (guest_->head_ == guest_->tick_first_ && guest_->tail_ == guest_->indexed_tail_);
-    if (head_ == tick_first_ && tail_ == indexed_tail_ && !unique() && guest_same) return;
+    if (head_ == tick_first_ && tail_ == indexed_tail_ && !unique() && guest_same) return false;
     indexed_tail_ = tail_;
     if (guest_) guest_->indexed_tail_ = guest_->tail_;
-    const std::uint64_t blocks = grid_.blocks();
-    next_.resize(entries_.size() + (head_ - tick_first_) + (guest_ ? guest_->head_ - guest_->tick_first_ : 0));
-    const std::size_t out = entries_.narrow() ? merge<true>(vector) : merge<false>(vector);
-    if (out > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
+    // The merge writes at most the old entries and the arrivals (checked here, before any match, so that
+    // the limit never stops a tick half-matched).
+    const std::size_t bound = entries_.size() + (head_ - tick_first_) + (guest_ ? guest_->head_ - guest_->tick_first_ : 0);
+    if (bound > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
         head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()) ||
         (guest_ && guest_->head_ - guest_->tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))) {
       throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
     }
-    block_start_[blocks] = static_cast<std::uint32_t>(out);
-    next_.resize(out);
-    entries_.swap(next_);
+    next_.resize(bound);
+    entries_.swap(next_);  // entries_: the new index, written by the merge; next_: the old one, read by it
+    const std::uint64_t blocks = grid_.blocks();
+    merge_ = Merge{};
+    merge_.pending = true;
+#if SWARMGRID_CEP_X86_SIMD
+    merge_.vector = vector;
+#endif
+    merge_.tails[0] = static_cast<std::uint32_t>(tail_);
+    merge_.spans[0] = static_cast<std::uint32_t>(head_ - tail_);
+    if (guest_) {
+      merge_.tails[1] = static_cast<std::uint32_t>(guest_->tail_);
+      merge_.spans[1] = static_cast<std::uint32_t>(guest_->head_ - guest_->tail_);
+    }
+    merge_.mine = Fresh::of(this, blocks);
+    merge_.theirs = Fresh::of(guest_ ? guest_ : this, blocks);
+    return true;
+  }
+  std::uint64_t rebuilt_upto() const noexcept { return merge_.pending ? merge_.b : grid_.blocks(); }
+  void rebuild_upto(std::uint64_t u) {
+    if (!merge_.pending) return;
+    u = std::min(u, grid_.blocks());
+    if (u <= merge_.b) return;
+    if (entries_.narrow()) {
+      merge<true>(u);
+    } else {
+      merge<false>(u);
+    }
+  }
+  void finish_rebuild() {
+    if (!merge_.pending) return;
+    const std::uint64_t blocks = grid_.blocks();
+    rebuild_upto(blocks);
+    assert(merge_.mine.seq == head_ && (!guest_ || merge_.theirs.seq == guest_->head_));
+    entries_.resize(merge_.out);
+    merge_.pending = false;
   }
 
   // The full seq of an index entry (its low 32 bits): the one in [tail - 2^31, tail + 2^31) with them.
@@ -418,92 +474,100 @@ class WindowStore {
   }
 
  private:
-  // The rebuild's merge (rebuild_index): block by block, the block's entries still in their window, then
-  // its arrivals of this tick (then, with kShared, the guest's); returns the entries written to next_ and
-  // sets block_start_. Within a block, each tag's entries stay in seq order. kVector: the survivors of time
-  // windows copied 16 at a time (keep_live_avx512), inlined here so that a block costs no call
-  // (merge_avx512 and merge_shared_avx512 compile this loop for AVX-512).
+  // The next of this tick's arrivals of a window and its block (they come in block order), `blocks` after the last.
+  struct Fresh {
+    const WindowStore* w = nullptr;
+    std::uint64_t seq = 0, block = 0;
+    static Fresh of(const WindowStore* w, std::uint64_t blocks) noexcept {
+      return Fresh{w, w->tick_first_, w->tick_first_ < w->head_ ? w->block_of(w->event(w->tick_first_)) : blocks};
+    }
+    void advance(std::uint64_t blocks) noexcept { block = ++seq < w->head_ ? w->block_of(w->event(seq)) : blocks; }
+  };
+  // A pending merge (begin_rebuild): the next block, where it reads (next_) and writes (entries_), the next
+  // arrivals of each window, and per tag the window's tail and span (low 32 bits; < 2^31, begin_rebuild checks).
+  struct Merge {
+    bool pending = false, vector = false;
+    std::uint64_t b = 0;
+    std::size_t in = 0, out = 0;
+    Fresh mine, theirs;
+    std::uint32_t tails[2] = {0, 0}, spans[2] = {0, 0};
+  };
+
+  // The rebuild's merge (begin_rebuild): block by block from merge_.b to u, the block's entries still in
+  // their window, then its arrivals of this tick (then, with kShared, the guest's), read from next_ (the
+  // old index) and written to entries_; sets block_start_. Within a block, each tag's entries stay in seq
+  // order. kVector: the survivors of time windows copied 16 at a time (keep_live_avx512), inlined here so
+  // that a block costs no call (merge_avx512 and merge_shared_avx512 compile this loop for AVX-512).
   template <bool kVector, bool kShared, bool kNarrow>
-  [[gnu::always_inline]] inline std::size_t merge_blocks() {
+  [[gnu::always_inline]] inline void merge_blocks(std::uint64_t u) {
     using Name = NameColumnT<kNarrow>;
     const std::uint64_t blocks = grid_.blocks();
-    const std::uint32_t* const in_seq = entries_.seq();
+    const std::uint32_t* const in_seq = next_.seq();
     const Name* in_name;
     Name* out_name;
     if constexpr (kNarrow) {
-      in_name = entries_.low();
-      out_name = next_.low();
+      in_name = next_.low();
+      out_name = entries_.low();
     } else {
-      in_name = entries_.name();
-      out_name = next_.name();
+      in_name = next_.name();
+      out_name = entries_.name();
     }
-    const std::uint8_t* const in_cell = entries_.cell();
-    std::uint32_t* const out_seq = next_.seq();
-    std::uint8_t* const out_cell = next_.cell();
+    const std::uint8_t* const in_cell = next_.cell();
+    std::uint32_t* const out_seq = entries_.seq();
+    std::uint8_t* const out_cell = entries_.cell();
     std::uint32_t* const starts = block_start_.data();
-    std::size_t in = 0, out = 0;
-    // Per tag: the window's tail and span (low 32 bits; < 2^31, rebuild_index checks).
-    std::uint32_t tails[2] = {static_cast<std::uint32_t>(tail_), 0}, spans[2] = {static_cast<std::uint32_t>(head_ - tail_), 0};
-    if constexpr (kShared) {
-      tails[1] = static_cast<std::uint32_t>(guest_->tail_);
-      spans[1] = static_cast<std::uint32_t>(guest_->head_ - guest_->tail_);
-    }
+    Merge m = merge_;
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
-    // The next of this tick's arrivals of a window and its block (they come in block order), `blocks` after the last.
-    struct Fresh {
-      const WindowStore* w;
-      std::uint64_t seq, block;
-      void advance(std::uint64_t blocks) noexcept { block = ++seq < w->head_ ? w->block_of(w->event(seq)) : blocks; }
-    };
-    auto fresh_of = [&](const WindowStore* w) {
-      return Fresh{w, w->tick_first_, w->tick_first_ < w->head_ ? w->block_of(w->event(w->tick_first_)) : blocks};
-    };
-    Fresh mine = fresh_of(this), theirs = fresh_of(kShared ? guest_ : this);
-    for (std::uint64_t b = 0; b < blocks; ++b) {
+    for (std::uint64_t b = m.b; b < u; ++b) {
       const std::size_t end = starts[b + 1];
-      starts[b] = static_cast<std::uint32_t>(out);
+      starts[b] = static_cast<std::uint32_t>(m.out);
 #if SWARMGRID_CEP_X86_SIMD
       if constexpr (kVector) {
-        out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
-        in = end;
+        m.out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, m.in, end, out_seq, out_name, out_cell, m.out, m.tails, m.spans);
+        m.in = end;
       }
 #endif
       // Survivors, without a data-dependent branch: every entry is copied and the cursor advances if it is
       // still in its window (time: seq >= tail; unique: not replaced before this tick).
-      for (; in != end; ++in) {
-        out_seq[out] = in_seq[in];
-        out_name[out] = in_name[in];
-        out_cell[out] = in_cell[in];
+      for (; m.in != end; ++m.in) {
+        out_seq[m.out] = in_seq[m.in];
+        out_name[m.out] = in_name[m.in];
+        out_cell[m.out] = in_cell[m.in];
         // seq >= tail, in 32 bits: an expired entry is at most one window below the tail, so its
         // difference wraps to >= 2^31 > span.
-        const unsigned tag = kShared ? (in_cell[in] >> 6) & 1u : 0u;
-        bool keep = static_cast<std::uint32_t>(in_seq[in] - tails[tag]) < spans[tag];
-        if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[in]) & mask_] >= first;
-        out += keep ? 1 : 0;
+        const unsigned tag = kShared ? (in_cell[m.in] >> 6) & 1u : 0u;
+        bool keep = static_cast<std::uint32_t>(in_seq[m.in] - m.tails[tag]) < m.spans[tag];
+        if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[m.in]) & mask_] >= first;
+        m.out += keep ? 1 : 0;
       }
-      for (; mine.block == b; mine.advance(blocks)) next_.set(out++, entry_of(mine.seq));
+      for (; m.mine.block == b; m.mine.advance(blocks)) entries_.set(m.out++, entry_of(m.mine.seq));
       if constexpr (kShared) {
-        for (; theirs.block == b; theirs.advance(blocks)) next_.set(out++, guest_->entry_of(theirs.seq));
+        for (; m.theirs.block == b; m.theirs.advance(blocks)) entries_.set(m.out++, guest_->entry_of(m.theirs.seq));
       }
     }
-    assert(mine.seq == head_ && (!kShared || theirs.seq == guest_->head_));
-    return out;
+    m.b = u;
+    if (u == blocks) starts[blocks] = static_cast<std::uint32_t>(m.out);  // the last block's end
+    merge_ = m;
   }
 #if SWARMGRID_CEP_X86_SIMD
   template <bool kNarrow>
-  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_avx512() { return merge_blocks<true, false, kNarrow>(); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_avx512(std::uint64_t u) { merge_blocks<true, false, kNarrow>(u); }
   template <bool kNarrow>
-  __attribute__((target(SWARMGRID_AVX512), flatten)) std::size_t merge_shared_avx512() { return merge_blocks<true, true, kNarrow>(); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_shared_avx512(std::uint64_t u) { merge_blocks<true, true, kNarrow>(u); }
 #endif
 
   template <bool kNarrow>
-  std::size_t merge([[maybe_unused]] bool vector) {
+  void merge(std::uint64_t u) {
 #if SWARMGRID_CEP_X86_SIMD
-    if (vector && guest_) return merge_shared_avx512<kNarrow>();
-    if (vector && !unique()) return merge_avx512<kNarrow>();
+    if (merge_.vector && guest_) return merge_shared_avx512<kNarrow>(u);
+    if (merge_.vector && !unique()) return merge_avx512<kNarrow>(u);
 #endif
-    return guest_ ? merge_blocks<false, true, kNarrow>() : merge_blocks<false, false, kNarrow>();
+    if (guest_) {
+      merge_blocks<false, true, kNarrow>(u);
+    } else {
+      merge_blocks<false, false, kNarrow>(u);
+    }
   }
 
   // An event's index entry (its cell byte carries this window's tag).
@@ -597,7 +661,8 @@ class WindowStore {
   std::uint64_t tick_first_ = 0;
   std::size_t live_ = 0;
   BigVector<std::uint32_t> block_start_;        // spatial only: blocks + 1 offsets into entries_
-  IndexColumns entries_, next_;                 // spatial only: the index, and the rebuild's target
+  IndexColumns entries_, next_;                 // spatial only: the index, and the previous one (the merge reads it)
+  Merge merge_;                                 // spatial only: the rebuild in steps (begin_rebuild)
   bool rebuild_from_ring_pending_ = false;
   std::uint64_t indexed_tail_ = 0;              // spatial only: the tail when the index was last rebuilt
   WindowStore* guest_ = nullptr;                // share_index: the window whose entries this index also holds
@@ -1680,6 +1745,18 @@ struct CepStage::Impl {
   BigVector<BlockKey> block_keys;  // order()'s counting sort
   BigVector<std::uint32_t> key_counts;
   BigVector<Event> ordered;  // the admitted events in processing order, contiguous
+  // The indexes being rebuilt in steps this tick (run_tick), and the farthest block start any probe reads
+  // relative to its arrival's block (a row's block offset + its length; Impl::compile).
+  std::vector<WindowStore*> rebuilding;
+  std::uint64_t lead = 1;
+  // Finishes the rebuilds on every way out of the tick (a sink that throws included), so that the indexes
+  // start the next tick whole.
+  struct FinishRebuilds {
+    std::vector<WindowStore*>& stores;
+    ~FinishRebuilds() {
+      for (WindowStore* s : stores) s->finish_rebuild();
+    }
+  };
   std::vector<Tick> last_seen[kStreamTypes];  // tick + 1 at which each name was last admitted
   std::optional<Tick> last_tick;
 
@@ -1957,6 +2034,8 @@ struct CepStage::Impl {
         o.short_rows = std::all_of(o.probes.begin(), o.probes.end(), [](const RowProbe& row) { return row.len <= 2; });
         for (RowProbe& row : o.probes) {
           for (int m = 1; m < kRowBlocks; ++m) row.upto[m - 1] = static_cast<std::uint8_t>(std::min(m, row.len));
+          // run_tick's rebuild in steps: the farthest block start a row reads, relative to the arrival's block.
+          lead = static_cast<std::uint64_t>(std::max<std::int64_t>(static_cast<std::int64_t>(lead), row.delta + row.len));
           const std::int32_t first_block[3] = {row.dbx, row.dby, row.dbz};
           const std::int32_t last_block[3] = {row.dbx + row.len - 1, row.dby, row.dbz};
           for (int a = 0; a < 3; ++a) {
@@ -2023,21 +2102,53 @@ struct CepStage::Impl {
       for (std::size_t store : stores_by_stream[static_cast<std::size_t>(e.type)]) stores[store]->insert(e);
     }
     watch.lap(phases.insert_ns);
-    for (auto& store : stores) store->rebuild_index(kernel == ScanKernel::avx512);
+    // THE INDEXES ARE REBUILT WHILE THE ARRIVALS ARE MATCHED (WindowStore::begin_rebuild), in steps of
+    // StageConfig::rebuild_chunk blocks: before an arrival at block b is matched, every index is merged
+    // for blocks [0, u) with u > b + lead (lead: the farthest block start any probe reads, relative to the
+    // arrival's block), so the block starts and the rows of its probes are the new index's; a step merges
+    // up to b + lead + rebuild_chunk. Arrivals come in block order (order()), so u only grows. A block's
+    // entries are then read a little after the merge wrote them, while they are still in the core's cache
+    // (a merge of the whole index first had written a window's worth of entries between a block's write and
+    // its first read). rebuild_chunk = 0: each index merged whole before any arrival is matched. The cell
+    // filters (cover.update) read the rings, not the indexes.
+    rebuilding.clear();
+    for (auto& store : stores) {
+      if (store->begin_rebuild(kernel == ScanKernel::avx512)) rebuilding.push_back(store.get());
+    }
+    if (config.rebuild_chunk == 0) {
+      for (WindowStore* store : rebuilding) store->finish_rebuild();
+      rebuilding.clear();
+    }
+    FinishRebuilds finish{rebuilding};  // whatever happens below, the indexes end the tick whole
     for (auto& q : queries) {
       if (q->plan.kind != PlanKind::spatial) continue;
       for (auto& list : q->by_stream) {
         for (Orientation& o : list) o.cover.update(*stores[o.other_store], grid, o.back);
       }
     }
+    const std::uint64_t blocks = grid.blocks();
+    std::uint64_t upto = 0;  // every rebuilding index is merged for blocks [0, upto)
+    auto rebuild_upto = [&](std::uint64_t u) {
+      for (WindowStore* store : rebuilding) store->rebuild_upto(u);
+      upto = u;
+    };
+    if (rebuilding.empty()) upto = blocks;
     watch.lap(phases.index_ns);
     const std::size_t arrivals = ordered.size();
     std::size_t arrived[kStreamTypes] = {0, 0, 0};  // per stream: the arrival's place in its stream's order
     for (std::size_t i = 0; i < arrivals; ++i) {
       const Event& e = ordered[i];
-      arrive(e, arrived[static_cast<std::size_t>(e.type)]++);
+      const BlockPos pos = grid.position(e);
+      if (pos.block + lead >= upto && upto < blocks) [[unlikely]] {
+        watch.lap(phases.match_ns);
+        rebuild_upto(std::min(blocks, pos.block + lead + config.rebuild_chunk));
+        watch.lap(phases.index_ns);
+      }
+      arrive(e, pos, arrived[static_cast<std::size_t>(e.type)]++);
     }
     watch.lap(phases.match_ns);
+    for (WindowStore* store : rebuilding) store->finish_rebuild();
+    watch.lap(phases.index_ns);
     phases.match_ns -= sink_in_match_ns;
     phases.sink_ns += sink_in_match_ns;
     for (auto& q : queries) deliver(*q, true);
@@ -2187,11 +2298,10 @@ struct CepStage::Impl {
     return stream_order(s.stream()) < stream_order(mine) ? s.head() : s.tick_first();
   }
 
-  void arrive(const Event& e, std::size_t k) {
+  // e: read in order from `ordered`, not from its copy in a ring (written a whole tick's inserts ago, and
+  // only its address is needed below); pos: its place in the grid.
+  void arrive(const Event& e, const BlockPos& pos, std::size_t k) {
     const auto s = static_cast<std::size_t>(e.type);
-    // From e, read in order from `ordered`, not from its copy in a ring (written a whole tick's inserts ago,
-    // and only its address is needed below).
-    const BlockPos pos = grid.position(e);
     // A scan task's arguments for this arrival.
     auto args_of = [&](const Task& t, bool interior) {
       const Orientation& o = *t.o;

@@ -122,6 +122,12 @@ struct StageConfig {
   // whole arrivals, so at most sink_batch - 1 plus one arrival's matches); 0: one call per tick, with all
   // of them. 8,192 matches are 128 KB, which stay in the core's cache between the probes and the sink.
   std::size_t sink_batch = 8192;
+  // The spatial indexes are rebuilt (each tick's merge of a window's survivors and arrivals) while the
+  // arrivals are matched, in steps of this many index blocks (of 4x4x4 cells), each just ahead of the
+  // blocks the next arrivals' probes read, so that those read entries the merge has just written, still in
+  // the core's cache; 0: each index rebuilt whole before the tick's first arrival is matched. The matches
+  // are the same either way. 256 blocks is about 6,000 entries at the paper's density.
+  std::size_t rebuild_chunk = 256;
 };
 
 struct StageCounters {
@@ -138,13 +144,14 @@ struct StageCounters {
 };
 
 // Where the stage's time goes: nanoseconds spent in each step of process_tick, summed over the ticks run
-// (steady_clock, read 7 times a tick: negligible beside a tick's work). For profiling scaling runs.
+// (steady_clock, read 7 times a tick and twice per step of the index rebuild, StageConfig::rebuild_chunk:
+// negligible beside a tick's work). For profiling scaling runs.
 struct StagePhaseTimes {
   double drain_ns = 0;    // the queue's bulk dequeue (process_tick(t) only)
   double admit_ns = 0;    // admission rules and counters
   double order_ns = 0;    // the processing order
   double insert_ns = 0;   // expiry, room, every arrival into its windows' rings
-  double index_ns = 0;    // the spatial windows' index rebuilds
+  double index_ns = 0;    // the spatial windows' index rebuilds (also their steps between the arrivals' probes)
   double match_ns = 0;    // the probes and the matches written (general and spatial), the sinks' calls aside
   double sink_ns = 0;     // the sinks' calls (those made while matching, for full batches, included)
 };
