@@ -16,6 +16,9 @@
 //   Stage/PaperQueriesWholeTickSink/N   the same with StageConfig::sink_batch = 0: each query's matches of a
 //                          tick handed over in one call at its end (the buffer grows with the tick) instead of
 //                          in calls of 8,192 (the default), for the comparison in the same run
+//   Stage/PaperQueriesWholeRebuild/N   the same with StageConfig::rebuild_chunk = 0: each window's index
+//                          rebuilt whole before the tick's first arrival is matched, instead of in steps of
+//                          256 blocks between the probes (the default), for the comparison in the same run
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
 //                          ticks of history; a measured tick carries 200 drones' reports (its cost per
@@ -102,8 +105,9 @@ class Swarm {
 constexpr Tick kWarmTicks = 20;
 
 // sink_batch: StageConfig::sink_batch (0: the tick's matches in one call per query).
+// rebuild_chunk: StageConfig::rebuild_chunk (0: each index rebuilt whole before the tick's matching).
 void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = ScanKernel::best,
-               std::size_t sink_batch = StageConfig{}.sink_batch) {
+               std::size_t sink_batch = StageConfig{}.sink_batch, std::size_t rebuild_chunk = StageConfig{}.rebuild_chunk) {
   if (!scan_kernel_supported(kernel)) {
     state.SkipWithError(("this CPU cannot run the " + std::string(to_string(kernel)) + " scan kernel").c_str());
     return;
@@ -113,6 +117,7 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
   StageConfig config{swarm.zone(), 50, 1u << 23};
   config.scan = kernel;
   config.sink_batch = sink_batch;
+  config.rebuild_chunk = rebuild_chunk;
   CepStage stage(config);
   state.SetLabel(std::string(to_string(stage.scan_kernel())));
   std::uint64_t matches = 0;
@@ -156,6 +161,9 @@ void BM_StageListing1(benchmark::State& state) { run_stage(state, false); }
 void BM_StagePaperQueriesAvx2(benchmark::State& state) { run_stage(state, true, ScanKernel::avx2); }
 void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, true, ScanKernel::portable); }
 void BM_StagePaperQueriesWholeTick(benchmark::State& state) { run_stage(state, true, ScanKernel::best, 0); }
+void BM_StagePaperQueriesWholeRebuild(benchmark::State& state) {
+  run_stage(state, true, ScanKernel::best, StageConfig{}.sink_batch, 0);
+}
 
 void BM_ReferenceListing1(benchmark::State& state) {
   const std::int64_t n = state.range(0);
@@ -213,6 +221,7 @@ BENCHMARK(BM_StagePaperQueries)->Name("Stage/PaperQueries")->RangeMultiplier(10)
 BENCHMARK(BM_StagePaperQueriesAvx2)->Name("Stage/PaperQueriesAvx2Scan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesPortable)->Name("Stage/PaperQueriesPortableScan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesWholeTick)->Name("Stage/PaperQueriesWholeTickSink")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePaperQueriesWholeRebuild)->Name("Stage/PaperQueriesWholeRebuild")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ingest)->Name("Ingest")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);

@@ -60,6 +60,12 @@ def main(path):
         if batched and whole:
             print(f"\nStage/PaperQueries at {n:,}: sink batches of 8,192 {batched / 1e6:.2f} M/s; one sink call per tick"
                   f" {whole / 1e6:.2f} M/s (batches {batched / whole:.2f}x)")
+    # The indexes rebuilt in steps between the probes (StageConfig::rebuild_chunk, the default) against whole first.
+    for n in sizes:
+        steps, whole = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesWholeRebuild", n))
+        if steps and whole:
+            print(f"\nStage/PaperQueries at {n:,}: indexes rebuilt in steps of 256 blocks while matching {steps / 1e6:.2f} M/s;"
+                  f" rebuilt whole first {whole / 1e6:.2f} M/s (steps {steps / whole:.2f}x)")
     # Flatness: the most expensive size's cost per event over the cheapest's, across all sizes.
     for case in ("Stage/PaperQueries", "Stage/Listing1"):
         rates = {n: rate[(case, n)] for n in sizes if (case, n) in rate}
