@@ -70,7 +70,8 @@ constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();
 //
 // The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by one
 // sequential merge: each block's surviving entries, then its new ones (the arrivals are sorted by block,
-// so they come in block order). That costs a copy of the window per tick (7 or 9 bytes per live event), and it
+// so they come in block order). The merge runs in steps between the arrivals' probes, each a little ahead
+// of the blocks they read (WindowStore::begin_rebuild, CepStage::Impl::run_tick). That costs a copy of the window per tick (7 or 9 bytes per live event), and it
 // buys what a per-block growable bucket did not: the window in one array, neighbouring blocks next to each
 // other, no header to chase, and probes in block order that stream through it.
 //
@@ -82,7 +83,8 @@ constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();
 // visible iff seq < horizon <= replaced_by.
 //
 // INVARIANT (after rebuild, during a tick): the index holds exactly the live events of the window plus
-// those a unique window replaced during this tick, in (block, seq) order.
+// those a unique window replaced during this tick, in (block, seq) order; while the merge is in steps, so
+// do the blocks it has reached, which are every block a probe of the tick's next arrival reads.
 constexpr std::int32_t kBlockSide = 4;
 constexpr std::int32_t kBlockShift = 2;
 
