@@ -518,39 +518,47 @@ class WindowStore {
     std::uint32_t* const out_seq = entries_.seq();
     std::uint8_t* const out_cell = entries_.cell();
     std::uint32_t* const starts = block_start_.data();
-    Merge m = merge_;
+    // The merge's state in locals (registers) for the loop, written back after it. Not as one copy of
+    // merge_: GCC copies such a struct with 64-byte aligned vector stores to a stack slot it aligns
+    // itself, which AddressSanitizer's fake stack (detect_stack_use_after_return) does not align.
+    std::size_t in = merge_.in, out = merge_.out;
+    Fresh mine = merge_.mine, theirs = merge_.theirs;
+    const std::uint32_t tails[2] = {merge_.tails[0], merge_.tails[1]}, spans[2] = {merge_.spans[0], merge_.spans[1]};
     const std::uint64_t first = tick_first_;
     const bool unique_window = unique();
-    for (std::uint64_t b = m.b; b < u; ++b) {
+    for (std::uint64_t b = merge_.b; b < u; ++b) {
       const std::size_t end = starts[b + 1];
-      starts[b] = static_cast<std::uint32_t>(m.out);
+      starts[b] = static_cast<std::uint32_t>(out);
 #if SWARMGRID_CEP_X86_SIMD
       if constexpr (kVector) {
-        m.out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, m.in, end, out_seq, out_name, out_cell, m.out, m.tails, m.spans);
-        m.in = end;
+        out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
+        in = end;
       }
 #endif
       // Survivors, without a data-dependent branch: every entry is copied and the cursor advances if it is
       // still in its window (time: seq >= tail; unique: not replaced before this tick).
-      for (; m.in != end; ++m.in) {
-        out_seq[m.out] = in_seq[m.in];
-        out_name[m.out] = in_name[m.in];
-        out_cell[m.out] = in_cell[m.in];
+      for (; in != end; ++in) {
+        out_seq[out] = in_seq[in];
+        out_name[out] = in_name[in];
+        out_cell[out] = in_cell[in];
         // seq >= tail, in 32 bits: an expired entry is at most one window below the tail, so its
         // difference wraps to >= 2^31 > span.
-        const unsigned tag = kShared ? (in_cell[m.in] >> 6) & 1u : 0u;
-        bool keep = static_cast<std::uint32_t>(in_seq[m.in] - m.tails[tag]) < m.spans[tag];
-        if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[m.in]) & mask_] >= first;
-        m.out += keep ? 1 : 0;
+        const unsigned tag = kShared ? (in_cell[in] >> 6) & 1u : 0u;
+        bool keep = static_cast<std::uint32_t>(in_seq[in] - tails[tag]) < spans[tag];
+        if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[in]) & mask_] >= first;
+        out += keep ? 1 : 0;
       }
-      for (; m.mine.block == b; m.mine.advance(blocks)) entries_.set(m.out++, entry_of(m.mine.seq));
+      for (; mine.block == b; mine.advance(blocks)) entries_.set(out++, entry_of(mine.seq));
       if constexpr (kShared) {
-        for (; m.theirs.block == b; m.theirs.advance(blocks)) entries_.set(m.out++, guest_->entry_of(m.theirs.seq));
+        for (; theirs.block == b; theirs.advance(blocks)) entries_.set(out++, guest_->entry_of(theirs.seq));
       }
     }
-    m.b = u;
-    if (u == blocks) starts[blocks] = static_cast<std::uint32_t>(m.out);  // the last block's end
-    merge_ = m;
+    merge_.b = u;
+    merge_.in = in;
+    merge_.out = out;
+    merge_.mine = mine;
+    merge_.theirs = theirs;
+    if (u == blocks) starts[blocks] = static_cast<std::uint32_t>(out);  // the last block's end
   }
 #if SWARMGRID_CEP_X86_SIMD
   template <bool kNarrow>
