@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <random>
 #include <ranges>
 #include <stdexcept>
 #include <tuple>
@@ -333,6 +334,64 @@ TEST(CepStage, SinkBatchesCarryWholeArrivalsAndTogetherTheTicksMatches) {
   }
   EXPECT_GT(mid_tick_calls, 5u);
   for (Tick t = 0; t < 6; ++t) EXPECT_EQ(gathered[static_cast<std::size_t>(t)], whole[t].pairs) << "tick " << t;
+}
+
+// THE PROCESSING ORDER (stage.hpp): within one stream, the 4x4x4 block of the zone (x fastest, from the
+// zone's corner), then the cell in the block, then the name, whatever order the events came in. Seen
+// through one-stream queries, whose sinks get one match per arrival, in processing order. On every way the
+// stage orders a tick: a small grid (one counting sort by block), a grid of 280,908 blocks with 30,000
+// events (by plane of blocks first, then by block within each plane: the counts per block of the whole
+// grid would not stay in the core's cache) and the same grid with 3,000 (a comparison sort).
+TEST(CepStage, EachStreamsArrivalsAreProcessedInBlockCellAndNameOrderOnEveryGrid) {
+  struct Case {
+    Zone zone;
+    int drones;
+  };
+  for (const Case& c : {Case{{20, 20, 20, -3, 2, 0}, 500}, Case{{400, 400, 100, 5, 0, -7}, 20000}, Case{{400, 400, 100, 5, 0, -7}, 2000}}) {
+    SCOPED_TRACE(std::to_string(c.zone.x) + "x" + std::to_string(c.zone.y) + "x" + std::to_string(c.zone.z) + " cells, " +
+                 std::to_string(c.drones) + " drones");
+    const Zone& z = c.zone;
+    std::mt19937_64 rng(11);
+    auto coord = [&](std::int32_t low, std::int32_t side) { return low + static_cast<std::int32_t>(rng() % static_cast<unsigned>(side)); };
+    std::vector<Event> events;
+    for (int d = 0; d < c.drones; ++d) {
+      events.push_back(Event::of(DroneLocEvent{static_cast<NameId>(d), coord(z.x0, z.x), coord(z.y0, z.y), coord(z.z0, z.z), 0}, 0));
+    }
+    for (int b = 0; b < c.drones / 2; ++b) {
+      events.push_back(Event::of(MObsEvent{static_cast<NameId>(b), coord(z.x0, z.x), coord(z.y0, z.y), coord(z.z0, z.z), 0}, 0));
+    }
+    // Several events in one cell, with names out of order.
+    for (NameId d : {static_cast<NameId>(c.drones + 2), static_cast<NameId>(c.drones), static_cast<NameId>(c.drones + 1)}) {
+      events.push_back(Event::of(DroneLocEvent{d, z.x0 + 5, z.y0 + 6, z.z0 + 7, 0}, 0));
+    }
+    std::shuffle(events.begin(), events.end(), rng);
+    StageConfig config{z, 50, 1u << 16};
+    CepStage stage(config);
+    std::vector<Event> seen[2];
+    for (int s = 0; s < 2; ++s) {
+      stage.add_query(parse_epl(s == 0 ? "select A.droneName from DroneLocEvent.win:time(1 sec) A"
+                                       : "select O.obstacleName from MObsEvent.win:time(1 sec) O"),
+                      [&seen, s](const MatchBatch& b) {
+                        for (const Match& m : b.matches()) seen[s].push_back(*m.a);
+                      });
+    }
+    stage.process_tick(0, events);
+    // The rule, from the zone's geometry.
+    auto key = [&](const Event& e) {
+      const std::int32_t x = e.x - z.x0, y = e.y - z.y0, w = e.z - z.z0;
+      return std::tuple{w / 4, y / 4, x / 4, (x % 4) + 4 * ((y % 4) + 4 * (w % 4)), e.name};
+    };
+    for (int s = 0; s < 2; ++s) {
+      const StreamType type = s == 0 ? StreamType::DroneLocEvent : StreamType::MObsEvent;
+      std::vector<Event> want;
+      std::copy_if(events.begin(), events.end(), std::back_inserter(want), [&](const Event& e) { return e.type == type; });
+      std::sort(want.begin(), want.end(), [&](const Event& a, const Event& b) { return key(a) < key(b); });
+      ASSERT_EQ(seen[s].size(), want.size());
+      for (std::size_t i = 0; i < want.size(); ++i) {
+        ASSERT_EQ(key(seen[s][i]), key(want[i])) << "stream " << s << ", arrival " << i;
+      }
+    }
+  }
 }
 
 // A sink that throws mid-tick: process_tick lets the exception out, and the next tick's matches are what a

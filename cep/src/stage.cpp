@@ -1755,6 +1755,10 @@ struct CepStage::Impl {
   BigVector<BlockKey> block_keys;  // order()'s counting sort
   BigVector<std::uint32_t> key_counts;
   BigVector<Event> ordered;  // the admitted events in processing order, contiguous
+  BigVector<Event> staged;   // order() on large grids: the events by plane of blocks, then stream
+  // order(): grids of more blocks than this (their counts over 1 MB, the core's L2) are ordered by plane first.
+  static constexpr std::uint64_t kOrderCountsInCache = std::uint64_t{1} << 18;
+  std::vector<std::uint32_t> plane_counts;
   // The indexes being rebuilt in steps this tick (run_tick), and the farthest block start any probe reads
   // relative to its arrival's block (a row's block offset + its length; Impl::compile).
   std::vector<WindowStore*> rebuilding;
@@ -2234,12 +2238,82 @@ struct CepStage::Impl {
   // and the blocks; std::sort was 13% of a tick at 10^5 drones and grows with log n) and a sort of each
   // block's few events. Probes in block order stream through the index, and each store's arrivals come in
   // block order, which its index rebuild relies on.
+  // order()'s last pass: each (block, stream) group of `ordered`, already in block and stream order, by
+  // cell, then name.
+  template <class Primary>
+  void in_cell_and_name_order(const Primary& primary_of) {
+    const std::size_t n = ordered.size();
+    // Each (block, stream) group's events by cell, then name: an insertion sort over the whole array
+    // (no ties: names are unique within a stream's tick). Only an event that belongs before the previous
+    // one moves, and an event never passes one of another group (the groups are already in order), so
+    // the common case, an event of its own group or the next of its group in order, is one comparison
+    // that the CPU predicts (a loop over the groups mispredicted its exit at almost every group).
+    auto key_of = [&](const Event& e) {
+      return std::pair{primary_of(e), static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name};
+    };
+    if (n > 0) {
+      auto largest = key_of(ordered[0]);  // of ordered[0 .. i)
+      for (std::size_t i = 1; i < n; ++i) {
+        const auto key = key_of(ordered[i]);
+        if (!(key < largest)) {
+          largest = key;
+          continue;
+        }
+        const Event e = ordered[i];
+        std::size_t j = i;
+        do {
+          ordered[j] = ordered[j - 1];
+          --j;
+        } while (j > 0 && key < key_of(ordered[j - 1]));
+        ordered[j] = e;
+      }
+    }
+  }
+
   void order() {
     const std::size_t n = admitted.size();
     const std::uint64_t blocks = grid.blocks();
     ordered.resize(n);
     auto primary_of = [&](const Event& e) { return grid.block_of(e) * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)); };
-    if (blocks <= 16 * static_cast<std::uint64_t>(n) + 65536 && blocks < (std::uint64_t{1} << 32)) {
+    const bool counting = blocks <= 16 * static_cast<std::uint64_t>(n) + 65536 && blocks < (std::uint64_t{1} << 32);
+    const std::uint64_t per_plane = static_cast<std::uint64_t>(grid.bx) * static_cast<std::uint64_t>(grid.by);
+    if (counting && blocks > kOrderCountsInCache && per_plane <= kOrderCountsInCache) {
+      // A LARGE GRID, whose counts per block would not stay in the core's cache (at 10^6 drones 1.4 M
+      // blocks, 5.6 MB of counts, and the events scattered at random over 48 MB): two stable passes that
+      // each stay within it. First by plane of blocks (z) and stream: a count per (plane, stream), the
+      // events copied in order to as many places as there are planes and streams, each written in
+      // sequence; then each plane's events, now stream by stream, by block within the plane, a count per
+      // block of one plane, scattered within the plane's part of `ordered`. The result is the counting
+      // sort's below (stable by block, a block's events stream by stream), then put in cell and name order
+      // by the same insertion pass.
+      const std::uint64_t planes = static_cast<std::uint64_t>(grid.bz);
+      plane_counts.assign(planes * kStreamTypes + 1, 0);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Event& e = admitted[i];
+        ++plane_counts[grid.block_of(e) / per_plane * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)) + 1];
+      }
+      for (std::size_t c = 1; c < plane_counts.size(); ++c) plane_counts[c] += plane_counts[c - 1];
+      staged.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Event& e = admitted[i];
+        staged[plane_counts[grid.block_of(e) / per_plane * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type))]++] = e;
+      }
+      // plane_counts[c] is now where bucket c ends: plane p's events are [plane_counts[3p - 1], plane_counts[3p + 2]).
+      key_counts.resize(per_plane + 1);
+      std::size_t lo = 0;
+      for (std::uint64_t p = 0; p < planes; ++p) {
+        const std::size_t hi = plane_counts[p * kStreamTypes + kStreamTypes - 1];
+        if (lo == hi) continue;
+        std::fill(key_counts.begin(), key_counts.end(), 0);
+        const std::uint64_t first_block = p * per_plane;
+        for (std::size_t i = lo; i < hi; ++i) ++key_counts[grid.block_of(staged[i]) - first_block + 1];
+        key_counts[0] = static_cast<std::uint32_t>(lo);
+        for (std::uint64_t c = 1; c <= per_plane; ++c) key_counts[c] += key_counts[c - 1];
+        for (std::size_t i = lo; i < hi; ++i) ordered[key_counts[grid.block_of(staged[i]) - first_block]++] = staged[i];
+        lo = hi;
+      }
+      in_cell_and_name_order(primary_of);
+    } else if (counting) {
       // A stable counting sort by block of 8-byte keys (the block, and where the event is in `admitted`)
       // whose input is in stream order (a first pass places each stream's keys after the earlier streams'),
       // so that a block's events come stream by stream; its counts are one per block (in the core's cache at
@@ -2262,31 +2336,7 @@ struct CepStage::Impl {
       // their events too (admitted in order, skipping the other streams'); the random accesses are stores,
       // which do not hold the core up as the gather of a key-sorted array's events did.
       for (const BlockKey& k : block_keys) ordered[key_counts[k.primary]++] = admitted[k.index];
-      // Each (block, stream) group's events by cell, then name: an insertion sort over the whole array
-      // (no ties: names are unique within a stream's tick). Only an event that belongs before the previous
-      // one moves, and an event never passes one of another group (the groups are already in order), so
-      // the common case, an event of its own group or the next of its group in order, is one comparison
-      // that the CPU predicts (a loop over the groups mispredicted its exit at almost every group).
-      auto key_of = [&](const Event& e) {
-        return std::pair{primary_of(e), static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name};
-      };
-      if (n > 0) {
-        auto largest = key_of(ordered[0]);  // of ordered[0 .. i)
-        for (std::size_t i = 1; i < n; ++i) {
-          const auto key = key_of(ordered[i]);
-          if (!(key < largest)) {
-            largest = key;
-            continue;
-          }
-          const Event e = ordered[i];
-          std::size_t j = i;
-          do {
-            ordered[j] = ordered[j - 1];
-            --j;
-          } while (j > 0 && key < key_of(ordered[j - 1]));
-          ordered[j] = e;
-        }
-      }
+      in_cell_and_name_order(primary_of);
     } else {  // few events in a large zone: the counts would cost more than a comparison sort
       keys.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
