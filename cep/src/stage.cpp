@@ -70,10 +70,11 @@ constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();
 //
 // The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by one
 // sequential merge: each block's surviving entries, then its new ones (the arrivals are sorted by block,
-// so they come in block order). The merge runs in steps between the arrivals' probes, each a little ahead
-// of the blocks they read (WindowStore::begin_rebuild, CepStage::Impl::run_tick). That costs a copy of the window per tick (7 or 9 bytes per live event), and it
-// buys what a per-block growable bucket did not: the window in one array, neighbouring blocks next to each
-// other, no header to chase, and probes in block order that stream through it.
+// so they come in block order), in steps between the arrivals' probes, each a little ahead of the blocks
+// they read (WindowStore::begin_rebuild, CepStage::Impl::run_tick). That costs a copy of the window per
+// tick (7 or 9 bytes per live event), and it buys what a per-block growable bucket did not: the window in
+// one array, neighbouring blocks next to each other, no header to chase, and probes in block order that
+// stream through it.
 //
 // VISIBILITY within a tick: the index holds the whole tick's arrivals while they are matched, and Esper's
 // rule is that an arrival matches what arrived before it (and itself). Arrivals are processed in the
@@ -2158,6 +2159,9 @@ struct CepStage::Impl {
         rebuild_upto(std::min(blocks, pos.block + lead + config.rebuild_chunk));
         watch.lap(phases.index_ns);
       }
+      assert(std::all_of(rebuilding.begin(), rebuilding.end(), [&](const WindowStore* store) {
+        return store->rebuilt_upto() == blocks || store->rebuilt_upto() > pos.block + lead;  // begin_rebuild's INVARIANT
+      }));
       arrive(e, pos, arrived[static_cast<std::size_t>(e.type)]++);
     }
     watch.lap(phases.match_ns);
@@ -2233,11 +2237,6 @@ struct CepStage::Impl {
     counters.held = pending.size();
   }
 
-  // The processing order: stream, then the block index's 4x4x4 blocks (x fastest, the index's order), then
-  // the cell within the block, then the name, by a counting sort over (stream, block) (linear in the events
-  // and the blocks; std::sort was 13% of a tick at 10^5 drones and grows with log n) and a sort of each
-  // block's few events. Probes in block order stream through the index, and each store's arrivals come in
-  // block order, which its index rebuild relies on.
   // order()'s last pass: each (block, stream) group of `ordered`, already in block and stream order, by
   // cell, then name.
   template <class Primary>
@@ -2270,6 +2269,12 @@ struct CepStage::Impl {
     }
   }
 
+  // The processing order (stage.hpp): the block index's 4x4x4 blocks (x fastest, the index's order), then
+  // the stream, then the cell within the block, then the name, by a counting sort by block (linear in the
+  // events and the blocks; std::sort was 13% of a tick at 10^5 drones and grows with log n; on a large grid
+  // by plane first) and an insertion pass over each block's few events. Probes in block order stream through
+  // the index, and each store's arrivals come in block order, which its index rebuild (and its rebuild in
+  // steps while matching) relies on.
   void order() {
     const std::size_t n = admitted.size();
     const std::uint64_t blocks = grid.blocks();
