@@ -111,6 +111,7 @@ class IndexColumns {
   // The cell byte is then: bits 0-5 the cell, bit 6 the tag (share_index), bit 7 the name's bit 16.
   static constexpr NameId kNarrowNames = NameId{1} << 17;
   static constexpr std::uint8_t kNameBit = 0x80;
+  static constexpr std::uint8_t kTagBit = 0x40;  // the cell byte's bit 6: a guest's entry (share_index)
   std::size_t size() const noexcept { return size_; }
   bool narrow() const noexcept { return narrow_; }
   // Switches the name column's width; the entries are then to be rewritten (rebuild_from_ring).
@@ -247,7 +248,7 @@ inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
     const std::uint32_t (&spans)[2]) noexcept {
   const __m512i t0 = _mm512_set1_epi32(static_cast<int>(tails[0])), limit0 = _mm512_set1_epi32(static_cast<int>(spans[0]));
   const __m512i t1 = _mm512_set1_epi32(static_cast<int>(tails[1])), limit1 = _mm512_set1_epi32(static_cast<int>(spans[1]));
-  const __m128i guest_bit = _mm_set1_epi8(0x40);
+  const __m128i guest_bit = _mm_set1_epi8(IndexColumns::kTagBit);
   for (; in < end; in += 16) {
     const auto valid = static_cast<__mmask16>(_bzhi_u32(0xFFFFu, static_cast<unsigned>(std::min<std::size_t>(end - in, 16))));
     const __m512i seq = _mm512_loadu_si512(in_seq + in);
@@ -323,7 +324,7 @@ class WindowStore {
     guest.tag_ = 1;
     guest.block_start_ = {};
     guest.entries_ = {};
-    guest.next_ = {};
+    guest.previous_ = {};
     rebuild_from_ring_pending_ = true;
   }
 
@@ -412,7 +413,7 @@ class WindowStore {
     const bool narrow = names_seen_ <= IndexColumns::kNarrowNames && (!guest_ || guest_->names_seen_ <= IndexColumns::kNarrowNames);
     if (narrow != entries_.narrow()) {
       entries_.set_narrow(narrow);
-      next_.set_narrow(narrow);
+      previous_.set_narrow(narrow);
       rebuild_from_ring_pending_ = true;
     }
     if (rebuild_from_ring_pending_) {
@@ -433,8 +434,8 @@ class WindowStore {
         (guest_ && guest_->head_ - guest_->tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))) {
       throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
     }
-    next_.resize(bound);
-    entries_.swap(next_);  // entries_: the new index, written by the merge; next_: the old one, read by it
+    previous_.resize(bound);
+    entries_.swap(previous_);  // entries_: the new index, written by the merge; previous_: the old one, read by it
     const std::uint64_t blocks = grid_.blocks();
     merge_ = Merge{};
     merge_.pending = true;
@@ -486,7 +487,7 @@ class WindowStore {
     }
     void advance(std::uint64_t blocks) noexcept { block = ++seq < w->head_ ? w->block_of(w->event(seq)) : blocks; }
   };
-  // A pending merge (begin_rebuild): the next block, where it reads (next_) and writes (entries_), the next
+  // A pending merge (begin_rebuild): the next block, where it reads (previous_) and writes (entries_), the next
   // arrivals of each window, and per tag the window's tail and span (low 32 bits; < 2^31, begin_rebuild checks).
   struct Merge {
     bool pending = false, vector = false;
@@ -497,7 +498,7 @@ class WindowStore {
   };
 
   // The rebuild's merge (begin_rebuild): block by block from merge_.b to u, the block's entries still in
-  // their window, then its arrivals of this tick (then, with kShared, the guest's), read from next_ (the
+  // their window, then its arrivals of this tick (then, with kShared, the guest's), read from previous_ (the
   // old index) and written to entries_; sets block_start_. Within a block, each tag's entries stay in seq
   // order. kVector: the survivors of time windows copied 16 at a time (keep_live_avx512), inlined here so
   // that a block costs no call (merge_avx512 and merge_shared_avx512 compile this loop for AVX-512).
@@ -505,17 +506,17 @@ class WindowStore {
   [[gnu::always_inline]] inline void merge_blocks(std::uint64_t u) {
     using Name = NameColumnT<kNarrow>;
     const std::uint64_t blocks = grid_.blocks();
-    const std::uint32_t* const in_seq = next_.seq();
+    const std::uint32_t* const in_seq = previous_.seq();
     const Name* in_name;
     Name* out_name;
     if constexpr (kNarrow) {
-      in_name = next_.low();
+      in_name = previous_.low();
       out_name = entries_.low();
     } else {
-      in_name = next_.name();
+      in_name = previous_.name();
       out_name = entries_.name();
     }
-    const std::uint8_t* const in_cell = next_.cell();
+    const std::uint8_t* const in_cell = previous_.cell();
     std::uint32_t* const out_seq = entries_.seq();
     std::uint8_t* const out_cell = entries_.cell();
     std::uint32_t* const starts = block_start_.data();
@@ -672,7 +673,7 @@ class WindowStore {
   std::uint64_t tick_first_ = 0;
   std::size_t live_ = 0;
   BigVector<std::uint32_t> block_start_;        // spatial only: blocks + 1 offsets into entries_
-  IndexColumns entries_, next_;                 // spatial only: the index, and the previous one (the merge reads it)
+  IndexColumns entries_, previous_;             // spatial only: the index, and the previous tick's (the merge reads it)
   Merge merge_;                                 // spatial only: the rebuild in steps (begin_rebuild)
   bool rebuild_from_ring_pending_ = false;
   std::uint64_t indexed_tail_ = 0;              // spatial only: the tail when the index was last rebuilt
@@ -1149,7 +1150,7 @@ alignas(64) constexpr std::array<std::uint8_t, 64> kLaneBytes = byte_table([](un
 // name's, IndexColumns).
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) __mmask64 with_tag(__mmask64 lanes, __m512i c,
                                                                                          __m512i tag_bits) noexcept {
-  return _mm512_mask_testn_epi8_mask(lanes, _mm512_xor_si512(c, tag_bits), _mm512_set1_epi8(0x40));
+  return _mm512_mask_testn_epi8_mask(lanes, _mm512_xor_si512(c, tag_bits), _mm512_set1_epi8(IndexColumns::kTagBit));
 }
 
 // My name as the AVX-512 name test compares it: as 32-bit lanes (a wide column); its low 16 bits as 16-bit
@@ -1336,7 +1337,7 @@ struct TwoWindowHits {
     hits[1] = batch[1]->open(n[1] + more);
   }
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void operator()(std::size_t at, __m512i c, __mmask64 m) noexcept {
-    const __mmask64 guest = _mm512_test_epi8_mask(c, _mm512_set1_epi8(0x40));
+    const __mmask64 guest = _mm512_test_epi8_mask(c, _mm512_set1_epi8(IndexColumns::kTagBit));
     const __mmask64 firsts = first_is_guest ? guest : _knot_mask64(guest);
     __mmask64 m1 = _kand_mask64(m, firsts), m2 = _kandn_mask64(firsts, m);
     if (kDistinct1 || kDistinct2) {
@@ -2292,17 +2293,12 @@ struct CepStage::Impl {
       // sort's below (stable by block, a block's events stream by stream), then put in cell and name order
       // by the same insertion pass.
       const std::uint64_t planes = static_cast<std::uint64_t>(grid.bz);
+      auto bucket_of = [&](const Event& e) { return grid.block_of(e) / per_plane * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)); };
       plane_counts.assign(planes * kStreamTypes + 1, 0);
-      for (std::size_t i = 0; i < n; ++i) {
-        const Event& e = admitted[i];
-        ++plane_counts[grid.block_of(e) / per_plane * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)) + 1];
-      }
+      for (std::size_t i = 0; i < n; ++i) ++plane_counts[bucket_of(admitted[i]) + 1];
       for (std::size_t c = 1; c < plane_counts.size(); ++c) plane_counts[c] += plane_counts[c - 1];
       staged.resize(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const Event& e = admitted[i];
-        staged[plane_counts[grid.block_of(e) / per_plane * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type))]++] = e;
-      }
+      for (std::size_t i = 0; i < n; ++i) staged[plane_counts[bucket_of(admitted[i])]++] = admitted[i];
       // plane_counts[c] is now where bucket c ends: plane p's events are [plane_counts[3p - 1], plane_counts[3p + 2]).
       key_counts.resize(per_plane + 1);
       std::size_t lo = 0;
