@@ -1,6 +1,7 @@
 #include "swarmgrid/cep/event_queue.hpp"
 
 #include <algorithm>
+#include <iterator>
 
 namespace swarmgrid::cep {
 
@@ -41,12 +42,12 @@ std::size_t EventQueue::drain(std::vector<Event>& out) {
   // the dequeues themselves synchronize with the enqueues.
   const auto budget = static_cast<std::size_t>(std::max<std::int64_t>(queued_.load(std::memory_order_relaxed), 0));
   std::size_t total = 0;
+  // The events appended as they are dequeued (room reserved once), not into slots value-initialized first:
+  // that was a write pass over the whole tick's events (6.4 MB a tick at 10^5 drones) before the copy.
+  out.reserve(out.size() + budget);
   while (total < budget) {
     const std::size_t chunk = std::min<std::size_t>(budget - total, 4096);
-    const std::size_t at = out.size();
-    out.resize(at + chunk);
-    const std::size_t got = queue_.try_dequeue_bulk(consumer_token_, out.begin() + static_cast<std::ptrdiff_t>(at), chunk);
-    out.resize(at + got);
+    const std::size_t got = queue_.try_dequeue_bulk(consumer_token_, std::back_inserter(out), chunk);
     total += got;
     if (got == 0) break;
   }
