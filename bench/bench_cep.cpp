@@ -19,6 +19,9 @@
 //   Stage/PaperQueriesWholeRebuild/N   the same with StageConfig::rebuild_chunk = 0: each window's index
 //                          rebuilt whole before the tick's first arrival is matched, instead of in steps of
 //                          256 blocks between the probes (the default), for the comparison in the same run
+//   Stage/PaperQueriesOneBand/N   the same with the arrivals ordered in one band, plane by plane over the whole
+//                          zone (StageConfig::band_rows = SIZE_MAX) instead of the stage's choice, bands of 8
+//                          rows of blocks at 10^6 drones (band_rows_of), for the comparison in the same run
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
 //                          ticks of history; a measured tick carries 200 drones' reports (its cost per
@@ -34,6 +37,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -106,8 +110,10 @@ constexpr Tick kWarmTicks = 20;
 
 // sink_batch: StageConfig::sink_batch (0: the tick's matches in one call per query).
 // rebuild_chunk: StageConfig::rebuild_chunk (0: each index rebuilt whole before the tick's matching).
+// band_rows: StageConfig::band_rows (0: the stage's choice for the zone, band_rows_of).
 void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = ScanKernel::best,
-               std::size_t sink_batch = StageConfig{}.sink_batch, std::size_t rebuild_chunk = StageConfig{}.rebuild_chunk) {
+               std::size_t sink_batch = StageConfig{}.sink_batch, std::size_t rebuild_chunk = StageConfig{}.rebuild_chunk,
+               std::size_t band_rows = StageConfig{}.band_rows) {
   if (!scan_kernel_supported(kernel)) {
     state.SkipWithError(("this CPU cannot run the " + std::string(to_string(kernel)) + " scan kernel").c_str());
     return;
@@ -118,6 +124,7 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
   config.scan = kernel;
   config.sink_batch = sink_batch;
   config.rebuild_chunk = rebuild_chunk;
+  config.band_rows = band_rows;
   CepStage stage(config);
   state.SetLabel(std::string(to_string(stage.scan_kernel())));
   std::uint64_t matches = 0;
@@ -163,6 +170,9 @@ void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, tr
 void BM_StagePaperQueriesWholeTick(benchmark::State& state) { run_stage(state, true, ScanKernel::best, 0); }
 void BM_StagePaperQueriesWholeRebuild(benchmark::State& state) {
   run_stage(state, true, ScanKernel::best, StageConfig{}.sink_batch, 0);
+}
+void BM_StagePaperQueriesOneBand(benchmark::State& state) {
+  run_stage(state, true, ScanKernel::best, StageConfig{}.sink_batch, StageConfig{}.rebuild_chunk, std::numeric_limits<std::size_t>::max());
 }
 
 void BM_ReferenceListing1(benchmark::State& state) {
@@ -222,6 +232,7 @@ BENCHMARK(BM_StagePaperQueriesAvx2)->Name("Stage/PaperQueriesAvx2Scan")->Arg(100
 BENCHMARK(BM_StagePaperQueriesPortable)->Name("Stage/PaperQueriesPortableScan")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesWholeTick)->Name("Stage/PaperQueriesWholeTickSink")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesWholeRebuild)->Name("Stage/PaperQueriesWholeRebuild")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePaperQueriesOneBand)->Name("Stage/PaperQueriesOneBand")->Arg(1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ingest)->Name("Ingest")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);

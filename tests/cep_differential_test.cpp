@@ -153,21 +153,24 @@ Sink collect_into(std::vector<MatchKey>& into) {
 constexpr int kAttempts = 16;
 std::uint64_t next_stream_seed(std::uint64_t seed) { return seed * 6364136223846793005ull + 1442695040888963407ull; }
 
-std::string describe(const Setup& setup, ScanKernel kernel, std::size_t sink_batch, std::size_t rebuild_chunk) {
+std::string describe(const Setup& setup, ScanKernel kernel, std::size_t sink_batch, std::size_t rebuild_chunk, std::size_t band_rows) {
   return std::string(&setup == &kSmall ? "small zone" : &setup == &kLarge ? "large zone" : "sparse zone") + ", " +
          std::string(to_string(kernel)) + " scan kernel, sink_batch " + std::to_string(sink_batch) + ", rebuild_chunk " +
-         std::to_string(rebuild_chunk);
+         std::to_string(rebuild_chunk) + ", band_rows " + std::to_string(band_rows);
 }
 
 // sink_batch: StageConfig::sink_batch (a small one hands the matches over in many calls within each tick).
 // rebuild_chunk: StageConfig::rebuild_chunk. These zones have 48 to 180 index blocks, fewer than the
 // default's 256: 1 (a step before almost every arrival) makes the arrivals read indexes merged only just
-// past their probes' reach, every tick; 0 rebuilds them whole first.
-StageConfig config_for(const World& w, ScanKernel kernel, std::size_t sink_batch, std::size_t rebuild_chunk) {
+// past their probes' reach, every tick; 0 rebuilds them whole first. band_rows: StageConfig::band_rows; these
+// zones have 5 to 7 rows of blocks, fewer than the default's 8: 2 makes the arrivals run in several bands,
+// whose edges the rebuild's halo rows must serve (Slabs, stage.cpp); 0, the stage's choice, is one band here.
+StageConfig config_for(const World& w, ScanKernel kernel, std::size_t sink_batch, std::size_t rebuild_chunk, std::size_t band_rows) {
   StageConfig config{w.zone, 50, 4096};
   config.scan = kernel;
   config.sink_batch = sink_batch;
   config.rebuild_chunk = rebuild_chunk;
+  config.band_rows = band_rows;
   return config;
 }
 
@@ -223,14 +226,14 @@ TEST(CepDifferential, ASpatialQueryAddedToARunningStageIndexesTheEventsItsWindow
 // an arrival running the tasks of every query over its stream, batches handed over per query), each against
 // its own reference, tick by tick, for `ticks` ticks.
 void run_together(const std::vector<std::string>& epls, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch,
-                  Tick ticks = 60, const NameMap& names = nullptr, std::size_t rebuild_chunk = 1) {
-  SCOPED_TRACE(describe(setup, kernel, sink_batch, rebuild_chunk));
+                  Tick ticks = 60, const NameMap& names = nullptr, std::size_t rebuild_chunk = 1, std::size_t band_rows = 2) {
+  SCOPED_TRACE(describe(setup, kernel, sink_batch, rebuild_chunk, band_rows));
   for (int attempt = 0; attempt < kAttempts; ++attempt, seed = next_stream_seed(seed)) {
     SCOPED_TRACE("stream seed " + std::to_string(seed) + " (attempt " + std::to_string(attempt + 1) + ")");
     std::mt19937_64 rng(seed);
     World w = make_world(setup, rng);
     w.names = names;
-    const StageConfig config = config_for(w, kernel, sink_batch, rebuild_chunk);
+    const StageConfig config = config_for(w, kernel, sink_batch, rebuild_chunk, band_rows);
     CepStage stage(config);
     if (kernel != ScanKernel::best) {
       ASSERT_EQ(stage.scan_kernel(), kernel);
@@ -266,9 +269,9 @@ void run_together(const std::vector<std::string>& epls, std::uint64_t seed, cons
 }
 
 void run_differential(const std::string& epl, std::uint64_t seed, const Setup& setup, ScanKernel kernel, std::size_t sink_batch,
-                      std::size_t rebuild_chunk = 1) {
+                      std::size_t rebuild_chunk = 1, std::size_t band_rows = 2) {
   SCOPED_TRACE(epl);
-  run_together({epl}, seed, setup, kernel, sink_batch, 80, nullptr, rebuild_chunk);
+  run_together({epl}, seed, setup, kernel, sink_batch, 80, nullptr, rebuild_chunk, band_rows);
 }
 
 TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
@@ -301,26 +304,31 @@ TEST(CepDifferential, IndexesRebuiltInStepsWhileMatchingEmitWhatWholeRebuildsEmi
   using Emitted = std::tuple<Tick, std::size_t, Key, Key>;  // tick, query, the match
   for (ScanKernel kernel : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
     if (!scan_kernel_supported(kernel)) continue;
-    SCOPED_TRACE(std::string(to_string(kernel)) + " scan kernel");
-    std::vector<std::vector<Emitted>> emitted;
-    for (const std::size_t chunk : std::initializer_list<std::size_t>{0, 1, 7, 256}) {
-      std::mt19937_64 rng(base + 9700);
-      World w = make_world(kWide, rng);
-      StageConfig config{w.zone, 50, 1u << 16};
-      config.scan = kernel;
-      config.rebuild_chunk = chunk;
-      CepStage stage(config);
-      std::vector<Emitted>& out = emitted.emplace_back();
-      for (std::size_t q = 0; q < epls.size(); ++q) {
-        stage.add_query(parse_epl(epls[q]), [&out, q](const MatchBatch& b) {
-          for (const Match& m : b.matches()) out.emplace_back(b.tick(), q, key_of(*m.a), m.b ? key_of(*m.b) : Key{});
-        });
-      }
-      for (Tick t = 0; t < 24; ++t) stage.process_tick(t, random_tick(w, t, rng));
-      ASSERT_GT(out.size(), 10000u) << "too few matches to compare: the test would prove nothing";
-      if (emitted.size() > 1) {
-        ASSERT_EQ(out.size(), emitted[0].size()) << "rebuild_chunk " << chunk;
-        EXPECT_TRUE(out == emitted[0]) << "rebuild_chunk " << chunk << ": other matches, or the same in another order";
+    // Bands of 8 block rows (the default: the zone's 13 rows are 2 bands, and the 19-cell box reaches 3 rows
+    // into the next one) and of 1 row (every row a band, each the halo of the one before).
+    for (const std::size_t band_rows : {std::size_t{8}, std::size_t{1}}) {
+      SCOPED_TRACE(std::string(to_string(kernel)) + " scan kernel, band_rows " + std::to_string(band_rows));
+      std::vector<std::vector<Emitted>> emitted;
+      for (const std::size_t chunk : std::initializer_list<std::size_t>{0, 1, 7, 256}) {
+        std::mt19937_64 rng(base + 9700);
+        World w = make_world(kWide, rng);
+        StageConfig config{w.zone, 50, 1u << 16};
+        config.scan = kernel;
+        config.rebuild_chunk = chunk;
+        config.band_rows = band_rows;
+        CepStage stage(config);
+        std::vector<Emitted>& out = emitted.emplace_back();
+        for (std::size_t q = 0; q < epls.size(); ++q) {
+          stage.add_query(parse_epl(epls[q]), [&out, q](const MatchBatch& b) {
+            for (const Match& m : b.matches()) out.emplace_back(b.tick(), q, key_of(*m.a), m.b ? key_of(*m.b) : Key{});
+          });
+        }
+        for (Tick t = 0; t < 24; ++t) stage.process_tick(t, random_tick(w, t, rng));
+        ASSERT_GT(out.size(), 10000u) << "too few matches to compare: the test would prove nothing";
+        if (emitted.size() > 1) {
+          ASSERT_EQ(out.size(), emitted[0].size()) << "rebuild_chunk " << chunk;
+          EXPECT_TRUE(out == emitted[0]) << "rebuild_chunk " << chunk << ": other matches, or the same in another order";
+        }
       }
     }
   }
@@ -428,8 +436,10 @@ TEST(CepDifferential, StageAndReferenceEmitTheSameMatchesOnRandomStreams) {
     for (std::uint64_t run = 0; run < 2; ++run) {
       for (ScanKernel kernel : kernels) {
         // The second small run hands matches over 3 at a time (many calls per tick), the others in one call;
-        // it rebuilds the indexes whole before matching, the others in steps of one block.
-        run_differential(queries[i], base + 1000 * i + run, kSmall, kernel, run == 0 ? StageConfig{}.sink_batch : 3, run == 0 ? 1 : 0);
+        // it rebuilds the indexes whole before matching, in one band, the others in steps of one block and
+        // in bands of 2 rows of blocks.
+        run_differential(queries[i], base + 1000 * i + run, kSmall, kernel, run == 0 ? StageConfig{}.sink_batch : 3, run == 0 ? 1 : 0,
+                         run == 0 ? 2 : 0);
         if (run == 0) run_differential(queries[i], base + 1000 * i + 100, kLarge, kernel, StageConfig{}.sink_batch);
         if (run == 0) run_differential(queries[i], base + 1000 * i + 200, kSparse, kernel, StageConfig{}.sink_batch);
       }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <limits>
 #include <random>
 #include <ranges>
 #include <stdexcept>
@@ -336,20 +337,34 @@ TEST(CepStage, SinkBatchesCarryWholeArrivalsAndTogetherTheTicksMatches) {
   for (Tick t = 0; t < 6; ++t) EXPECT_EQ(gathered[static_cast<std::size_t>(t)], whole[t].pairs) << "tick " << t;
 }
 
-// THE PROCESSING ORDER (stage.hpp): within one stream, the 4x4x4 block of the zone (x fastest, from the
-// zone's corner), then the cell in the block, then the name, whatever order the events came in. Seen
-// through one-stream queries, whose sinks get one match per arrival, in processing order. On every way the
-// stage orders a tick: a small grid (one counting sort by block), a grid of 280,908 blocks with 30,000
-// events (by plane of blocks first, then by block within each plane: the counts per block of the whole
-// grid would not stay in the core's cache) and the same grid with 3,000 (a comparison sort).
-TEST(CepStage, EachStreamsArrivalsAreProcessedInBlockCellAndNameOrderOnEveryGrid) {
+// THE PROCESSING ORDER (stage.hpp): within one stream, the 4x4x4 block of the zone (from the zone's corner)
+// in bands of StageConfig::band_rows rows of blocks, band by band, each plane by plane, row by row, x
+// fastest; then the cell in the block, then the name, whatever order the events came in. Seen through
+// one-stream queries, whose sinks get one match per arrival, in processing order. On every way the stage
+// orders a tick: a small grid (one counting sort by rank), with bands of 8 rows (one band: the grid has 7
+// rows), of 1 and of the stage's choice (0); a
+// grid of 280,908 blocks with 30,000 events (by slab of the order first, a band's plane, then by rank
+// within each: the counts per block of the whole grid would not stay in the core's cache), bands of 8 and
+// 3 rows; and the same grid with 3,000 (a comparison sort). band_rows 0 is the stage's choice (band_rows_of):
+// one band on the small zone, bands of 8 rows on the large one (its planes hold 102 x 102 blocks).
+TEST(CepStage, EachStreamsArrivalsAreProcessedInBandBlockCellAndNameOrderOnEveryGrid) {
+  EXPECT_EQ(band_rows_of(StageConfig{{20, 20, 20}}), std::numeric_limits<std::size_t>::max());
+  EXPECT_EQ(band_rows_of(StageConfig{{400, 400, 100}}), 8u);
+  EXPECT_EQ(band_rows_of(StageConfig{{200, 200, 200}}), std::numeric_limits<std::size_t>::max());  // bench_cep's 10^5 drones
+  EXPECT_EQ(band_rows_of(StageConfig{{431, 431, 431}}), 8u);                                       // and its 10^6
+  StageConfig three{{400, 400, 100}};
+  three.band_rows = 3;
+  EXPECT_EQ(band_rows_of(three), 3u);
   struct Case {
     Zone zone;
     int drones;
+    std::size_t band_rows;
   };
-  for (const Case& c : {Case{{20, 20, 20, -3, 2, 0}, 500}, Case{{400, 400, 100, 5, 0, -7}, 20000}, Case{{400, 400, 100, 5, 0, -7}, 2000}}) {
+  for (const Case& c : {Case{{20, 20, 20, -3, 2, 0}, 500, 8}, Case{{20, 20, 20, -3, 2, 0}, 500, 1}, Case{{20, 20, 20, -3, 2, 0}, 500, 0},
+                        Case{{400, 400, 100, 5, 0, -7}, 20000, 0}, Case{{400, 400, 100, 5, 0, -7}, 20000, 3},
+                        Case{{400, 400, 100, 5, 0, -7}, 2000, 8}}) {
     SCOPED_TRACE(std::to_string(c.zone.x) + "x" + std::to_string(c.zone.y) + "x" + std::to_string(c.zone.z) + " cells, " +
-                 std::to_string(c.drones) + " drones");
+                 std::to_string(c.drones) + " drones, bands of " + std::to_string(c.band_rows) + " block rows");
     const Zone& z = c.zone;
     std::mt19937_64 rng(11);
     auto coord = [&](std::int32_t low, std::int32_t side) { return low + static_cast<std::int32_t>(rng() % static_cast<unsigned>(side)); };
@@ -366,6 +381,7 @@ TEST(CepStage, EachStreamsArrivalsAreProcessedInBlockCellAndNameOrderOnEveryGrid
     }
     std::shuffle(events.begin(), events.end(), rng);
     StageConfig config{z, 50, 1u << 16};
+    config.band_rows = c.band_rows;
     CepStage stage(config);
     std::vector<Event> seen[2];
     for (int s = 0; s < 2; ++s) {
@@ -376,10 +392,12 @@ TEST(CepStage, EachStreamsArrivalsAreProcessedInBlockCellAndNameOrderOnEveryGrid
                       });
     }
     stage.process_tick(0, events);
-    // The rule, from the zone's geometry.
+    // The rule, from the zone's geometry: the band of the block's row (block rows counted from 1: row 0 is
+    // the stage's padding), then the block by plane, row and x, then the cell, then the name.
     auto key = [&](const Event& e) {
       const std::int32_t x = e.x - z.x0, y = e.y - z.y0, w = e.z - z.z0;
-      return std::tuple{w / 4, y / 4, x / 4, (x % 4) + 4 * ((y % 4) + 4 * (w % 4)), e.name};
+      const std::size_t band = static_cast<std::size_t>(y / 4 + 1) / band_rows_of(config);
+      return std::tuple{band, w / 4, y / 4, x / 4, (x % 4) + 4 * ((y % 4) + 4 * (w % 4)), e.name};
     };
     for (int s = 0; s < 2; ++s) {
       const StreamType type = s == 0 ? StreamType::DroneLocEvent : StreamType::MObsEvent;

@@ -53,12 +53,15 @@ std::vector<ReferenceMatch> ReferenceEvaluator::process_tick(Tick t, std::span<c
     seen[e.name] = t + 1;
     admitted.push_back(e);
   }
-  // Order: stream (SObsEvent, MObsEvent, DroneLocEvent), then 4x4x4 block of the zone (z, y, x, from the
-  // zone's corner), then cell in the block (z, y, x), then name: the stage's rule (stage.hpp).
+  // Order: stream (SObsEvent, MObsEvent, DroneLocEvent), then 4x4x4 block of the zone (from the zone's
+  // corner) in the stage's bands: the band of its row of blocks (rows counted from 1, the stage's padding
+  // row being 0; band_rows_of(config) rows a band), then z, y, x; then cell in the block (z, y, x), then
+  // name: the stage's rule (stage.hpp).
   auto rank = [](StreamType s) { return s == StreamType::SObsEvent ? 0 : s == StreamType::MObsEvent ? 1 : 2; };
+  const std::uint64_t band_rows = std::max<std::size_t>(band_rows_of(config_), 1);
   auto order_key = [&](const Event& e) {
     const std::int32_t x = e.x - config_.zone.x0, y = e.y - config_.zone.y0, z = e.z - config_.zone.z0;
-    return std::make_tuple(rank(e.type), z / 4, y / 4, x / 4, z % 4, y % 4, x % 4, e.name);
+    return std::make_tuple(rank(e.type), static_cast<std::uint64_t>(y / 4 + 1) / band_rows, z / 4, y / 4, x / 4, z % 4, y % 4, x % 4, e.name);
   };
   std::stable_sort(admitted.begin(), admitted.end(), [&](const Event& a, const Event& b) { return order_key(a) < order_key(b); });
   // Expiry before the tick's arrivals.

@@ -28,6 +28,13 @@
 
 namespace swarmgrid::cep {
 
+std::size_t band_rows_of(const StageConfig& config) noexcept {
+  if (config.band_rows != 0) return config.band_rows;
+  // The zone's blocks per plane, its padding included (BlockGrid, below).
+  const auto side = [](std::int32_t cells) { return static_cast<std::uint64_t>((std::max(cells, 1) + 3) / 4 + 2); };
+  return side(config.zone.x) * side(config.zone.y) > 4096 ? 8 : std::numeric_limits<std::size_t>::max();
+}
+
 std::string_view paper_query_text(int listing) {
   switch (listing) {
     case 1: return detail::kPaperQuery1;
@@ -229,6 +236,65 @@ struct BlockGrid {
   BlockPos position(const Event& e) const noexcept { return position(e.x, e.y, e.z); }
 };
 
+// THE PROCESSING ORDER'S BANDS (stage.hpp, step 3; StageConfig::band_rows): the grid's block rows (y, the
+// padding included) in bands of `rows` rows (the last band may be narrower), each band swept plane by plane
+// (z), and within a plane row by row (y), block by block (x). rank(): a block's place in that order, 0 ..
+// blocks - 1. One band (rows >= by) is the blocks' own x-fastest order. Why bands: an arrival's probes read
+// the rows of blocks around it in its own plane and the planes beside it; swept over whole planes, the
+// plane below was written (merged) a whole plane of the index earlier, 2.6 MB at 10^6 drones, more than the
+// core's L2; within a band of 8 rows it is ~200 KB back.
+struct Bands {
+  std::int32_t rows = 1;   // block rows per band
+  std::int32_t count = 1;  // bands
+  std::int32_t bx = 1, by = 1, bz = 1;
+  std::vector<std::int32_t> band_of_y;     // per block row: its band
+  std::vector<std::uint64_t> rank_of_row;  // per block row y: the rank of block (0, y, 0)
+  std::vector<std::uint64_t> plane_step;   // per block row y: its band's blocks per plane (rows of the band * bx)
+  Bands() = default;
+  Bands(const BlockGrid& g, std::size_t band_rows) : bx(g.bx), by(g.by), bz(g.bz) {
+    rows = band_rows >= static_cast<std::size_t>(by) ? by : static_cast<std::int32_t>(std::max<std::size_t>(band_rows, 1));
+    count = (by + rows - 1) / rows;
+    band_of_y.resize(static_cast<std::size_t>(by));
+    rank_of_row.resize(static_cast<std::size_t>(by));
+    plane_step.resize(static_cast<std::size_t>(by));
+    for (std::int32_t y = 0; y < by; ++y) {
+      const std::int32_t k = y / rows, y0 = k * rows, h = std::min(rows, by - y0);
+      band_of_y[static_cast<std::size_t>(y)] = k;
+      rank_of_row[static_cast<std::size_t>(y)] = static_cast<std::uint64_t>(y0) * static_cast<std::uint64_t>(bx) * static_cast<std::uint64_t>(bz) +
+                                                static_cast<std::uint64_t>(y - y0) * static_cast<std::uint64_t>(bx);
+      plane_step[static_cast<std::size_t>(y)] = static_cast<std::uint64_t>(h) * static_cast<std::uint64_t>(bx);
+    }
+  }
+  // Block (x, y, z)'s place in the processing order.
+  std::uint64_t rank(std::int32_t x, std::int32_t y, std::int32_t z) const noexcept {
+    const auto yy = static_cast<std::size_t>(y);
+    return rank_of_row[yy] + static_cast<std::uint64_t>(z) * plane_step[yy] + static_cast<std::uint64_t>(x);
+  }
+  // The (band, plane) of block row y and plane z, as band * bz + z: the order's slabs, in processing order.
+  std::uint64_t slab(std::int32_t y, std::int32_t z) const noexcept {
+    return static_cast<std::uint64_t>(band_of_y[static_cast<std::size_t>(y)]) * static_cast<std::uint64_t>(bz) + static_cast<std::uint64_t>(z);
+  }
+  std::uint64_t slabs() const noexcept { return static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(bz); }
+};
+
+// THE REBUILD'S SLABS (WindowStore::begin_rebuild): the merge of an index runs in the processing order's
+// slabs, each the rows of one band in one plane, and also the first `halo` rows of the next band (halo: the
+// farthest row, along y, that a probe reads from its arrival's block, Impl::compile), so that an arrival in
+// a band's last row finds the next band's first row merged. Slab s = band k * bz + plane z merges block
+// rows [lo(k), hi(k)) of plane z: band k's rows beyond the previous band's halo, through its own halo.
+// The slabs partition the grid's rows. Before an arrival in band k and plane z is matched, slabs up to
+// k * bz + z + (the farthest plane a probe reads) are merged: its band's planes it reads, and every earlier
+// band whole.
+struct Slabs {
+  const Bands* bands = nullptr;
+  std::int32_t halo = 0;
+  std::int32_t lo(std::int32_t k) const noexcept { return k == 0 ? 0 : std::min(bands->by, k * bands->rows + halo); }
+  std::int32_t hi(std::int32_t k) const noexcept {
+    return k == bands->count - 1 ? bands->by : std::min(bands->by, (k + 1) * bands->rows + halo);
+  }
+  std::uint64_t count() const noexcept { return bands->slabs(); }
+};
+
 // A name column's element: 16-bit narrow, 32-bit wide (IndexColumns).
 template <bool kNarrow>
 using NameColumnT = std::conditional_t<kNarrow, std::uint16_t, NameId>;
@@ -239,8 +305,7 @@ using NameColumnT = std::conditional_t<kNarrow, std::uint16_t, NameId>;
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // A time window's rebuild, 16 entries a step: copies the entries [in, end) still in their window (seq - tail
 // < span, with kShared the tail and span of the entry's tag, bit 6 of its cell byte) to out.. and returns the
-// new out. Writes up to 16 entries past it (the rebuild's target has IndexColumns::kPad more) and reads up to
-// 15 past end. kNarrow: the names are the narrow column's 16-bit values (IndexColumns).
+// new out. Writes nothing past the entries it keeps; reads up to 15 past end. kNarrow: the names are the narrow column's 16-bit values (IndexColumns).
 template <bool kShared, bool kNarrow>
 inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
     const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t in, std::size_t end,
@@ -260,15 +325,20 @@ inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
       limit = _mm512_mask_blend_epi32(guest, limit0, limit1);
     }
     const __mmask16 keep = _mm512_mask_cmplt_epu32_mask(valid, _mm512_sub_epi32(seq, t), limit);
-    _mm512_storeu_si512(out_seq + out, _mm512_maskz_compress_epi32(keep, seq));
+    // Stored under a mask of the kept count: nothing is written past them (the rows are merged out of
+    // memory order, WindowStore::merge_slabs, so a store past a row's end could land in a row already
+    // merged, across empty padding rows).
+    const unsigned kept = static_cast<unsigned>(std::popcount(static_cast<unsigned>(keep)));
+    const auto lanes = static_cast<__mmask16>(_bzhi_u32(0xFFFFu, kept));
+    _mm512_mask_storeu_epi32(out_seq + out, lanes, _mm512_maskz_compress_epi32(keep, seq));
     if constexpr (kNarrow) {
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + out),
-                          _mm256_maskz_compress_epi16(keep, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + in))));
+      _mm256_mask_storeu_epi16(out_name + out, lanes,
+                               _mm256_maskz_compress_epi16(keep, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + in))));
     } else {
-      _mm512_storeu_si512(out_name + out, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(in_name + in)));
+      _mm512_mask_storeu_epi32(out_name + out, lanes, _mm512_maskz_compress_epi32(keep, _mm512_loadu_si512(in_name + in)));
     }
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + out), _mm_maskz_compress_epi8(keep, cell));
-    out += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+    _mm_mask_storeu_epi8(out_cell + out, lanes, _mm_maskz_compress_epi8(keep, cell));
+    out += kept;
   }
   return out;
 }
@@ -309,6 +379,8 @@ class WindowStore {
   void make_spatial() {
     if (spatial()) return;
     block_start_.assign(grid_.blocks() + 1, 0);
+    previous_start_.assign(grid_.blocks() + 1, 0);
+    row_dropped_.assign(static_cast<std::size_t>(grid_.by) * static_cast<std::size_t>(grid_.bz), 0);
     rebuild_from_ring();
   }
 
@@ -323,6 +395,7 @@ class WindowStore {
     guest.host_ = this;
     guest.tag_ = 1;
     guest.block_start_ = {};
+    guest.previous_start_ = {};
     guest.entries_ = {};
     guest.previous_ = {};
     rebuild_from_ring_pending_ = true;
@@ -334,10 +407,23 @@ class WindowStore {
   // window reclaims the events replaced in earlier ticks.
   void expire(Tick t) {
     if (spec_.kind == WindowKind::time) {
+      const bool by_rows = !row_dropped_.empty();  // spatial: the rebuild needs each row's count of the expired
+      // The expired, counted per row by runs (they arrived in processing order, a row's one after another:
+      // one add per run, not an increment per event, each waiting on the one before).
+      std::uint64_t run_row = kNotInStore, run_from = tail_;
       while (tail_ < head_ && static_cast<std::int64_t>(event(tail_).tick) + ticks_ <= static_cast<std::int64_t>(t)) {
+        if (by_rows) {
+          const std::uint64_t r = row_of(event(tail_));
+          if (r != run_row) {
+            if (run_row != kNotInStore) row_dropped_[run_row] += static_cast<std::uint32_t>(tail_ - run_from);
+            run_row = r;
+            run_from = tail_;
+          }
+        }
         --live_;
         ++tail_;
       }
+      if (run_row != kNotInStore) row_dropped_[run_row] += static_cast<std::uint32_t>(tail_ - run_from);
     } else {
       while (tail_ < head_ && replaced(tail_)) ++tail_;
       if (head_ - tail_ > 2 * live_ + 1024) compact();
@@ -379,34 +465,31 @@ class WindowStore {
     return seq;
   }
 
-  // After this tick's inserts: merges them (in block order, as the arrivals are sorted) into the index,
-  // dropping what expired or was replaced in an earlier tick, in one go (begin_rebuild, rebuild_upto,
-  // finish_rebuild below, for a caller that does not match while the index is rebuilt).
-  // vector: the AVX-512 survivor copy (time windows; the CPU has it).
-  // A guest's index is its host's: the host rebuilds it for both (after both took this tick's inserts).
-  void rebuild_index([[maybe_unused]] bool vector = false) {
-    if (begin_rebuild(vector)) finish_rebuild();
-  }
-
-  // THE REBUILD IN STEPS, so that the stage can match while it rebuilds (CepStage::Impl::run_tick): each
-  // block's new entries are written just before the first arrival whose rows reach it is matched, and the
-  // rows that arrival reads are then in the core's cache, not in memory (the merge of the whole index
-  // before any match wrote a window's worth of entries between a block's write and its first read).
+  // THE REBUILD, after this tick's inserts, in steps so that the stage can match while it rebuilds
+  // (CepStage::Impl::run_tick): the merge of each row of blocks' entries still in the window and its
+  // arrivals of this tick is written just before the first arrival whose probes read that row is matched,
+  // and the rows that arrival reads are then in the core's cache, not in memory (a merge of the whole index
+  // before any match wrote a window's worth of entries between a row's write and its first read).
   //
-  // begin_rebuild(vector): does whatever needs no merge (a rebuild from the rings; nothing to do for an
-  // unchanged window) and returns false, or makes room for the merge and returns true; the index read
-  // from then on (entries(), block_start()) is the new one, exact for blocks [0, rebuilt_upto()) only.
-  // rebuild_upto(u): merges blocks [rebuilt_upto(), u). finish_rebuild(): merges the rest (the index is
-  // then whole again: the INVARIANT above); a no-op when no merge is pending.
+  // begin_rebuild(vector, slabs): does whatever needs no merge (a rebuild from the rings, which a unique
+  // window takes every tick it changed; nothing for an unchanged window) and returns false, or makes room
+  // for the merge and returns true; the index read from then on (entries(), block_start()) is the new one,
+  // exact for the slabs [0, rebuilt_upto()) only (Slabs, above). rebuild_upto(u): merges slabs
+  // [rebuilt_upto(), u). finish_rebuild(): merges the rest (the index is then whole again: the INVARIANT
+  // above); a no-op when no merge is pending. vector: the AVX-512 survivor copy (the CPU has it).
   //
-  // INVARIANT while a merge is pending, with u = rebuilt_upto(): block_start_[b] for b < u is block b's
-  // start in the new index, and block_start_[u] still holds the old index's end of block u - 1 (the merge
-  // of block b reads it before it writes block b's start) unless u is the whole grid, whose end is written
-  // with its last block; so block b's entries [block_start_[b], block_start_[b + 1]) are the new ones for
-  // b + 1 < u, and for every block once u = blocks. A probe may read block_start_[j] for j < u (or any j once
-  // u = blocks). Entries past the written ones are stale but readable (the vector loads that run past a
+  // Each row's place in the new index is known before any row is merged: its entries in the old index,
+  // less those that expired since (counted per row as they expire, expire()), plus its arrivals of this
+  // tick (counted per row here, from the ring: the arrivals come in processing order, so a row's arrivals
+  // of one stream are consecutive in its ring). So the rows can be merged in any order, the processing
+  // order's (bands), into an index laid out as before (blocks in x-fastest order, no gaps).
+  //
+  // INVARIANT while a merge is pending: block_start_ holds every row's first block's start, and the end
+  // sentinel, in the new index; for the rows of the slabs merged, every block's start and their entries.
+  // A row's end is the next row's first block's start, so a probe of a merged row reads only that row's
+  // new entries. Entries of rows not yet merged are stale but readable (the vector loads that run past a
   // row's end ignore those lanes).
-  bool begin_rebuild([[maybe_unused]] bool vector) {
+  bool begin_rebuild([[maybe_unused]] bool vector, const Slabs& slabs) {
     if (!spatial() || host_) return false;
     // The index's names narrow while every name its windows ever held is below 2^17 (IndexColumns); once
     // one is not, wide from then on (the switch rewrites the index from the rings).
@@ -424,39 +507,57 @@ class WindowStore {
     // ticks): the index is already exact.
     const bool guest_same = !guest_ || (guest_->head_ == guest_->tick_first_ && guest_->tail_ == guest_->indexed_tail_);
     if (head_ == tick_first_ && tail_ == indexed_tail_ && !unique() && guest_same) return false;
+    // A unique window drops the events replaced in an earlier tick, which it does not count per row: it is
+    // rebuilt from its ring (a counting sort by block) whenever it changed.
+    if (unique() || !count_arrivals(*this, 0) || (guest_ && !count_arrivals(*guest_, 1))) {
+      rebuild_from_ring();
+      return false;
+    }
     indexed_tail_ = tail_;
     if (guest_) guest_->indexed_tail_ = guest_->tail_;
-    // The merge writes at most the old entries and the arrivals (checked here, before any match, so that
-    // the limit never stops a tick half-matched).
-    const std::size_t bound = entries_.size() + (head_ - tick_first_) + (guest_ ? guest_->head_ - guest_->tick_first_ : 0);
-    if (bound > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
+    // Every row's start in the new index: its old entries, less the expired, plus the arrivals.
+    const std::uint64_t bx = static_cast<std::uint64_t>(grid_.bx), rows = static_cast<std::uint64_t>(grid_.by) * static_cast<std::uint64_t>(grid_.bz);
+    block_start_.swap(previous_start_);  // block_start_: the new index's, written below and by the merge
+    const std::uint32_t* const old = previous_start_.data();
+    std::uint64_t total = 0;
+    for (std::uint64_t r = 0; r < rows; ++r) {
+      const std::uint64_t n = old[(r + 1) * bx] - old[r * bx] - row_dropped_[r] - (guest_ ? guest_->row_dropped_[r] : 0u) +
+                              row_count_[0][r] + (guest_ ? row_count_[1][r] : 0u);
+      block_start_[r * bx] = static_cast<std::uint32_t>(total);
+      total += n;
+    }
+    // The merge writes exactly the old entries that are still live and the arrivals (checked here, before
+    // any match, so that the limit never stops a tick half-matched).
+    if (total > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
         head_ - tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()) ||
         (guest_ && guest_->head_ - guest_->tail_ > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max()))) {
       throw std::length_error("CEP stage: a window's index exceeds 2^31 events");
     }
-    previous_.resize(bound);
+    assert(total == (head_ - tail_) + (guest_ ? guest_->head_ - guest_->tail_ : 0));
+    block_start_[rows * bx] = static_cast<std::uint32_t>(total);
+    std::fill(row_dropped_.begin(), row_dropped_.end(), 0);
+    if (guest_) std::fill(guest_->row_dropped_.begin(), guest_->row_dropped_.end(), 0);
     entries_.swap(previous_);  // entries_: the new index, written by the merge; previous_: the old one, read by it
-    const std::uint64_t blocks = grid_.blocks();
+    entries_.resize(total);
     merge_ = Merge{};
     merge_.pending = true;
 #if SWARMGRID_CEP_X86_SIMD
     merge_.vector = vector;
 #endif
+    merge_.slabs = slabs;
     merge_.tails[0] = static_cast<std::uint32_t>(tail_);
     merge_.spans[0] = static_cast<std::uint32_t>(head_ - tail_);
     if (guest_) {
       merge_.tails[1] = static_cast<std::uint32_t>(guest_->tail_);
       merge_.spans[1] = static_cast<std::uint32_t>(guest_->head_ - guest_->tail_);
     }
-    merge_.mine = Fresh::of(this, blocks);
-    merge_.theirs = Fresh::of(guest_ ? guest_ : this, blocks);
     return true;
   }
-  std::uint64_t rebuilt_upto() const noexcept { return merge_.pending ? merge_.b : grid_.blocks(); }
+  std::uint64_t rebuilt_upto() const noexcept { return merge_.pending ? merge_.slab : std::numeric_limits<std::uint64_t>::max(); }
   void rebuild_upto(std::uint64_t u) {
     if (!merge_.pending) return;
-    u = std::min(u, grid_.blocks());
-    if (u <= merge_.b) return;
+    u = std::min(u, merge_.slabs.count());
+    if (u <= merge_.slab) return;
     if (entries_.narrow()) {
       merge<true>(u);
     } else {
@@ -465,10 +566,7 @@ class WindowStore {
   }
   void finish_rebuild() {
     if (!merge_.pending) return;
-    const std::uint64_t blocks = grid_.blocks();
-    rebuild_upto(blocks);
-    assert(merge_.mine.seq == head_ && (!guest_ || merge_.theirs.seq == guest_->head_));
-    entries_.resize(merge_.out);
+    rebuild_upto(merge_.slabs.count());
     merge_.pending = false;
   }
 
@@ -478,34 +576,56 @@ class WindowStore {
   }
 
  private:
-  // The next of this tick's arrivals of a window and its block (they come in block order), `blocks` after the last.
-  struct Fresh {
-    const WindowStore* w = nullptr;
-    std::uint64_t seq = 0, block = 0;
-    static Fresh of(const WindowStore* w, std::uint64_t blocks) noexcept {
-      return Fresh{w, w->tick_first_, w->tick_first_ < w->head_ ? w->block_of(w->event(w->tick_first_)) : blocks};
+  // A row of blocks (y, z) as the rebuild numbers them: y + by * z (its first block is row * bx).
+  std::uint64_t row_of(const Event& e) const noexcept {
+    return static_cast<std::uint64_t>(BlockGrid::block_coord(e.y, grid_.zone.y0)) +
+           static_cast<std::uint64_t>(grid_.by) * static_cast<std::uint64_t>(BlockGrid::block_coord(e.z, grid_.zone.z0));
+  }
+  std::int32_t block_x(const Event& e) const noexcept { return BlockGrid::block_coord(e.x, grid_.zone.x0); }
+
+  // This tick's arrivals of window w (this one, m = 0, or its guest, m = 1) per row: how many, and the
+  // first one's place among them (row_count_[m], row_first_[m]). False if a row's arrivals are not
+  // consecutive (arrivals not in the processing order): the caller then rebuilds from the rings.
+  bool count_arrivals(const WindowStore& w, int m) {
+    const std::size_t rows = static_cast<std::size_t>(grid_.by) * static_cast<std::size_t>(grid_.bz);
+    auto& count = row_count_[m];
+    auto& first = row_first_[m];
+    count.assign(rows, 0);
+    first.resize(rows);
+    std::uint64_t row = kNotInStore, from = w.tick_first_;
+    for (std::uint64_t s = w.tick_first_; s < w.head_; ++s) {
+      const std::uint64_t r = w.row_of(w.event(s));
+      if (r == row) continue;
+      if (row != kNotInStore) count[row] = static_cast<std::uint32_t>(s - from);
+      if (count[r] != 0) return false;  // this row's arrivals came earlier, apart
+      first[r] = static_cast<std::uint32_t>(s - w.tick_first_);
+      row = r;
+      from = s;
     }
-    void advance(std::uint64_t blocks) noexcept { block = ++seq < w->head_ ? w->block_of(w->event(seq)) : blocks; }
-  };
-  // A pending merge (begin_rebuild): the next block, where it reads (previous_) and writes (entries_), the next
-  // arrivals of each window, and per tag the window's tail and span (low 32 bits; < 2^31, begin_rebuild checks).
+    if (row != kNotInStore) count[row] = static_cast<std::uint32_t>(w.head_ - from);
+    return true;
+  }
+
+  // A pending merge (begin_rebuild): the next slab, the slabs, and per tag the window's tail and span (low
+  // 32 bits; < 2^31, begin_rebuild checks).
   struct Merge {
     bool pending = false, vector = false;
-    std::uint64_t b = 0;
-    std::size_t in = 0, out = 0;
-    Fresh mine, theirs;
+    std::uint64_t slab = 0;
+    Slabs slabs;
     std::uint32_t tails[2] = {0, 0}, spans[2] = {0, 0};
   };
 
-  // The rebuild's merge (begin_rebuild): block by block from merge_.b to u, the block's entries still in
-  // their window, then its arrivals of this tick (then, with kShared, the guest's), read from previous_ (the
-  // old index) and written to entries_; sets block_start_. Within a block, each tag's entries stay in seq
-  // order. kVector: the survivors of time windows copied 16 at a time (keep_live_avx512), inlined here so
-  // that a block costs no call (merge_avx512 and merge_shared_avx512 compile this loop for AVX-512).
+  // The rebuild's merge (begin_rebuild): slab by slab from merge_.slab to u, row by row, block by block,
+  // the block's entries still in their window (read from previous_, the old index, at previous_start_),
+  // then its arrivals of this tick (then, with kShared, the guest's), written to entries_ from the row's
+  // start; sets block_start_. Within a block, each tag's entries stay in seq order. kVector: the survivors
+  // copied 16 at a time (keep_live_avx512), inlined here so that a block costs no call (merge_avx512 and
+  // merge_shared_avx512 compile this loop for AVX-512). Nothing is written past a row's last entry: the
+  // next row in memory may have been merged already (a band's first row, after the empty padding rows of
+  // the plane below, is merged before the last band's rows of that plane).
   template <bool kVector, bool kShared, bool kNarrow>
-  [[gnu::always_inline]] inline void merge_blocks(std::uint64_t u) {
+  [[gnu::always_inline]] inline void merge_slabs(std::uint64_t u) {
     using Name = NameColumnT<kNarrow>;
-    const std::uint64_t blocks = grid_.blocks();
     const std::uint32_t* const in_seq = previous_.seq();
     const Name* in_name;
     Name* out_name;
@@ -520,65 +640,80 @@ class WindowStore {
     std::uint32_t* const out_seq = entries_.seq();
     std::uint8_t* const out_cell = entries_.cell();
     std::uint32_t* const starts = block_start_.data();
-    // The merge's state in locals (registers) for the loop, written back after it. Not as one copy of
-    // merge_: GCC copies such a struct with 64-byte aligned vector stores to a stack slot it aligns
-    // itself, which AddressSanitizer's fake stack (detect_stack_use_after_return) does not align.
-    std::size_t in = merge_.in, out = merge_.out;
-    Fresh mine = merge_.mine, theirs = merge_.theirs;
+    const std::uint32_t* const old = previous_start_.data();
+    // The merge's state in locals (registers) for the loop. Not as one copy of merge_: GCC copies such a
+    // struct with 64-byte aligned vector stores to a stack slot it aligns itself, which AddressSanitizer's
+    // fake stack (detect_stack_use_after_return) does not align.
     const std::uint32_t tails[2] = {merge_.tails[0], merge_.tails[1]}, spans[2] = {merge_.spans[0], merge_.spans[1]};
-    const std::uint64_t first = tick_first_;
-    const bool unique_window = unique();
-    for (std::uint64_t b = merge_.b; b < u; ++b) {
-      const std::size_t end = starts[b + 1];
-      starts[b] = static_cast<std::uint32_t>(out);
+    const Slabs slabs = merge_.slabs;
+    const std::int32_t bx = grid_.bx, by = grid_.by, bz = grid_.bz;
+    const WindowStore* const guest = guest_;
+    for (std::uint64_t s = merge_.slab; s < u; ++s) {
+      const auto k = static_cast<std::int32_t>(s / static_cast<std::uint64_t>(bz));
+      const auto z = static_cast<std::int32_t>(s % static_cast<std::uint64_t>(bz));
+      for (std::int32_t y = slabs.lo(k); y < slabs.hi(k); ++y) {
+        const std::uint64_t r = static_cast<std::uint64_t>(y) + static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(z);
+        const std::uint64_t b0 = r * static_cast<std::uint64_t>(bx);
+        std::size_t out = starts[b0], in = old[b0];
+        std::uint64_t mine = tick_first_ + row_first_[0][r];
+        const std::uint64_t mine_end = mine + row_count_[0][r];
+        std::int32_t mine_x = mine < mine_end ? block_x(event(mine)) : bx;
+        std::uint64_t theirs = 0, theirs_end = 0;
+        std::int32_t theirs_x = bx;
+        if constexpr (kShared) {
+          theirs = guest->tick_first_ + row_first_[1][r];
+          theirs_end = theirs + row_count_[1][r];
+          if (theirs < theirs_end) theirs_x = guest->block_x(guest->event(theirs));
+        }
+        for (std::int32_t x = 0; x < bx; ++x) {
+          const std::uint64_t b = b0 + static_cast<std::uint64_t>(x);
+          const std::size_t end = old[b + 1];
+          starts[b] = static_cast<std::uint32_t>(out);
 #if SWARMGRID_CEP_X86_SIMD
-      if constexpr (kVector) {
-        out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
-        in = end;
-      }
+          if constexpr (kVector) {
+            out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
+            in = end;
+          }
 #endif
-      // Survivors, without a data-dependent branch: every entry is copied and the cursor advances if it is
-      // still in its window (time: seq >= tail; unique: not replaced before this tick).
-      for (; in != end; ++in) {
-        out_seq[out] = in_seq[in];
-        out_name[out] = in_name[in];
-        out_cell[out] = in_cell[in];
-        // seq >= tail, in 32 bits: an expired entry is at most one window below the tail, so its
-        // difference wraps to >= 2^31 > span.
-        const unsigned tag = kShared ? (in_cell[in] >> 6) & 1u : 0u;
-        bool keep = static_cast<std::uint32_t>(in_seq[in] - tails[tag]) < spans[tag];
-        if (unique_window) keep = keep && replaced_by_[seq_of(in_seq[in]) & mask_] >= first;
-        out += keep ? 1 : 0;
-      }
-      for (; mine.block == b; mine.advance(blocks)) entries_.set(out++, entry_of(mine.seq));
-      if constexpr (kShared) {
-        for (; theirs.block == b; theirs.advance(blocks)) entries_.set(out++, guest_->entry_of(theirs.seq));
+          // Survivors, one at a time: those still in their window (seq >= tail, in 32 bits: an expired
+          // entry is at most one window below the tail, so its difference wraps to >= 2^31 > span).
+          for (; in != end; ++in) {
+            const unsigned tag = kShared ? (in_cell[in] >> 6) & 1u : 0u;
+            if (static_cast<std::uint32_t>(in_seq[in] - tails[tag]) >= spans[tag]) continue;
+            out_seq[out] = in_seq[in];
+            out_name[out] = in_name[in];
+            out_cell[out] = in_cell[in];
+            ++out;
+          }
+          for (; mine_x == x; mine_x = ++mine < mine_end ? block_x(event(mine)) : bx) entries_.set(out++, entry_of(mine));
+          if constexpr (kShared) {
+            for (; theirs_x == x; theirs_x = ++theirs < theirs_end ? guest->block_x(guest->event(theirs)) : bx) {
+              entries_.set(out++, guest->entry_of(theirs));
+            }
+          }
+        }
+        assert(out == starts[b0 + static_cast<std::uint64_t>(bx)] && mine == mine_end && (!kShared || theirs == theirs_end));
       }
     }
-    merge_.b = u;
-    merge_.in = in;
-    merge_.out = out;
-    merge_.mine = mine;
-    merge_.theirs = theirs;
-    if (u == blocks) starts[blocks] = static_cast<std::uint32_t>(out);  // the last block's end
+    merge_.slab = u;
   }
 #if SWARMGRID_CEP_X86_SIMD
   template <bool kNarrow>
-  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_avx512(std::uint64_t u) { merge_blocks<true, false, kNarrow>(u); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_avx512(std::uint64_t u) { merge_slabs<true, false, kNarrow>(u); }
   template <bool kNarrow>
-  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_shared_avx512(std::uint64_t u) { merge_blocks<true, true, kNarrow>(u); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_shared_avx512(std::uint64_t u) { merge_slabs<true, true, kNarrow>(u); }
 #endif
 
   template <bool kNarrow>
   void merge(std::uint64_t u) {
 #if SWARMGRID_CEP_X86_SIMD
     if (merge_.vector && guest_) return merge_shared_avx512<kNarrow>(u);
-    if (merge_.vector && !unique()) return merge_avx512<kNarrow>(u);
+    if (merge_.vector) return merge_avx512<kNarrow>(u);
 #endif
     if (guest_) {
-      merge_blocks<false, true, kNarrow>(u);
+      merge_slabs<false, true, kNarrow>(u);
     } else {
-      merge_blocks<false, false, kNarrow>(u);
+      merge_slabs<false, false, kNarrow>(u);
     }
   }
 
@@ -595,6 +730,8 @@ class WindowStore {
     rebuild_from_ring_pending_ = false;
     indexed_tail_ = tail_;
     if (guest_) guest_->indexed_tail_ = guest_->tail_;
+    std::fill(row_dropped_.begin(), row_dropped_.end(), 0);  // the index holds exactly the live events again
+    if (guest_) std::fill(guest_->row_dropped_.begin(), guest_->row_dropped_.end(), 0);
     const std::uint64_t blocks = grid_.blocks();
     std::fill(block_start_.begin(), block_start_.end(), 0);
     auto visible = [](const WindowStore& w, std::uint64_t s) { return !w.unique() || w.replaced_by_[s & w.mask_] >= w.tick_first_; };
@@ -673,6 +810,9 @@ class WindowStore {
   std::uint64_t tick_first_ = 0;
   std::size_t live_ = 0;
   BigVector<std::uint32_t> block_start_;        // spatial only: blocks + 1 offsets into entries_
+  BigVector<std::uint32_t> previous_start_;     // spatial only: previous_'s block starts (the merge reads them)
+  std::vector<std::uint32_t> row_dropped_;      // spatial only: per row, entries expired since the last rebuild
+  std::vector<std::uint32_t> row_count_[2], row_first_[2];  // this tick's arrivals per row (count_arrivals)
   IndexColumns entries_, previous_;             // spatial only: the index, and the previous tick's (the merge reads it)
   Merge merge_;                                 // spatial only: the rebuild in steps (begin_rebuild)
   bool rebuild_from_ring_pending_ = false;
@@ -1751,7 +1891,7 @@ struct CepStage::Impl {
   };
   BigVector<Key> keys;                        // order()'s comparison sort (few events in a large zone)
   struct BlockKey {
-    std::uint32_t primary;  // the event's block
+    std::uint32_t primary;  // the event's block's rank (Bands)
     std::uint32_t index;    // into admitted
   };
   BigVector<BlockKey> block_keys;  // order()'s counting sort
@@ -1761,10 +1901,11 @@ struct CepStage::Impl {
   // order(): grids of more blocks than this (their counts over 1 MB, the core's L2) are ordered by plane first.
   static constexpr std::uint64_t kOrderCountsInCache = std::uint64_t{1} << 18;
   std::vector<std::uint32_t> plane_counts;
-  // The indexes being rebuilt in steps this tick (run_tick), and the farthest block start any probe reads
-  // relative to its arrival's block (a row's block offset + its length; Impl::compile).
+  // The indexes being rebuilt in steps this tick (run_tick), and the farthest block row (y) and plane (z) any
+  // probe reads from its arrival's block (Impl::compile): the rebuild's halo (Slabs) and how many planes
+  // ahead of an arrival the merge must be.
   std::vector<WindowStore*> rebuilding;
-  std::uint64_t lead = 1;
+  std::int32_t halo = 0, reach_planes = 0;
   // Finishes the rebuilds on every way out of the tick (a sink that throws included), so that the indexes
   // start the next tick whole.
   struct FinishRebuilds {
@@ -1778,12 +1919,13 @@ struct CepStage::Impl {
 
   ScanKernel kernel;  // StageConfig::scan, best resolved for this CPU
   BlockGrid grid;     // the zone's index blocks, shared by every window
+  Bands bands;        // the processing order's bands (StageConfig::band_rows)
   std::vector<std::uint32_t> found_seqs;   // a general or residual probe's kept seqs (low 32 bits), and
   std::size_t found_matches = 0;           // the matches they make (close_found)
   Tick tick_now = 0;                       // the tick being run
   double sink_in_match_ns = 0;             // this tick's sink calls made while matching
 
-  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), kernel(resolve(c.scan)), grid(c.zone) {
+  explicit Impl(const StageConfig& c) : config(c), queue(c.queue_capacity), kernel(resolve(c.scan)), grid(c.zone), bands(grid, band_rows_of(c)) {
     if (c.zone.x <= 0 || c.zone.y <= 0 || c.zone.z <= 0) {
       throw std::invalid_argument("CEP stage: every side of the zone must be at least 1 cell");
     }
@@ -2050,8 +2192,9 @@ struct CepStage::Impl {
         o.short_rows = std::all_of(o.probes.begin(), o.probes.end(), [](const RowProbe& row) { return row.len <= 2; });
         for (RowProbe& row : o.probes) {
           for (int m = 1; m < kRowBlocks; ++m) row.upto[m - 1] = static_cast<std::uint8_t>(std::min(m, row.len));
-          // run_tick's rebuild in steps: the farthest block start a row reads, relative to the arrival's block.
-          lead = static_cast<std::uint64_t>(std::max<std::int64_t>(static_cast<std::int64_t>(lead), row.delta + row.len));
+          // run_tick's rebuild in steps: the farthest row (y) and plane (z) any probe reads from its arrival's block.
+          halo = std::max({halo, row.dby, -row.dby});
+          reach_planes = std::max({reach_planes, row.dbz, -row.dbz});
           const std::int32_t first_block[3] = {row.dbx, row.dby, row.dbz};
           const std::int32_t last_block[3] = {row.dbx + row.len - 1, row.dby, row.dbz};
           for (int a = 0; a < 3; ++a) {
@@ -2118,18 +2261,19 @@ struct CepStage::Impl {
       for (std::size_t store : stores_by_stream[static_cast<std::size_t>(e.type)]) stores[store]->insert(e);
     }
     watch.lap(phases.insert_ns);
-    // THE INDEXES ARE REBUILT WHILE THE ARRIVALS ARE MATCHED (WindowStore::begin_rebuild), in steps of
-    // StageConfig::rebuild_chunk blocks: before an arrival at block b is matched, every index is merged
-    // for blocks [0, u) with u > b + lead (lead: the farthest block start any probe reads, relative to the
-    // arrival's block), so the block starts and the rows of its probes are the new index's; a step merges
-    // up to b + lead + rebuild_chunk. Arrivals come in block order (order()), so u only grows. A block's
-    // entries are then read a little after the merge wrote them, while they are still in the core's cache
-    // (a merge of the whole index first had written a window's worth of entries between a block's write and
-    // its first read). rebuild_chunk = 0: each index merged whole before any arrival is matched. The cell
-    // filters (cover.update) read the rings, not the indexes.
+    // THE INDEXES ARE REBUILT WHILE THE ARRIVALS ARE MATCHED (WindowStore::begin_rebuild), slab by slab
+    // (Slabs: a band's rows in one plane, and the next band's first `halo` rows): before an arrival in band
+    // k and plane z is matched, every index is merged for the slabs [0, u) with u > k * bz + z +
+    // reach_planes (clipped to the band's last plane), so the rows of its probes are the new index's: its
+    // band's through the planes it reads, every earlier band's whole. Arrivals come in the processing
+    // order (order(): band, plane, row, block), so u only grows. A step merges at least rebuild_chunk
+    // blocks beyond the slab needed (whole slabs). A row's entries are then read a little after the merge
+    // wrote them, while they are still in the core's cache. rebuild_chunk = 0: each index merged whole
+    // before any arrival is matched. The cell filters (cover.update) read the rings, not the indexes.
+    const Slabs slabs{&bands, halo};
     rebuilding.clear();
     for (auto& store : stores) {
-      if (store->begin_rebuild(kernel == ScanKernel::avx512)) rebuilding.push_back(store.get());
+      if (store->begin_rebuild(kernel == ScanKernel::avx512, slabs)) rebuilding.push_back(store.get());
     }
     if (config.rebuild_chunk == 0) {
       for (WindowStore* store : rebuilding) store->finish_rebuild();
@@ -2142,26 +2286,32 @@ struct CepStage::Impl {
         for (Orientation& o : list) o.cover.update(*stores[o.other_store], grid, o.back);
       }
     }
-    const std::uint64_t blocks = grid.blocks();
-    std::uint64_t upto = 0;  // every rebuilding index is merged for blocks [0, upto)
+    const std::uint64_t all_slabs = slabs.count();
+    // Slabs beyond the one needed that a step also merges: rebuild_chunk blocks, in whole slabs.
+    const std::uint64_t slab_blocks = static_cast<std::uint64_t>(bands.rows) * static_cast<std::uint64_t>(grid.bx);
+    const std::uint64_t ahead = config.rebuild_chunk > slab_blocks ? (config.rebuild_chunk + slab_blocks - 1) / slab_blocks - 1 : 0;
+    std::uint64_t upto = 0;  // every rebuilding index is merged for slabs [0, upto)
     auto rebuild_upto = [&](std::uint64_t u) {
       for (WindowStore* store : rebuilding) store->rebuild_upto(u);
       upto = u;
     };
-    if (rebuilding.empty()) upto = blocks;
+    if (rebuilding.empty()) upto = all_slabs;
     watch.lap(phases.index_ns);
     const std::size_t arrivals = ordered.size();
+    const std::int32_t last_plane = grid.bz - 1;
     std::size_t arrived[kStreamTypes] = {0, 0, 0};  // per stream: the arrival's place in its stream's order
     for (std::size_t i = 0; i < arrivals; ++i) {
       const Event& e = ordered[i];
       const BlockPos pos = grid.position(e);
-      if (pos.block + lead >= upto && upto < blocks) [[unlikely]] {
+      // The slabs this arrival's probes read: through its band's plane z + reach_planes.
+      const std::uint64_t need = bands.slab(pos.b[1], std::min(last_plane, pos.b[2] + reach_planes)) + 1;
+      if (need > upto) [[unlikely]] {
         watch.lap(phases.match_ns);
-        rebuild_upto(std::min(blocks, pos.block + lead + config.rebuild_chunk));
+        rebuild_upto(std::min(all_slabs, need + ahead));
         watch.lap(phases.index_ns);
       }
       assert(std::all_of(rebuilding.begin(), rebuilding.end(), [&](const WindowStore* store) {
-        return store->rebuilt_upto() == blocks || store->rebuilt_upto() > pos.block + lead;  // begin_rebuild's INVARIANT
+        return store->rebuilt_upto() >= need;  // begin_rebuild's INVARIANT
       }));
       arrive(e, pos, arrived[static_cast<std::size_t>(e.type)]++);
     }
@@ -2270,52 +2420,64 @@ struct CepStage::Impl {
     }
   }
 
-  // The processing order (stage.hpp): the block index's 4x4x4 blocks (x fastest, the index's order), then
-  // the stream, then the cell within the block, then the name, by a counting sort by block (linear in the
-  // events and the blocks; std::sort was 13% of a tick at 10^5 drones and grows with log n; on a large grid
-  // by plane first) and an insertion pass over each block's few events. Probes in block order stream through
-  // the index, and each store's arrivals come in block order, which its index rebuild (and its rebuild in
-  // steps while matching) relies on.
+  // An event's block's place in the processing order (Bands).
+  std::uint64_t rank_of(const Event& e) const noexcept {
+    return bands.rank(BlockGrid::block_coord(e.x, grid.zone.x0), BlockGrid::block_coord(e.y, grid.zone.y0),
+                      BlockGrid::block_coord(e.z, grid.zone.z0));
+  }
+
+  // The processing order (stage.hpp): the block index's 4x4x4 blocks in bands of block rows, each band plane
+  // by plane, row by row, x fastest (Bands::rank), then the stream, then the cell within the block, then the
+  // name, by a counting sort by rank (linear in the events and the blocks; std::sort was 13% of a tick at
+  // 10^5 drones and grows with log n; on a large grid by slab first) and an insertion pass over each
+  // block's few events. Probes in this order stream through the index, a band's planes at a time, and each
+  // store's arrivals of one row come one after another, which its index rebuild relies on
+  // (WindowStore::begin_rebuild).
   void order() {
     const std::size_t n = admitted.size();
     const std::uint64_t blocks = grid.blocks();
     ordered.resize(n);
-    auto primary_of = [&](const Event& e) { return grid.block_of(e) * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)); };
+    auto primary_of = [&](const Event& e) { return rank_of(e) * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)); };
     const bool counting = blocks <= 16 * static_cast<std::uint64_t>(n) + 65536 && blocks < (std::uint64_t{1} << 32);
-    const std::uint64_t per_plane = static_cast<std::uint64_t>(grid.bx) * static_cast<std::uint64_t>(grid.by);
-    if (counting && blocks > kOrderCountsInCache && per_plane <= kOrderCountsInCache) {
+    const std::uint64_t per_slab = static_cast<std::uint64_t>(grid.bx) * static_cast<std::uint64_t>(bands.rows);  // at most
+    if (counting && blocks > kOrderCountsInCache && per_slab <= kOrderCountsInCache) {
       // A LARGE GRID, whose counts per block would not stay in the core's cache (at 10^6 drones 1.4 M
       // blocks, 5.6 MB of counts, and the events scattered at random over 48 MB): two stable passes that
-      // each stay within it. First by plane of blocks (z) and stream: a count per (plane, stream), the
-      // events copied in order to as many places as there are planes and streams, each written in
-      // sequence; then each plane's events, now stream by stream, by block within the plane, a count per
-      // block of one plane, scattered within the plane's part of `ordered`. The result is the counting
-      // sort's below (stable by block, a block's events stream by stream), then put in cell and name order
-      // by the same insertion pass.
-      const std::uint64_t planes = static_cast<std::uint64_t>(grid.bz);
-      auto bucket_of = [&](const Event& e) { return grid.block_of(e) / per_plane * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)); };
-      plane_counts.assign(planes * kStreamTypes + 1, 0);
+      // each stay within it. First by slab of the order (a band's plane, Bands) and stream: a count per
+      // (slab, stream), the events copied in order to as many places as there are slabs and streams, each
+      // written in sequence; then each slab's events, now stream by stream, by rank within the slab, a
+      // count per block of one slab, scattered within the slab's part of `ordered`. The result is the
+      // counting sort's below (stable by rank, a block's events stream by stream), then put in cell and
+      // name order by the same insertion pass.
+      const std::uint64_t slabs = bands.slabs();
+      auto bucket_of = [&](const Event& e) {
+        return bands.slab(BlockGrid::block_coord(e.y, grid.zone.y0), BlockGrid::block_coord(e.z, grid.zone.z0)) * kStreamTypes +
+               static_cast<std::uint64_t>(stream_order(e.type));
+      };
+      plane_counts.assign(slabs * kStreamTypes + 1, 0);
       for (std::size_t i = 0; i < n; ++i) ++plane_counts[bucket_of(admitted[i]) + 1];
       for (std::size_t c = 1; c < plane_counts.size(); ++c) plane_counts[c] += plane_counts[c - 1];
       staged.resize(n);
       for (std::size_t i = 0; i < n; ++i) staged[plane_counts[bucket_of(admitted[i])]++] = admitted[i];
-      // plane_counts[c] is now where bucket c ends: plane p's events are [plane_counts[3p - 1], plane_counts[3p + 2]).
-      key_counts.resize(per_plane + 1);
+      // plane_counts[c] is now where bucket c ends: slab p's events are [plane_counts[3p - 1], plane_counts[3p + 2]).
+      key_counts.resize(per_slab + 1);
       std::size_t lo = 0;
-      for (std::uint64_t p = 0; p < planes; ++p) {
+      for (std::uint64_t p = 0; p < slabs; ++p) {
         const std::size_t hi = plane_counts[p * kStreamTypes + kStreamTypes - 1];
         if (lo == hi) continue;
         std::fill(key_counts.begin(), key_counts.end(), 0);
-        const std::uint64_t first_block = p * per_plane;
-        for (std::size_t i = lo; i < hi; ++i) ++key_counts[grid.block_of(staged[i]) - first_block + 1];
+        const auto band = static_cast<std::int32_t>(p / static_cast<std::uint64_t>(grid.bz));
+        const auto plane = static_cast<std::int32_t>(p % static_cast<std::uint64_t>(grid.bz));
+        const std::uint64_t first_rank = bands.rank(0, band * bands.rows, plane);
+        for (std::size_t i = lo; i < hi; ++i) ++key_counts[rank_of(staged[i]) - first_rank + 1];
         key_counts[0] = static_cast<std::uint32_t>(lo);
-        for (std::uint64_t c = 1; c <= per_plane; ++c) key_counts[c] += key_counts[c - 1];
-        for (std::size_t i = lo; i < hi; ++i) ordered[key_counts[grid.block_of(staged[i]) - first_block]++] = staged[i];
+        for (std::uint64_t c = 1; c <= per_slab; ++c) key_counts[c] += key_counts[c - 1];
+        for (std::size_t i = lo; i < hi; ++i) ordered[key_counts[rank_of(staged[i]) - first_rank]++] = staged[i];
         lo = hi;
       }
       in_cell_and_name_order(primary_of);
     } else if (counting) {
-      // A stable counting sort by block of 8-byte keys (the block, and where the event is in `admitted`)
+      // A stable counting sort by rank of 8-byte keys (the block's rank, and where the event is in `admitted`)
       // whose input is in stream order (a first pass places each stream's keys after the earlier streams'),
       // so that a block's events come stream by stream; its counts are one per block (in the core's cache at
       // 10^5 drones, where one per block and stream were not). The events are copied to their places, so
@@ -2328,9 +2490,9 @@ struct CepStage::Impl {
       key_counts.assign(blocks + 1, 0);
       for (std::size_t i = 0; i < n; ++i) {
         const Event& e = admitted[i];
-        const auto block = static_cast<std::uint32_t>(grid.block_of(e));
-        block_keys[at[stream_order(e.type)]++] = {block, static_cast<std::uint32_t>(i)};
-        ++key_counts[block + 1];
+        const auto rank = static_cast<std::uint32_t>(rank_of(e));
+        block_keys[at[stream_order(e.type)]++] = {rank, static_cast<std::uint32_t>(i)};
+        ++key_counts[rank + 1];
       }
       for (std::uint64_t c = 1; c <= blocks; ++c) key_counts[c] += key_counts[c - 1];
       // The events themselves scattered to their places: the keys are read in order, and within a stream

@@ -14,8 +14,11 @@
 //        - duplicate:     a second DroneLocEvent or MObsEvent of the same entity in the same tick, or a second
 //                         SObsEvent of the same static obstacle ever (a static obstacle is reported once):
 //                         the first one drained is kept (for one producer, the first pushed).
-//   3. order: the admitted events by (4x4x4 block of the zone, from its corner, blocks in x-fastest order;
-//      stream: SObsEvent, MObsEvent, DroneLocEvent; cell within the block, x fastest; name id): within one
+//   3. order: the admitted events by (4x4x4 block of the zone, from its corner, with one block of padding
+//      around the zone (the block coordinates start at 1); blocks in bands of StageConfig::band_rows rows
+//      of blocks along y, from y = 0 (the padding row), band by band, each band plane by plane (z), row by
+//      row (y), block by block (x); then stream: SObsEvent, MObsEvent, DroneLocEvent; cell within the block,
+//      x fastest; name id): within one
 //      stream, by block, cell and name; the streams interleaved block by block, so that a block's arrivals of
 //      every stream, which probe the same rows of the index, run one after another. What an arrival sees of
 //      the tick's other arrivals is fixed by the stream order, not by when it runs: a window over an earlier
@@ -126,9 +129,26 @@ struct StageConfig {
   // arrivals are matched, in steps of this many index blocks (of 4x4x4 cells), each just ahead of the
   // blocks the next arrivals' probes read, so that those read entries the merge has just written, still in
   // the core's cache; 0: each index rebuilt whole before the tick's first arrival is matched. The matches
-  // are the same either way. 256 blocks is about 6,000 entries at the paper's density.
+  // are the same either way. 256 blocks is about 6,000 entries at the paper's density. The merge runs in
+  // whole slabs (a band's rows in one plane, band_rows below), so a step merges at least this many blocks
+  // beyond those the next arrival's probes read, rounded up to whole slabs.
   std::size_t rebuild_chunk = 256;
+  // The processing order's bands (step 3 above): the zone's block rows (along y) are taken this many at a
+  // time, each band swept plane by plane (z), so that an arrival's probes, which read the planes beside its
+  // own, find them written (merged) a band's plane earlier, not a whole plane of the zone: 8 rows of
+  // blocks at 10^6 drones are ~200 KB of the index a plane, where a plane of the zone is 2.6 MB (more than
+  // the core's L2). At least the zone's rows of blocks: one band, plane by plane over the whole zone.
+  // 0: chosen from the zone (band_rows_of). The matches are the same whatever the bands; their emission
+  // order follows the processing order.
+  std::size_t band_rows = 0;
 };
+
+// The rows of blocks per band that a stage with this config orders its arrivals by (StageConfig::band_rows):
+// band_rows itself if set, else 8 on a zone whose planes hold more than 4,096 blocks of 4x4x4 cells (at the
+// paper's density a plane of the drone and bird windows' index is then over ~800 KB, beyond the core's L2:
+// 10^6 drones' zone, 12,100 blocks a plane) and one band (SIZE_MAX) on smaller ones (10^5 drones' zone,
+// 2,704 blocks a plane, whose index plane stays in the L2: bands only cost it the merge's restarts).
+std::size_t band_rows_of(const StageConfig& config) noexcept;
 
 struct StageCounters {
   std::uint64_t drained = 0;
