@@ -75,13 +75,15 @@ constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();
 // rows of x-adjacent blocks, each a contiguous run, and keeps the entries whose cell is in its block's
 // 64-bit mask of the cells the query's offsets reach.
 //
-// The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by one
-// sequential merge: each block's surviving entries, then its new ones (the arrivals are sorted by block,
-// so they come in block order), in steps between the arrivals' probes, each a little ahead of the blocks
-// they read (WindowStore::begin_rebuild, CepStage::Impl::run_tick). That costs a copy of the window per
-// tick (7 or 9 bytes per live event), and it buys what a per-block growable bucket did not: the window in
-// one array, neighbouring blocks next to each other, no header to chase, and probes in block order that
-// stream through it.
+// The index is rebuilt once per tick, after expiry and after the tick's arrivals entered the ring, by a
+// merge row of blocks by row: each block's surviving entries, then its new ones (the arrivals are in the
+// processing order, so a row's come one after another, in block order), in steps between the arrivals'
+// probes, each a little ahead of the rows they read, in the processing order's bands (Bands, Slabs;
+// WindowStore::begin_rebuild, CepStage::Impl::run_tick). Every row's place is known before the merge
+// starts, so the rows are merged in that order into one array laid out as ever (blocks x fastest). That
+// costs a copy of the window per tick (7 or 9 bytes per live event), and it buys what a per-block growable
+// bucket did not: the window in one array, neighbouring blocks next to each other, no header to chase, and
+// probes in processing order that stream through it.
 //
 // VISIBILITY within a tick: the index holds the whole tick's arrivals while they are matched, and Esper's
 // rule is that an arrival matches what arrived before it (and itself). Arrivals are processed in the
@@ -92,7 +94,7 @@ constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();
 //
 // INVARIANT (after rebuild, during a tick): the index holds exactly the live events of the window plus
 // those a unique window replaced during this tick, in (block, seq) order; while the merge is in steps, so
-// do the blocks it has reached, which are every block a probe of the tick's next arrival reads.
+// do the rows it has reached, which are every row a probe of the tick's next arrival reads.
 constexpr std::int32_t kBlockSide = 4;
 constexpr std::int32_t kBlockShift = 2;
 
