@@ -20,7 +20,7 @@
 //                          rebuilt whole before the tick's first arrival is matched, instead of in steps of
 //                          256 blocks between the probes (the default), for the comparison in the same run
 //   Stage/PaperQueriesOneBand/N   the same with the arrivals ordered in one band, plane by plane over the whole
-//                          zone (StageConfig::band_rows = SIZE_MAX) instead of the stage's choice, bands of 8
+//                          zone (StageConfig::band_rows = SIZE_MAX) instead of the stage's choice, bands of 16
 //                          rows of blocks at 10^6 drones (band_rows_of), for the comparison in the same run
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19

@@ -66,11 +66,11 @@ def main(path):
         if steps and whole:
             print(f"\nStage/PaperQueries at {n:,}: indexes rebuilt in steps of 256 blocks while matching {steps / 1e6:.2f} M/s;"
                   f" rebuilt whole first {whole / 1e6:.2f} M/s (steps {steps / whole:.2f}x)")
-    # The arrivals in the stage's bands (StageConfig::band_rows = 0: bands of 8 rows at 10^6) against one band.
+    # The arrivals in the stage's bands (StageConfig::band_rows = 0: bands of 16 rows at 10^6) against one band.
     for n in sizes:
         banded, one = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesOneBand", n))
         if banded and one:
-            print(f"\nStage/PaperQueries at {n:,}: arrivals in bands of 8 rows of blocks {banded / 1e6:.2f} M/s;"
+            print(f"\nStage/PaperQueries at {n:,}: arrivals in the stage's bands {banded / 1e6:.2f} M/s;"
                   f" in one band {one / 1e6:.2f} M/s (bands {banded / one:.2f}x)")
     # Flatness: the most expensive size's cost per event over the cheapest's, across all sizes.
     for case in ("Stage/PaperQueries", "Stage/Listing1"):

@@ -304,7 +304,7 @@ TEST(CepDifferential, IndexesRebuiltInStepsWhileMatchingEmitWhatWholeRebuildsEmi
   using Emitted = std::tuple<Tick, std::size_t, Key, Key>;  // tick, query, the match
   for (ScanKernel kernel : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
     if (!scan_kernel_supported(kernel)) continue;
-    // Bands of 8 block rows (the default: the zone's 13 rows are 2 bands, and the 19-cell box reaches 3 rows
+    // Bands of 8 block rows (the zone's 13 rows are 2 bands, and the 19-cell box reaches 3 rows
     // into the next one) and of 1 row (every row a band, each the halo of the one before).
     for (const std::size_t band_rows : {std::size_t{8}, std::size_t{1}}) {
       SCOPED_TRACE(std::string(to_string(kernel)) + " scan kernel, band_rows " + std::to_string(band_rows));

@@ -346,12 +346,12 @@ TEST(CepStage, SinkBatchesCarryWholeArrivalsAndTogetherTheTicksMatches) {
 // grid of 280,908 blocks with 30,000 events (by slab of the order first, a band's plane, then by rank
 // within each: the counts per block of the whole grid would not stay in the core's cache), bands of 8 and
 // 3 rows; and the same grid with 3,000 (a comparison sort). band_rows 0 is the stage's choice (band_rows_of):
-// one band on the small zone, bands of 8 rows on the large one (its planes hold 102 x 102 blocks).
+// one band on the small zone, bands of 16 rows on the large one (its planes hold 102 x 102 blocks).
 TEST(CepStage, EachStreamsArrivalsAreProcessedInBandBlockCellAndNameOrderOnEveryGrid) {
   EXPECT_EQ(band_rows_of(StageConfig{{20, 20, 20}}), std::numeric_limits<std::size_t>::max());
-  EXPECT_EQ(band_rows_of(StageConfig{{400, 400, 100}}), 8u);
+  EXPECT_EQ(band_rows_of(StageConfig{{400, 400, 100}}), 16u);
   EXPECT_EQ(band_rows_of(StageConfig{{200, 200, 200}}), std::numeric_limits<std::size_t>::max());  // bench_cep's 10^5 drones
-  EXPECT_EQ(band_rows_of(StageConfig{{431, 431, 431}}), 8u);                                       // and its 10^6
+  EXPECT_EQ(band_rows_of(StageConfig{{431, 431, 431}}), 16u);                                      // and its 10^6
   StageConfig three{{400, 400, 100}};
   three.band_rows = 3;
   EXPECT_EQ(band_rows_of(three), 3u);

@@ -32,7 +32,7 @@ std::size_t band_rows_of(const StageConfig& config) noexcept {
   if (config.band_rows != 0) return config.band_rows;
   // The zone's blocks per plane, its padding included (BlockGrid, below).
   const auto side = [](std::int32_t cells) { return static_cast<std::uint64_t>((std::max(cells, 1) + 3) / 4 + 2); };
-  return side(config.zone.x) * side(config.zone.y) > 4096 ? 8 : std::numeric_limits<std::size_t>::max();
+  return side(config.zone.x) * side(config.zone.y) > 4096 ? 16 : std::numeric_limits<std::size_t>::max();
 }
 
 std::string_view paper_query_text(int listing) {
@@ -244,7 +244,7 @@ struct BlockGrid {
 // blocks - 1. One band (rows >= by) is the blocks' own x-fastest order. Why bands: an arrival's probes read
 // the rows of blocks around it in its own plane and the planes beside it; swept over whole planes, the
 // plane below was written (merged) a whole plane of the index earlier, 2.6 MB at 10^6 drones, more than the
-// core's L2; within a band of 8 rows it is ~200 KB back.
+// core's L2; within a band of 16 rows it is ~380 KB back.
 struct Bands {
   std::int32_t rows = 1;   // block rows per band
   std::int32_t count = 1;  // bands

@@ -135,8 +135,8 @@ struct StageConfig {
   std::size_t rebuild_chunk = 256;
   // The processing order's bands (step 3 above): the zone's block rows (along y) are taken this many at a
   // time, each band swept plane by plane (z), so that an arrival's probes, which read the planes beside its
-  // own, find them written (merged) a band's plane earlier, not a whole plane of the zone: 8 rows of
-  // blocks at 10^6 drones are ~200 KB of the index a plane, where a plane of the zone is 2.6 MB (more than
+  // own, find them written (merged) a band's plane earlier, not a whole plane of the zone: 16 rows of
+  // blocks at 10^6 drones are ~380 KB of the index a plane, where a plane of the zone is 2.6 MB (more than
   // the core's L2). At least the zone's rows of blocks: one band, plane by plane over the whole zone.
   // 0: chosen from the zone (band_rows_of). The matches are the same whatever the bands; their emission
   // order follows the processing order.
@@ -144,7 +144,7 @@ struct StageConfig {
 };
 
 // The rows of blocks per band that a stage with this config orders its arrivals by (StageConfig::band_rows):
-// band_rows itself if set, else 8 on a zone whose planes hold more than 4,096 blocks of 4x4x4 cells (at the
+// band_rows itself if set, else 16 on a zone whose planes hold more than 4,096 blocks of 4x4x4 cells (at the
 // paper's density a plane of the drone and bird windows' index is then over ~800 KB, beyond the core's L2:
 // 10^6 drones' zone, 12,100 blocks a plane) and one band (SIZE_MAX) on smaller ones (10^5 drones' zone,
 // 2,704 blocks a plane, whose index plane stays in the L2: bands only cost it the merge's restarts).
