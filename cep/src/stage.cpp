@@ -65,6 +65,7 @@ using BigVector = std::vector<T, detail::HugePageAllocator<T>>;
 constexpr std::uint64_t kNoSeq = 0;  // latest_by_name_ and latest_by_value_ store seq + 1; 0 means none
 constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();  // replaced_by of a live event
 constexpr std::uint64_t kNotInStore = std::numeric_limits<std::uint64_t>::max();  // "no seq": not a copy of me
+constexpr std::uint64_t kNoRow = std::numeric_limits<std::uint64_t>::max();       // no row of blocks (the rebuild's counts)
 
 // THE SPATIAL INDEX of a window: the zone cut into blocks of 4 x 4 x 4 cells (x fastest), and the window's
 // events as one array of entries sorted by block, and within a block by seq (block_start_[b] ..
@@ -108,7 +109,7 @@ struct BlockEntry {
 // The index's entries as columns (7 bytes an entry with narrow names, 9 with wide), so that a probe's scan
 // reads only the cells and the names, 8 or 64 at a time, and the seqs of the hits. A seq is kept as its low 32 bits: the events of a
 // window (and those expired at the start of this tick, until the rebuild drops them) span fewer than 2^31
-// seqs (rebuild_index checks), so seq - tail is exact in 32-bit unsigned arithmetic. kPad elements past
+// seqs (begin_rebuild checks), so seq - tail is exact in 32-bit unsigned arithmetic. kPad elements past
 // the end stay readable, for the vector loads that run over the end of the last block's run (64 cells,
 // names or seqs from the run's last step).
 class IndexColumns {
@@ -390,7 +391,7 @@ class WindowStore {
   // own stay tagged 0), so that a probe of both windows with the same rows reads each row once (stage.cpp:
   // the paired scan). Both must be spatial time windows over the same zone, neither shared yet. The guest
   // drops its own index and reads this one (entries(), block_start()); this one rebuilds for both, at its
-  // next rebuild_index, from the two rings. A probe of either window keeps only its tag's entries.
+  // next begin_rebuild, from the two rings. A probe of either window keeps only its tag's entries.
   void share_index(WindowStore& guest) {
     assert(this != &guest && !shared() && !guest.shared() && !unique() && !guest.unique() && spatial() && guest.spatial());
     guest_ = &guest;
@@ -412,12 +413,12 @@ class WindowStore {
       const bool by_rows = !row_dropped_.empty();  // spatial: the rebuild needs each row's count of the expired
       // The expired, counted per row by runs (they arrived in processing order, a row's one after another:
       // one add per run, not an increment per event, each waiting on the one before).
-      std::uint64_t run_row = kNotInStore, run_from = tail_;
+      std::uint64_t run_row = kNoRow, run_from = tail_;
       while (tail_ < head_ && static_cast<std::int64_t>(event(tail_).tick) + ticks_ <= static_cast<std::int64_t>(t)) {
         if (by_rows) {
           const std::uint64_t r = row_of(event(tail_));
           if (r != run_row) {
-            if (run_row != kNotInStore) row_dropped_[run_row] += static_cast<std::uint32_t>(tail_ - run_from);
+            if (run_row != kNoRow) row_dropped_[run_row] += static_cast<std::uint32_t>(tail_ - run_from);
             run_row = r;
             run_from = tail_;
           }
@@ -425,7 +426,7 @@ class WindowStore {
         --live_;
         ++tail_;
       }
-      if (run_row != kNotInStore) row_dropped_[run_row] += static_cast<std::uint32_t>(tail_ - run_from);
+      if (run_row != kNoRow) row_dropped_[run_row] += static_cast<std::uint32_t>(tail_ - run_from);
     } else {
       while (tail_ < head_ && replaced(tail_)) ++tail_;
       if (head_ - tail_ > 2 * live_ + 1024) compact();
@@ -453,7 +454,7 @@ class WindowStore {
     mask_ = new_mask;
   }
 
-  // Appends e to the ring (not yet to the index: rebuild_index() does that for the whole tick); returns
+  // Appends e to the ring (not yet to the index: the tick's rebuild, begin_rebuild, does that); returns
   // its seq. Its copy, event(seq), is stable until the next tick's reserve.
   std::uint64_t insert(const Event& e) {
     assert(head_ - tail_ < events_.size());
@@ -594,17 +595,17 @@ class WindowStore {
     auto& first = row_first_[m];
     count.assign(rows, 0);
     first.resize(rows);
-    std::uint64_t row = kNotInStore, from = w.tick_first_;
+    std::uint64_t row = kNoRow, from = w.tick_first_;
     for (std::uint64_t s = w.tick_first_; s < w.head_; ++s) {
       const std::uint64_t r = w.row_of(w.event(s));
       if (r == row) continue;
-      if (row != kNotInStore) count[row] = static_cast<std::uint32_t>(s - from);
+      if (row != kNoRow) count[row] = static_cast<std::uint32_t>(s - from);
       if (count[r] != 0) return false;  // this row's arrivals came earlier, apart
       first[r] = static_cast<std::uint32_t>(s - w.tick_first_);
       row = r;
       from = s;
     }
-    if (row != kNotInStore) count[row] = static_cast<std::uint32_t>(w.head_ - from);
+    if (row != kNoRow) count[row] = static_cast<std::uint32_t>(w.head_ - from);
     return true;
   }
 
@@ -1219,7 +1220,7 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
                                                          std::size_t n) noexcept {
   // The 4 masks as 8 32-bit words, low half first (little-endian): word 2 * block + cell / 32.
   const __m256i words = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask));
-  // idx >= split  <=>  idx > split - 1 (signed: the index holds fewer than 2^31 entries, rebuild_index checks)
+  // idx >= split  <=>  idx > split - 1 (signed: the index holds fewer than 2^31 entries, begin_rebuild checks)
   const __m256i s0 = _mm256_set1_epi32(static_cast<int>(r.split[0]) - 1);
   const __m256i s1 = _mm256_set1_epi32(static_cast<int>(r.split[1]) - 1);
   const __m256i s2 = _mm256_set1_epi32(static_cast<int>(r.split[2]) - 1);
