@@ -28,13 +28,6 @@
 
 namespace swarmgrid::cep {
 
-std::size_t band_rows_of(const StageConfig& config) noexcept {
-  if (config.band_rows != 0) return config.band_rows;
-  // The zone's blocks per plane, its padding included (BlockGrid, below).
-  const auto side = [](std::int32_t cells) { return static_cast<std::uint64_t>((std::max(cells, 1) + 3) / 4 + 2); };
-  return side(config.zone.x) * side(config.zone.y) > 4096 ? 16 : std::numeric_limits<std::size_t>::max();
-}
-
 std::string_view paper_query_text(int listing) {
   switch (listing) {
     case 1: return detail::kPaperQuery1;
@@ -1801,6 +1794,12 @@ ScanKernel resolve(ScanKernel k) {
 
 }  // namespace
 
+std::size_t band_rows_of(const StageConfig& config) noexcept {
+  if (config.band_rows != 0) return config.band_rows;
+  const BlockGrid grid(config.zone);  // the zone's blocks, its padding included
+  return static_cast<std::uint64_t>(grid.bx) * static_cast<std::uint64_t>(grid.by) > 4096 ? 16 : std::numeric_limits<std::size_t>::max();
+}
+
 std::string_view to_string(ScanKernel k) noexcept {
   switch (k) {
     case ScanKernel::best: return "best";
@@ -1900,10 +1899,10 @@ struct CepStage::Impl {
   BigVector<BlockKey> block_keys;  // order()'s counting sort
   BigVector<std::uint32_t> key_counts;
   BigVector<Event> ordered;  // the admitted events in processing order, contiguous
-  BigVector<Event> staged;   // order() on large grids: the events by plane of blocks, then stream
-  // order(): grids of more blocks than this (their counts over 1 MB, the core's L2) are ordered by plane first.
+  BigVector<Event> staged;   // order() on large grids: the events by slab of the order (Bands), then stream
+  // order(): grids of more blocks than this (their counts over 1 MB, the core's L2) are ordered by slab first.
   static constexpr std::uint64_t kOrderCountsInCache = std::uint64_t{1} << 18;
-  std::vector<std::uint32_t> plane_counts;
+  std::vector<std::uint32_t> slab_counts;  // order() on large grids: per (slab, stream)
   // The indexes being rebuilt in steps this tick (run_tick), and the farthest block row (y) and plane (z) any
   // probe reads from its arrival's block (Impl::compile): the rebuild's halo (Slabs) and how many planes
   // ahead of an arrival the merge must be.
@@ -2457,16 +2456,16 @@ struct CepStage::Impl {
         return bands.slab(BlockGrid::block_coord(e.y, grid.zone.y0), BlockGrid::block_coord(e.z, grid.zone.z0)) * kStreamTypes +
                static_cast<std::uint64_t>(stream_order(e.type));
       };
-      plane_counts.assign(slabs * kStreamTypes + 1, 0);
-      for (std::size_t i = 0; i < n; ++i) ++plane_counts[bucket_of(admitted[i]) + 1];
-      for (std::size_t c = 1; c < plane_counts.size(); ++c) plane_counts[c] += plane_counts[c - 1];
+      slab_counts.assign(slabs * kStreamTypes + 1, 0);
+      for (std::size_t i = 0; i < n; ++i) ++slab_counts[bucket_of(admitted[i]) + 1];
+      for (std::size_t c = 1; c < slab_counts.size(); ++c) slab_counts[c] += slab_counts[c - 1];
       staged.resize(n);
-      for (std::size_t i = 0; i < n; ++i) staged[plane_counts[bucket_of(admitted[i])]++] = admitted[i];
-      // plane_counts[c] is now where bucket c ends: slab p's events are [plane_counts[3p - 1], plane_counts[3p + 2]).
+      for (std::size_t i = 0; i < n; ++i) staged[slab_counts[bucket_of(admitted[i])]++] = admitted[i];
+      // slab_counts[c] is now where bucket c ends: slab p's events are [slab_counts[3p - 1], slab_counts[3p + 2]).
       key_counts.resize(per_slab + 1);
       std::size_t lo = 0;
       for (std::uint64_t p = 0; p < slabs; ++p) {
-        const std::size_t hi = plane_counts[p * kStreamTypes + kStreamTypes - 1];
+        const std::size_t hi = slab_counts[p * kStreamTypes + kStreamTypes - 1];
         if (lo == hi) continue;
         std::fill(key_counts.begin(), key_counts.end(), 0);
         const auto band = static_cast<std::int32_t>(p / static_cast<std::uint64_t>(grid.bz));
