@@ -47,8 +47,8 @@ const char* const kQueries[] = {
     "where A.droneName != B.droneName and A.x in [B.x-9:B.x+9] and A.y in [B.y-1:B.y+1] and A.z = B.z",
 };
 
-// Two queries of Listing 3's shape over a 2-second birds' window and the static obstacles' window: on the
-// AVX-512 kernel a drone's probes of the two run as one paired scan (the windows share an index), beside
+// Two queries of Listing 3's shape over a 2-second birds' window and the static obstacles' window: on a
+// vector kernel (AVX-512 or AVX2) a drone's probes of the two run as one paired scan (the windows share an index), beside
 // the paper's Listing 1 and 3 pair; the static obstacles' window is then probed alone, tagged, by Listing 2.
 const char* const kPairedShape[] = {
     "select A.droneName from DroneLocEvent.win:time(1 sec) A, MObsEvent.win:time(2 sec) O where A.x in [O.x-2:O.x+2] "
@@ -281,8 +281,9 @@ TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
   for (int listing = 1; listing <= 3; ++listing) epls.emplace_back(paper_query_text(listing));
   epls.emplace_back(kQueries[1]);  // a unique window over the drones beside the shared time window
   epls.emplace_back(kQueries[4]);  // a general-path query over the same windows' streams
-  for (const char* q : kPairedShape) epls.emplace_back(q);  // a second paired scan (AVX-512)
-  for (ScanKernel kernel : {ScanKernel::best, ScanKernel::portable}) {
+  for (const char* q : kPairedShape) epls.emplace_back(q);  // a second paired scan (the vector kernels)
+  for (ScanKernel kernel : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
+    if (!scan_kernel_supported(kernel)) continue;
     run_together(epls, base + 7000, kSmall, kernel, 3);
     run_together(epls, base + 7100, kLarge, kernel, StageConfig{}.sink_batch);
     run_together(epls, base + 7200, kSparse, kernel, 5, 60, nullptr, 2);
@@ -337,15 +338,30 @@ TEST(CepDifferential, IndexesRebuiltInStepsWhileMatchingEmitWhatWholeRebuildsEmi
 // Two windows that start sharing an index mid-stream (a query added to a running stage pairs a scan with
 // one of an earlier query's: the index is rebuilt from both windows' rings): the earlier query keeps
 // emitting what its reference emits, every tick, and the added one, from the tick after it is added, what
-// the same query emits on a stage that had it from the start.
+// the same query emits on a stage that had it from the start. On each vector kernel the CPU has (they pair
+// scans), else on the portable one (which does not: the queries are then checked alone).
+void added_query_pairs_mid_stream(std::uint64_t seed, ScanKernel kernel);
+
 TEST(CepDifferential, WindowsThatStartSharingAnIndexMidStreamEmitWhatTheirReferencesEmit) {
   const auto base = swarmgrid::testing::test_seed();
   SCOPED_TRACE(swarmgrid::testing::seed_note(base));
-  const std::uint64_t seed = base + 9000;
+  std::vector<ScanKernel> kernels;
+  for (ScanKernel k : {ScanKernel::avx512, ScanKernel::avx2}) {
+    if (scan_kernel_supported(k)) kernels.push_back(k);
+  }
+  if (kernels.empty()) kernels.push_back(ScanKernel::portable);
+  for (ScanKernel kernel : kernels) {
+    SCOPED_TRACE(std::string(to_string(kernel)) + " scan kernel");
+    added_query_pairs_mid_stream(base + 9000, kernel);
+  }
+}
+
+void added_query_pairs_mid_stream(std::uint64_t seed, ScanKernel kernel) {
   SCOPED_TRACE("stream seed " + std::to_string(seed));
   std::mt19937_64 rng(seed);
   World w = make_world(kLarge, rng);
-  const StageConfig config{w.zone, 50, 4096};
+  StageConfig config{w.zone, 50, 4096};
+  config.scan = kernel;
   const std::string first(paper_query_text(1)), late(paper_query_text(3));
   CepStage stage(config), from_start(config);
   ReferenceEvaluator reference(config, parse_epl(first));
@@ -358,7 +374,7 @@ TEST(CepDifferential, WindowsThatStartSharingAnIndexMidStreamEmitWhatTheirRefere
                   [](const MatchBatch&) {});
   from_start.add_query(parse_epl(late), collect_into(want_late));
   constexpr Tick kAddAt = 15;
-  const bool pairs = scan_kernel_supported(ScanKernel::avx512);
+  const bool pairs = kernel != ScanKernel::portable;
   std::size_t compared_first = 0, compared_late = 0;
   for (Tick t = 0; t < 60; ++t) {
     const std::vector<Event> events = random_tick(w, t, rng);

@@ -452,12 +452,12 @@ TEST(CepStage, AfterASinkThrowsMidTickTheNextTickRunsNormally) {
   EXPECT_EQ(after_throw, normal);
 }
 
-// On the AVX-512 kernel, a drone's Listing 1 probe (the drone window) and Listing 3 probe (the birds'
-// window) have the same rows: the two windows share an index and the probes run as one paired scan. Listing
-// 2's rows differ (a 3x3x3 box), so it pairs with neither; no other kernel pairs (the differential suite
-// checks what paired scans emit).
-TEST(CepStage, ThePaperQueriesOneAndThreePairTheirDroneProbesOnTheAvx512Kernel) {
-  for (ScanKernel kernel : {ScanKernel::avx512, ScanKernel::portable}) {
+// On the vector kernels (AVX-512, AVX2), a drone's Listing 1 probe (the drone window) and Listing 3 probe
+// (the birds' window) have the same rows: the two windows share an index and the probes run as one paired
+// scan. Listing 2's rows differ (a 3x3x3 box), so it pairs with neither; the portable kernel does not pair
+// (the differential suite checks what paired scans emit).
+TEST(CepStage, ThePaperQueriesOneAndThreePairTheirDroneProbesOnTheVectorKernels) {
+  for (ScanKernel kernel : {ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) {
     if (!scan_kernel_supported(kernel)) continue;
     SCOPED_TRACE(std::string(to_string(kernel)));
     StageConfig config{{20, 20, 20}, 50, 1024};
@@ -465,7 +465,7 @@ TEST(CepStage, ThePaperQueriesOneAndThreePairTheirDroneProbesOnTheAvx512Kernel) 
     CepStage stage(config);
     QueryId ids[3];
     for (int listing = 1; listing <= 3; ++listing) ids[listing - 1] = stage.add_query(parse_epl(paper_query_text(listing)), {});
-    const bool pairs = kernel == ScanKernel::avx512;
+    const bool pairs = kernel != ScanKernel::portable;
     EXPECT_EQ(stage.plan(ids[0]).paired_with, pairs ? std::vector<QueryId>{ids[2]} : std::vector<QueryId>{});
     EXPECT_EQ(stage.plan(ids[2]).paired_with, pairs ? std::vector<QueryId>{ids[0]} : std::vector<QueryId>{});
     EXPECT_TRUE(stage.plan(ids[1]).paired_with.empty());

@@ -19,6 +19,8 @@
 #include <immintrin.h>
 // What the AVX-512 kernels need (scan_kernel_supported checks the same at run time).
 #define SWARMGRID_AVX512 "avx512f,avx512bw,avx512vl,avx512vbmi,avx512vbmi2,bmi,bmi2,popcnt"
+// What the AVX2 kernels need (the same).
+#define SWARMGRID_AVX2 "avx2,bmi,bmi2,popcnt"
 #else
 #define SWARMGRID_CEP_X86_SIMD 0
 #endif
@@ -1207,10 +1209,11 @@ constexpr std::array<std::uint64_t, 256> make_lane_positions() {
 }
 constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
 
-template <bool kDistinct>
-__attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const std::uint8_t* cell, NameView name,
-                                                         const std::uint32_t* seq, NameId my_name, std::uint32_t* hits,
-                                                         std::size_t n) noexcept {
+// kTagged: only the entries of tag `tag` (a shared index, share_index).
+template <bool kDistinct, bool kTagged>
+__attribute__((target(SWARMGRID_AVX2))) std::size_t row_hits_avx2(const RowRun& r, const std::uint8_t* cell, NameView name,
+                                                                 const std::uint32_t* seq, NameId my_name, std::uint8_t tag,
+                                                                 std::uint32_t* hits, std::size_t n) noexcept {
   // The 4 masks as 8 32-bit words, low half first (little-endian): word 2 * block + cell / 32.
   const __m256i words = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(r.mask));
   // idx >= split  <=>  idx > split - 1 (signed: the index holds fewer than 2^31 entries, begin_rebuild checks)
@@ -1222,6 +1225,7 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
   const __m256i name_bit = _mm256_set1_epi32(IndexColumns::kNameBit);
   const __m256i one = _mm256_set1_epi32(1);
   const __m256i me = _mm256_set1_epi32(static_cast<int>(my_name));
+  const __m256i tag_bit = _mm256_set1_epi32(IndexColumns::kTagBit), my_tag = _mm256_set1_epi32(tag ? IndexColumns::kTagBit : 0);
   for (std::size_t at = r.first; at < r.end; at += 8) {
     const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(at)), lanes);
     // -1 per split passed, so block = -(sum)
@@ -1230,6 +1234,7 @@ __attribute__((target("avx2"))) std::size_t row_hits_avx2(const RowRun& r, const
     const __m256i c = _mm256_and_si256(byte, low6);  // the cell (bits 6-7: the tag and a narrow name's bit 16)
     const __m256i w = _mm256_permutevar8x32_epi32(words, _mm256_sub_epi32(_mm256_srli_epi32(c, 5), _mm256_add_epi32(sum, sum)));
     __m256i take = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_srlv_epi32(w, _mm256_and_si256(c, low5)), one), one);
+    if (kTagged) take = _mm256_and_si256(take, _mm256_cmpeq_epi32(_mm256_and_si256(byte, tag_bit), my_tag));
     if (kDistinct) {
       const __m256i nm = name.wide ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(name.wide + at))
                                    : _mm256_or_si256(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(name.low + at))),
@@ -1488,6 +1493,198 @@ struct TwoWindowHits {
     n[1] = append_hits(m2, lane_bytes, s0, s1, s2, s3, hits[1], n[1]);
   }
 };
+
+// ---- The AVX2 forms of the short rows and of the paired scan ----
+// The same steps as the AVX-512 short form (short_rows_avx512, OneWindowHits, TwoWindowHits), 32 entries
+// a vector: a row's two masks are one 16-byte table (bytes 0-7 the first block's mask, 8-15 the second's),
+// an entry's bit in it byte cell / 8 (+ 8 past the split), bit cell % 8, each looked up by a byte shuffle
+// (vpshufb, within each 16-byte half: the table and the bit table are in both halves). A row of at most 64
+// entries (almost all of them) is two vectors, one 64-bit hit mask and no loop on the data. Its hits' seqs
+// are then written 8 at a time, without a branch, from the mask's lowest set bits (append_hits_avx2): a
+// row has ~4 hits at the paper's density, and the AVX-2 alternatives (a permute per 8 entries, the mask
+// of each 8 picking its lanes from a table) cost more per row than 8 scalar steps.
+
+// The hit bits of the 32 entries whose cells are c: table as above (in both halves), bit_of byte i =
+// 1 << (i % 8), second: 0xFF in the lanes past the row's split.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t hit_bits_avx2(__m256i c, __m256i table, __m256i bit_of,
+                                                                                                __m256i second) noexcept {
+  // The cell's bits 6-7 (the tag, a narrow name's bit 16) are cleared before either lookup: vpshufb reads
+  // an index's low 4 bits and gives 0 where its bit 7 is set.
+  const __m256i bit = _mm256_shuffle_epi8(bit_of, _mm256_and_si256(c, _mm256_set1_epi8(0x0F)));
+  // cell / 8: a 16-bit shift moves the next byte's low bits into bits 5-7, which the mask clears
+  const __m256i eighth = _mm256_and_si256(_mm256_srli_epi16(c, 3), _mm256_set1_epi8(0x07));
+  const __m256i byte = _mm256_or_si256(eighth, _mm256_and_si256(second, _mm256_set1_epi8(8)));
+  const __m256i t = _mm256_shuffle_epi8(table, byte);
+  return static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_and_si256(t, bit), bit)));
+}
+
+// The lanes from position d on (0 <= d <= 32) as 0xFF bytes: lane_bytes holds 0..31.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i lanes_from_avx2(__m256i lane_bytes, std::int64_t d) noexcept {
+  return _mm256_cmpgt_epi8(lane_bytes, _mm256_set1_epi8(static_cast<char>(d - 1)));
+}
+
+// The 64-bit hit mask of the 64 entries from `at` (cells c0, c1), within the row [.., end) whose second
+// block starts at split.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t row_step_avx2(__m256i c0, __m256i c1, std::size_t at,
+                                                                                                std::size_t split, std::size_t end,
+                                                                                                __m256i table, __m256i bit_of,
+                                                                                                __m256i lane_bytes) noexcept {
+  const std::int64_t d = static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at);  // the split's lane, may be past 64
+  const std::uint64_t low = hit_bits_avx2(c0, table, bit_of, lanes_from_avx2(lane_bytes, std::clamp<std::int64_t>(d, 0, 32)));
+  const std::uint64_t high = hit_bits_avx2(c1, table, bit_of, lanes_from_avx2(lane_bytes, std::clamp<std::int64_t>(d - 32, 0, 32)));
+  const auto inside = static_cast<unsigned>(std::min<std::size_t>(end - at, 64));
+  return _bzhi_u64(low | (high << 32), inside);  // bzhi keeps all 64 bits when inside = 64
+}
+
+// The lanes of the 64 entries whose cells are c0, c1 holding a guest's entry (the tag bit, bit 6: doubled
+// into bit 7, which movemask reads).
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t guest_lanes_avx2(__m256i c0, __m256i c1) noexcept {
+  const auto low = static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_add_epi8(c0, c0)));
+  const auto high = static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_add_epi8(c1, c1)));
+  return low | (static_cast<std::uint64_t>(high) << 32);
+}
+
+// My name as the AVX2 name test compares it (as MyName does for AVX-512).
+struct MyNameAvx2 {
+  __m256i wide, low, bit;
+  std::uint64_t all;
+};
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) MyNameAvx2 my_name_avx2(NameId n, const NameView& v) noexcept {
+  return {_mm256_set1_epi32(static_cast<int>(n)), _mm256_set1_epi16(static_cast<short>(n & 0xFFFFu)),
+          _mm256_set1_epi8(static_cast<char>(((n >> 16) & 1u) << 7)),
+          !v.wide && n >= IndexColumns::kNarrowNames ? ~std::uint64_t{0} : std::uint64_t{0}};
+}
+
+// The lanes of the 32 entries from `at` (cells c) whose name is mine.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t names_same_avx2(const NameView& v, std::size_t at, __m256i c,
+                                                                                                  const MyNameAvx2& me) noexcept {
+  if (v.wide) {
+    std::uint32_t same = 0;
+    for (unsigned k = 0; k < 4; ++k) {
+      const __m256i eq = _mm256_cmpeq_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(v.wide + at + 8 * k)), me.wide);
+      same |= static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(eq))) << (8 * k);
+    }
+    return same;
+  }
+  const __m256i e0 = _mm256_cmpeq_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(v.low + at)), me.low);
+  const __m256i e1 = _mm256_cmpeq_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(v.low + at + 16)), me.low);
+  // packs interleaves the halves (e0's 0-7, e1's 0-7, e0's 8-15, e1's 8-15); the 64-bit permute restores lane order
+  const __m256i low_same = _mm256_permute4x64_epi64(_mm256_packs_epi16(e0, e1), 0xD8);
+  // and bit 16 equal: bit 7 of c ^ my bit clear
+  return static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_andnot_si256(_mm256_xor_si256(c, me.bit), low_same)));
+}
+
+// The lanes of the 64 entries from `at` (cells c0, c1) whose name is not mine.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t names_differ_avx2(const NameView& v, std::size_t at, __m256i c0,
+                                                                                                    __m256i c1, const MyNameAvx2& me) noexcept {
+  const std::uint64_t same = names_same_avx2(v, at, c0, me) | (static_cast<std::uint64_t>(names_same_avx2(v, at + 32, c1, me)) << 32);
+  return ~same | me.all;
+}
+
+// The seqs seq[i] of the set bits i of m, appended at hits[n..] in order; returns the new n. The first 8
+// are written without a branch (bits past the last give tzcnt 64, masked to 63: seq[63] is readable, the
+// row's 64 entries or the index's padding, and what is written there lies past the new n, in the room the
+// caller made: 8 past n at least); only a mask of more than 8 loops on.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t append_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
+                                                                                                 std::uint32_t* hits, std::size_t n) noexcept {
+  const auto count = static_cast<std::size_t>(std::popcount(m));
+  std::uint32_t* out = hits + n;
+  for (unsigned k = 0; k < 8; ++k) {
+    out[k] = seq[_tzcnt_u64(m) & 63u];
+    m = _blsr_u64(m);
+  }
+  if (count > 8) [[unlikely]] {
+    for (std::size_t k = 8; m != 0; ++k) {
+      out[k] = seq[_tzcnt_u64(m)];
+      m = _blsr_u64(m);
+    }
+  }
+  return n + count;
+}
+
+// The short rows [probe, last) of an interior arrival, as short_rows_avx512 reads them (16 rows' offsets at
+// a time, the hits' room made once for them), each row's 64-entry steps handed to `hits(at, c0, c1, m)`.
+template <class Hits>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void short_rows_avx2(const RowProbe* probe, const RowProbe* last,
+                                                                                         const std::uint32_t* at_block,
+                                                                                         const std::uint8_t* cell, Hits& hits) noexcept {
+  const __m256i bit_of = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBitOf.data()));        // 1 << (i % 8), both halves
+  const __m256i lane_bytes = _mm256_load_si256(reinterpret_cast<const __m256i*>(kLaneBytes.data()));  // 0..31
+  constexpr std::size_t kRows = 16;
+  while (probe != last) {
+    const std::size_t rows = std::min<std::size_t>(static_cast<std::size_t>(last - probe), kRows);
+    std::uint32_t first[kRows], split[kRows], end[kRows];
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      const std::uint32_t* const s = at_block + probe[r].delta;
+      first[r] = s[0];
+      split[r] = s[1];
+      end[r] = s[probe[r].len];
+      total += end[r] - first[r];
+    }
+    hits.reserve(total);
+    for (std::size_t r = 0; r < rows; ++r) {
+      const __m256i table = _mm256_broadcastsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));
+      for (std::size_t at = first[r]; at < end[r]; at += 64) {  // once for a row of at most 64 entries
+        const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
+        const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at + 32));
+        hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of, lane_bytes));
+      }
+    }
+    probe += rows;
+  }
+}
+
+// One window's hits of a short row's step (OneWindowHits' AVX2 form).
+template <bool kDistinct, bool kTagged>
+struct OneWindowHitsAvx2 {
+  MatchBuffer* batch;
+  NameView name;
+  const std::uint32_t* seq;
+  std::uint32_t* hits;
+  std::size_t n;
+  MyNameAvx2 me;
+  bool guest;  // kTagged: my window is the guest (tag 1)
+  void reserve(std::size_t more) { hits = batch->open(n + more); }
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
+                                                                                      std::uint64_t m) noexcept {
+    if (kTagged) {
+      const std::uint64_t g = guest_lanes_avx2(c0, c1);
+      m &= guest ? g : ~g;
+    }
+    if (kDistinct) m &= names_differ_avx2(name, at, c0, c1, me);
+    n = append_hits_avx2(m, seq + at, hits, n);
+  }
+};
+
+// A paired scan's hits of a short row's step (TwoWindowHits' AVX2 form).
+template <bool kDistinct1, bool kDistinct2>
+struct TwoWindowHitsAvx2 {
+  MatchBuffer* batch[2];
+  NameView name;
+  const std::uint32_t* seq;
+  std::uint32_t* hits[2];
+  std::size_t n[2];
+  bool first_is_guest;
+  MyNameAvx2 me;
+  void reserve(std::size_t more) {
+    hits[0] = batch[0]->open(n[0] + more);
+    hits[1] = batch[1]->open(n[1] + more);
+  }
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
+                                                                                      std::uint64_t m) noexcept {
+    const std::uint64_t g = guest_lanes_avx2(c0, c1);
+    const std::uint64_t firsts = first_is_guest ? g : ~g;
+    std::uint64_t m1 = m & firsts, m2 = m & ~firsts;
+    if (kDistinct1 || kDistinct2) {
+      const std::uint64_t d = names_differ_avx2(name, at, c0, c1, me);
+      if (kDistinct1) m1 &= d;
+      if (kDistinct2) m2 &= d;
+    }
+    n[0] = append_hits_avx2(m1, seq + at, hits[0], n[0]);
+    n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
+  }
+};
 #endif
 
 // The row run of `row` for an arrival at `pos`, clipped to the zone; false if none of it is inside.
@@ -1621,6 +1818,18 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const Sc
   list = h.hits;
   return h.n;
 }
+
+// The same with the AVX2 kernel.
+template <bool kDistinct, bool kTagged>
+__attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, std::uint32_t*& list) noexcept {
+  const WindowStore& other = *a.other;
+  const IndexColumns& all = other.entries();
+  const NameView names = names_of(all);
+  OneWindowHitsAvx2<kDistinct, kTagged> h{a.batch, names, all.seq(), list, 0, my_name_avx2(a.my_name, names), other.tag() == 1};
+  short_rows_avx2(a.probe, a.last, other.block_start() + a.pos.block, all.cell(), h);
+  list = h.hits;
+  return h.n;
+}
 #endif
 
 enum class Kernel : std::uint8_t { portable, avx2, avx512 };
@@ -1652,10 +1861,11 @@ template <bool kMirrored, Kernel K>
   a.batch->close(a.me, other.events_data(), other.mask(), a.o->run_flags(), kept.seqs, kept.matches);
 }
 
-// kTagged: the other window shares its index (share_index; AVX-512 only), and only its tag's entries count.
+// kTagged: the other window shares its index (share_index; the vector kernels only), and only its tag's
+// entries count.
 template <bool kMirrored, bool kDistinctNames, bool kTagged, Kernel K>
 [[gnu::always_inline]] inline void scan_blocks(const ScanArgs& a) {
-  static_assert(!kTagged || K == Kernel::avx512, "only the AVX-512 kernels read a shared index");
+  static_assert(!kTagged || K != Kernel::portable, "only the vector kernels read a shared index");
   MatchBuffer& batch = *a.batch;
   const WindowStore& other = *a.other;
   const IndexColumns& all = other.entries();
@@ -1669,16 +1879,20 @@ template <bool kMirrored, bool kDistinctNames, bool kTagged, Kernel K>
   // the data), then one filter for the whole probe.
   std::size_t n = 0;
   std::uint32_t* list = batch.open(0);
-  // An interior arrival whose rows are all short (the paper's boxes), on the AVX-512 kernel: each row's
+  // An interior arrival whose rows are all short (the paper's boxes), on a vector kernel: each row's
   // three offsets read directly, no clipping, and the short form of the kernel.
 #if SWARMGRID_CEP_X86_SIMD
-  constexpr bool kShortForm = K == Kernel::avx512;
+  constexpr bool kShortForm = K != Kernel::portable;
 #else
   constexpr bool kShortForm = false;
 #endif
   if (kShortForm && a.interior && a.o->short_rows) {
 #if SWARMGRID_CEP_X86_SIMD
-    n = short_scan_avx512<kDistinctNames, kTagged>(a, list);
+    if constexpr (K == Kernel::avx512) {
+      n = short_scan_avx512<kDistinctNames, kTagged>(a, list);
+    } else {
+      n = short_scan_avx2<kDistinctNames, kTagged>(a, list);
+    }
 #endif
   } else {
     RowRun run;
@@ -1693,7 +1907,7 @@ template <bool kMirrored, bool kDistinctNames, bool kTagged, Kernel K>
       if constexpr (K == Kernel::avx512) {
         n = row_hits_avx512<kDistinctNames, kTagged>(run, cells, names, seqs, my_name, other.tag(), list, n);
       } else if constexpr (K == Kernel::avx2) {
-        n = row_hits_avx2<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
+        n = row_hits_avx2<kDistinctNames, kTagged>(run, cells, names, seqs, my_name, other.tag(), list, n);
       } else {
         n = row_hits_portable<kDistinctNames>(run, cells, names, seqs, my_name, list, n);
       }
@@ -1711,9 +1925,9 @@ void scan_blocks_portable(const ScanArgs& a) {
 }
 
 #if SWARMGRID_CEP_X86_SIMD
-template <bool kMirrored, bool kDistinctNames>
-__attribute__((target("avx2"))) void scan_blocks_avx2(const ScanArgs& a) {
-  scan_blocks<kMirrored, kDistinctNames, false, Kernel::avx2>(a);
+template <bool kMirrored, bool kDistinctNames, bool kTagged>
+__attribute__((target(SWARMGRID_AVX2), flatten)) void scan_blocks_avx2(const ScanArgs& a) {
+  scan_blocks<kMirrored, kDistinctNames, kTagged, Kernel::avx2>(a);
 }
 
 // flatten: the row and filter kernels inlined (always_inline cannot cross scan_blocks, which has no target).
@@ -1724,7 +1938,7 @@ __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_blocks_avx512(const
 
 // THE PAIRED SCAN: one arrival's probes of two windows that share an index (share_index: a host, its entries
 // tagged 0, and its guest, tagged 1) with the same rows (the same cell offsets: the drone's Listing 1 and
-// Listing 3 probes), for an interior arrival whose rows are short, on the AVX-512 kernel: each row is read
+// Listing 3 probes), for an interior arrival whose rows are short, on a vector kernel: each row is read
 // once, its hits split by tag into the two probes' runs (each with its own name test), and each probe is
 // then filtered and closed as alone. a and b are the two probes' arguments (the same arrival, rows and block;
 // a.other and b.other the two windows); the matches are those of the two probes run apart.
@@ -1741,6 +1955,20 @@ __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_pair_avx512(const S
   finish_probe<kMirrored1, Kernel::avx512>(a, h.hits[0], h.n[0]);
   finish_probe<kMirrored2, Kernel::avx512>(b, h.hits[1], h.n[1]);
 }
+
+// The paired scan on the AVX2 kernel (TwoWindowHitsAvx2).
+template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
+__attribute__((target(SWARMGRID_AVX2), flatten)) void scan_pair_avx2(const ScanArgs& a, const ScanArgs& b) {
+  const IndexColumns& all = a.other->entries();
+  const std::uint32_t* const start = a.other->block_start();
+  const std::uint8_t* const cells = all.cell();
+  const NameView names = names_of(all);
+  TwoWindowHitsAvx2<kDistinct1, kDistinct2> h{{a.batch, b.batch}, names, all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0},
+                                              a.other->tag() == 1, my_name_avx2(a.my_name, names)};
+  short_rows_avx2(a.probe, a.last, start + a.pos.block, cells, h);
+  finish_probe<kMirrored1, Kernel::avx2>(a, h.hits[0], h.n[0]);
+  finish_probe<kMirrored2, Kernel::avx2>(b, h.hits[1], h.n[1]);
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -1753,7 +1981,9 @@ ScanFn scan_for(ScanKernel kernel, bool tagged) {
   if (kernel == ScanKernel::avx512) {
     return tagged ? &scan_blocks_avx512<kMirrored, kDistinctNames, true> : &scan_blocks_avx512<kMirrored, kDistinctNames, false>;
   }
-  if (kernel == ScanKernel::avx2) return &scan_blocks_avx2<kMirrored, kDistinctNames>;
+  if (kernel == ScanKernel::avx2) {
+    return tagged ? &scan_blocks_avx2<kMirrored, kDistinctNames, true> : &scan_blocks_avx2<kMirrored, kDistinctNames, false>;
+  }
 #endif
   (void)kernel;
   (void)tagged;
@@ -1761,22 +1991,31 @@ ScanFn scan_for(ScanKernel kernel, bool tagged) {
 }
 
 // The scan of an orientation: mirrored or not, with the name test or not, of a shared index or not (the
-// AVX-512 kernel only: the stage shares indexes only for it), on this kernel.
+// vector kernels only: the stage shares indexes only for them), on this kernel.
 ScanFn scan_for(bool mirrored, bool distinct_names, bool tagged, ScanKernel kernel) {
   if (mirrored) return distinct_names ? scan_for<true, true>(kernel, tagged) : scan_for<true, false>(kernel, tagged);
   return distinct_names ? scan_for<false, true>(kernel, tagged) : scan_for<false, false>(kernel, tagged);
 }
 
 #if SWARMGRID_CEP_X86_SIMD
-template <bool kMirrored1, bool kDistinct1>
-PairScanFn pair_scan_for(bool mirrored2, bool distinct2) {
-  if (mirrored2) return distinct2 ? &scan_pair_avx512<kMirrored1, kDistinct1, true, true> : &scan_pair_avx512<kMirrored1, kDistinct1, true, false>;
-  return distinct2 ? &scan_pair_avx512<kMirrored1, kDistinct1, false, true> : &scan_pair_avx512<kMirrored1, kDistinct1, false, false>;
+template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
+PairScanFn pair_scan_for(ScanKernel kernel) {
+  return kernel == ScanKernel::avx512 ? &scan_pair_avx512<kMirrored1, kDistinct1, kMirrored2, kDistinct2>
+                                      : &scan_pair_avx2<kMirrored1, kDistinct1, kMirrored2, kDistinct2>;
 }
-// The paired scan of two orientations (AVX-512 only).
-PairScanFn pair_scan_for(bool mirrored1, bool distinct1, bool mirrored2, bool distinct2) {
-  if (mirrored1) return distinct1 ? pair_scan_for<true, true>(mirrored2, distinct2) : pair_scan_for<true, false>(mirrored2, distinct2);
-  return distinct1 ? pair_scan_for<false, true>(mirrored2, distinct2) : pair_scan_for<false, false>(mirrored2, distinct2);
+template <bool kMirrored1, bool kDistinct1>
+PairScanFn pair_scan_for(bool mirrored2, bool distinct2, ScanKernel kernel) {
+  if (mirrored2) {
+    return distinct2 ? pair_scan_for<kMirrored1, kDistinct1, true, true>(kernel) : pair_scan_for<kMirrored1, kDistinct1, true, false>(kernel);
+  }
+  return distinct2 ? pair_scan_for<kMirrored1, kDistinct1, false, true>(kernel) : pair_scan_for<kMirrored1, kDistinct1, false, false>(kernel);
+}
+// The paired scan of two orientations on a vector kernel (avx512 or avx2).
+PairScanFn pair_scan_for(bool mirrored1, bool distinct1, bool mirrored2, bool distinct2, ScanKernel kernel) {
+  if (mirrored1) {
+    return distinct1 ? pair_scan_for<true, true>(mirrored2, distinct2, kernel) : pair_scan_for<true, false>(mirrored2, distinct2, kernel);
+  }
+  return distinct1 ? pair_scan_for<false, true>(mirrored2, distinct2, kernel) : pair_scan_for<false, false>(mirrored2, distinct2, kernel);
 }
 #endif
 
@@ -1815,7 +2054,9 @@ bool scan_kernel_supported(ScanKernel k) noexcept {
     case ScanKernel::best:
     case ScanKernel::portable: return true;
 #if SWARMGRID_CEP_X86_SIMD
-    case ScanKernel::avx2: return __builtin_cpu_supports("avx2");
+    case ScanKernel::avx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
+             __builtin_cpu_supports("popcnt");
     case ScanKernel::avx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
              __builtin_cpu_supports("avx512vbmi") && __builtin_cpu_supports("avx512vbmi2") && __builtin_cpu_supports("bmi2") &&
@@ -2017,10 +2258,10 @@ struct CepStage::Impl {
 
   // Whether t and u (t first in its stream's plain tasks) can run as one paired scan: both scans with short
   // rows, the same rows, of two different time windows that share an index or can (neither shares one
-  // yet), on the AVX-512 kernel; u the only task of its query for the stream (so that its query's runs keep
-  // their order when it runs at t's place), t of another query.
+  // yet), on a vector kernel (AVX-512 or AVX2); u the only task of its query for the stream (so that its
+  // query's runs keep their order when it runs at t's place), t of another query.
   bool can_pair(const Task& t, const Task& u, std::size_t stream) const {
-    if (kernel != ScanKernel::avx512 || t.kind != Task::Kind::scan || u.kind != Task::Kind::scan || t.c == u.c ||
+    if ((kernel != ScanKernel::avx512 && kernel != ScanKernel::avx2) || t.kind != Task::Kind::scan || u.kind != Task::Kind::scan || t.c == u.c ||
         t.other == u.other || !t.o->short_rows || !u.o->short_rows || !same_rows(*t.o, *u.o)) {
       return false;
     }
@@ -2073,7 +2314,7 @@ struct CepStage::Impl {
           t.kind = Task::Kind::pair;
           t.partner = static_cast<std::uint32_t>(partners[s].size());
 #if SWARMGRID_CEP_X86_SIMD
-          t.pair_scan = pair_scan_for(t.o->mirrored, t.c->residual_is_distinct_names, u.o->mirrored, u.c->residual_is_distinct_names);
+          t.pair_scan = pair_scan_for(t.o->mirrored, t.c->residual_is_distinct_names, u.o->mirrored, u.c->residual_is_distinct_names, kernel);
 #endif
           partners[s].push_back(u);
         }

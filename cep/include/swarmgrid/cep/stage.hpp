@@ -53,9 +53,9 @@
 // box) and turns them, for each position of an arriving event within its block, into rows of x-adjacent
 // blocks to read and a 64-bit mask of each block's cells, so an arriving event reads a few runs of the index
 // (4 rows of 2 blocks for the paper's 5x5x5 box) and keeps the entries whose cell is in their block's mask
-// (64 at a time with AVX-512, 8 with AVX2, where the CPU has them: StageConfig::scan). An arrival sees only what arrived before it (a horizon per
+// (64 at a time with AVX-512, 32 with AVX2, where the CPU has them: StageConfig::scan). An arrival sees only what arrived before it (a horizon per
 // window, stage.cpp). The remaining conditions (A.droneName != B.droneName) are checked per candidate.
-// PAIRED SCANS (AVX-512 kernel): when an arrival probes two time windows with the same rows (the drone's
+// PAIRED SCANS (the AVX-512 and AVX2 kernels): when an arrival probes two time windows with the same rows (the drone's
 // Listing 1 probe of the drone window and Listing 3 probe of the birds' window: the same 5x5x5 shape), the
 // two windows share one index (each entry tagged with its window) and the two probes become one scan of the
 // rows whose hits are split by tag into the two queries' matches (QueryPlan::paired_with); a probe of either
@@ -108,7 +108,8 @@ struct Zone {
 
 // The loop that scans a spatial window's index (stage.cpp): `best` is the fastest one the CPU has, checked
 // at run time (avx512: AVX-512 F/BW/VL/VBMI2, 64 entries a step, and a vector filter of the hits;
-// avx2: 8 entries a step; portable: plain C++). The matches are the same whichever runs
+// avx2: AVX2 with BMI1/BMI2, 32 entries a step for the short rows of an interior arrival (the paper's
+// boxes), 8 for the others; portable: plain C++). The matches are the same whichever runs
 // (tests/cep_differential_test.cpp runs every one the CPU has).
 enum class ScanKernel : std::uint8_t { best, avx512, avx2, portable };
 std::string_view to_string(ScanKernel k) noexcept;
