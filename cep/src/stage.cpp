@@ -1499,10 +1499,8 @@ struct TwoWindowHits {
 // a vector: a row's two masks are one 16-byte table (bytes 0-7 the first block's mask, 8-15 the second's),
 // an entry's bit in it byte cell / 8 (+ 8 past the split), bit cell % 8, each looked up by a byte shuffle
 // (vpshufb, within each 16-byte half: the table and the bit table are in both halves). A row of at most 64
-// entries (almost all of them) is two vectors, one 64-bit hit mask and no loop on the data. Its hits' seqs
-// are then written 8 at a time, without a branch, from the mask's lowest set bits (append_hits_avx2): a
-// row has ~4 hits at the paper's density, and the AVX-2 alternatives (a permute per 8 entries, the mask
-// of each 8 picking its lanes from a table) cost more per row than 8 scalar steps.
+// entries (almost all of them) is two vectors and one 64-bit hit mask. Its hits' seqs are then written one
+// set bit at a time (append_hits_avx2): a row has ~3 hits at the paper's density, half of the rows none.
 
 // The hit bits of the 32 entries whose cells are c: table as above (in both halves), bit_of byte i =
 // 1 << (i % 8), second: 0xFF in the lanes past the row's split.
@@ -1581,25 +1579,16 @@ struct MyNameAvx2 {
   return ~same | me.all;
 }
 
-// The seqs seq[i] of the set bits i of m, appended at hits[n..] in order; returns the new n. The first 8
-// are written without a branch (bits past the last give tzcnt 64, masked to 63: seq[63] is readable, the
-// row's 64 entries or the index's padding, and what is written there lies past the new n, in the room the
-// caller made: 8 past n at least); only a mask of more than 8 loops on.
+// The seqs seq[i] of the set bits i of m, appended at hits[n..] in order; returns the new n. One bit a
+// step (tzcnt, then blsr clears it). Measured against writing 8 without a branch (bits past the last give
+// tzcnt 64) and a longer loop only past 8, with a test for none first, and 4 without a branch: at the
+// paper's density half the rows have no hit and a tenth more than 8 (the birds hover, so their rows hold
+// clusters of 5), so the fixed steps were mostly wasted (0.86x against this loop at 10^5, docs/cep.md), and
+// the others were within the machine's noise of it.
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t append_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
                                                                                                  std::uint32_t* hits, std::size_t n) noexcept {
-  const auto count = static_cast<std::size_t>(std::popcount(m));
-  std::uint32_t* out = hits + n;
-  for (unsigned k = 0; k < 8; ++k) {
-    out[k] = seq[_tzcnt_u64(m) & 63u];
-    m = _blsr_u64(m);
-  }
-  if (count > 8) [[unlikely]] {
-    for (std::size_t k = 8; m != 0; ++k) {
-      out[k] = seq[_tzcnt_u64(m)];
-      m = _blsr_u64(m);
-    }
-  }
-  return n + count;
+  for (; m != 0; m = _blsr_u64(m)) hits[n++] = seq[_tzcnt_u64(m)];
+  return n;
 }
 
 // The short rows [probe, last) of an interior arrival, as short_rows_avx512 reads them (16 rows' offsets at
