@@ -1794,6 +1794,34 @@ __attribute__((target(SWARMGRID_AVX512))) Kept filter_avx512(const FilterArgs& f
 #endif
 
 #if SWARMGRID_CEP_X86_SIMD
+// The same with AVX2, 8 hits a step: the seq - tail < visible test unsigned (both sides biased by 2^31 for
+// the signed compare AVX2 has; an entry expired at this tick's start is below the tail and must fail it),
+// the kept seqs moved to the low lanes by a permute whose indices come from the step's keep mask
+// (kLanePositions) and stored whole at the write cursor (never past the step's own 8: safe in place).
+// Reads and writes up to 7 seqs past n (the run's slack).
+__attribute__((target(SWARMGRID_AVX2))) Kept filter_avx2(const FilterArgs& f, std::uint32_t* list, std::size_t n) noexcept {
+  const __m256i bias = _mm256_set1_epi32(static_cast<int>(0x80000000u));
+  const __m256i tail = _mm256_set1_epi32(static_cast<int>(f.tail));
+  const __m256i visible = _mm256_xor_si256(_mm256_set1_epi32(static_cast<int>(f.visible)), bias);
+  const __m256i mine = _mm256_set1_epi32(static_cast<int>(f.mine));
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const unsigned self_on = f.has_self ? 0xFFu : 0u;
+  std::size_t w = 0, selves = 0;
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m256i valid = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(std::min<std::size_t>(n - i, 8))), lanes);
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(list + i));
+    const __m256i before_lanes = _mm256_and_si256(valid, _mm256_cmpgt_epi32(visible, _mm256_xor_si256(_mm256_sub_epi32(v, tail), bias)));
+    const auto before = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(before_lanes)));
+    const unsigned itself = before & static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v, mine)))) & self_on;
+    const unsigned keep = f.skip_self ? before & ~itself : before;
+    const __m256i pos = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[keep])));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(list + w), _mm256_permutevar8x32_epi32(v, pos));
+    w += static_cast<std::size_t>(std::popcount(keep));
+    selves += static_cast<std::size_t>(std::popcount(itself & keep));
+  }
+  return {w, f.mirrored ? 2 * w - selves : w};
+}
+
 // An interior arrival's probe of one window whose rows are all short: its hits into the batch's open run
 // (list: where it is after the last row's room was made); returns how many.
 template <bool kDistinct, bool kTagged>
@@ -1841,6 +1869,8 @@ template <bool kMirrored, Kernel K>
 #if SWARMGRID_CEP_X86_SIMD
   if constexpr (K == Kernel::avx512) {
     kept = filter_avx512(f, list, n);
+  } else if constexpr (K == Kernel::avx2) {
+    kept = filter_avx2(f, list, n);
   } else {
     kept = filter_portable(f, list, n);
   }
