@@ -293,6 +293,10 @@ struct Slabs {
   std::uint64_t count() const noexcept { return bands->slabs(); }
 };
 
+// The rebuild's copy of the survivors (WindowStore::merge_slabs): one at a time, or the AVX2 or AVX-512
+// vector copy (keep_live_avx2, keep_live_avx512), as the stage's scan kernel (the CPU has it).
+enum class CopyKernel : std::uint8_t { scalar, avx2, avx512 };
+
 // A name column's element: 16-bit narrow, 32-bit wide (IndexColumns).
 template <bool kNarrow>
 using NameColumnT = std::conditional_t<kNarrow, std::uint16_t, NameId>;
@@ -337,6 +341,71 @@ inline __attribute__((target(SWARMGRID_AVX512))) std::size_t keep_live_avx512(
     }
     _mm_mask_storeu_epi8(out_cell + out, lanes, _mm_maskz_compress_epi8(keep, cell));
     out += kept;
+  }
+  return out;
+}
+
+// kLanePositions[m]: the positions of m's set bits, packed one per byte from the lowest (the AVX2 kernels'
+// compress: a step's kept lanes moved to the front by a permute or a byte shuffle with these indices).
+constexpr std::array<std::uint64_t, 256> make_lane_positions() {
+  std::array<std::uint64_t, 256> t{};
+  for (unsigned m = 0; m < 256; ++m) {
+    std::uint64_t packed = 0;
+    unsigned k = 0;
+    for (unsigned bit = 0; bit < 8; ++bit) {
+      if (m & (1u << bit)) packed |= static_cast<std::uint64_t>(bit) << (8 * k++);
+    }
+    t[m] = packed;
+  }
+  return t;
+}
+constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
+
+// The same with AVX2, 8 entries a step, for a block's entries [in, end): the test of keep_live_avx512
+// (unsigned, biased by 2^31 for AVX2's signed compare), the kept lanes moved to the front by a permute of
+// the seqs (and of wide names) and byte shuffles of the cells (and of narrow names) whose indices are the
+// step's keep mask's lane positions (kLanePositions), each stored whole: a step writes 8 entries from
+// out, past those it keeps. So a step runs only while out + 8 <= limit (the end of the row being merged:
+// what lies past it may be merged already); the caller copies the rest one at a time. Returns the new
+// out, and in where it stopped.
+template <bool kShared, bool kNarrow>
+inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_live_avx2(
+    const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t& in, std::size_t end,
+    std::uint32_t* out_seq, NameColumnT<kNarrow>* out_name, std::uint8_t* out_cell, std::size_t out, std::size_t limit,
+    const std::uint32_t (&tails)[2], const std::uint32_t (&spans)[2]) noexcept {
+  const __m256i bias = _mm256_set1_epi32(static_cast<int>(0x80000000u));
+  const __m256i t0 = _mm256_set1_epi32(static_cast<int>(tails[0]));
+  const __m256i limit0 = _mm256_xor_si256(_mm256_set1_epi32(static_cast<int>(spans[0])), bias);
+  const __m256i t1 = _mm256_set1_epi32(static_cast<int>(tails[1]));
+  const __m256i limit1 = _mm256_xor_si256(_mm256_set1_epi32(static_cast<int>(spans[1])), bias);
+  const __m256i guest_bit = _mm256_set1_epi32(IndexColumns::kTagBit);
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (; in < end && out + 8 <= limit; in = std::min(in + 8, end)) {
+    const __m256i valid = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(std::min<std::size_t>(end - in, 8))), lanes);
+    const __m256i seq = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + in));
+    const __m128i cell = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in_cell + in));
+    __m256i t = t0, span = limit0;
+    if constexpr (kShared) {
+      const __m256i guest = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_cvtepu8_epi32(cell), guest_bit), guest_bit);
+      t = _mm256_blendv_epi8(t0, t1, guest);
+      span = _mm256_blendv_epi8(limit0, limit1, guest);
+    }
+    const __m256i live = _mm256_and_si256(valid, _mm256_cmpgt_epi32(span, _mm256_xor_si256(_mm256_sub_epi32(seq, t), bias)));
+    const auto keep = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(live)));
+    const __m128i pos = _mm_cvtsi64_si128(static_cast<long long>(kLanePositions[keep]));  // 8 lane indices, one a byte
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + out), _mm256_permutevar8x32_epi32(seq, _mm256_cvtepu8_epi32(pos)));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out_cell + out), _mm_shuffle_epi8(cell, pos));
+    if constexpr (kNarrow) {
+      // lane p's two bytes are 2p and 2p + 1
+      const __m128i twice = _mm_add_epi8(pos, pos);
+      const __m128i bytes = _mm_unpacklo_epi8(twice, _mm_add_epi8(twice, _mm_set1_epi8(1)));
+      const __m128i names = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_name + in));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out_name + out), _mm_shuffle_epi8(names, bytes));
+    } else {
+      const __m256i names = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + in));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + out), _mm256_permutevar8x32_epi32(names, _mm256_cvtepu8_epi32(pos)));
+    }
+    out += static_cast<std::size_t>(std::popcount(keep));
   }
   return out;
 }
@@ -474,7 +543,7 @@ class WindowStore {
   // for the merge and returns true; the index read from then on (entries(), block_start()) is the new one,
   // exact for the slabs [0, rebuilt_upto()) only (Slabs, above). rebuild_upto(u): merges slabs
   // [rebuilt_upto(), u). finish_rebuild(): merges the rest (the index is then whole again: the INVARIANT
-  // above); a no-op when no merge is pending. vector: the AVX-512 survivor copy (the CPU has it).
+  // above); a no-op when no merge is pending. vector: the survivors' copy (CopyKernel: the stage's kernel).
   //
   // Each row's place in the new index is known before any row is merged: its entries in the old index,
   // less those that expired since (counted per row as they expire, expire()), plus its arrivals of this
@@ -487,7 +556,7 @@ class WindowStore {
   // A row's end is the next row's first block's start, so a probe of a merged row reads only that row's
   // new entries. Entries of rows not yet merged are stale but readable (the vector loads that run past a
   // row's end ignore those lanes).
-  bool begin_rebuild([[maybe_unused]] bool vector, const Slabs& slabs) {
+  bool begin_rebuild([[maybe_unused]] CopyKernel vector, const Slabs& slabs) {
     if (!spatial() || host_) return false;
     // The index's names narrow while every name its windows ever held is below 2^17 (IndexColumns); once
     // one is not, wide from then on (the switch rewrites the index from the rings).
@@ -607,7 +676,8 @@ class WindowStore {
   // A pending merge (begin_rebuild): the next slab, the slabs, and per tag the window's tail and span (low
   // 32 bits; < 2^31, begin_rebuild checks).
   struct Merge {
-    bool pending = false, vector = false;
+    bool pending = false;
+    CopyKernel vector = CopyKernel::scalar;
     std::uint64_t slab = 0;
     Slabs slabs;
     std::uint32_t tails[2] = {0, 0}, spans[2] = {0, 0};
@@ -617,11 +687,11 @@ class WindowStore {
   // the block's entries still in their window (read from previous_, the old index, at previous_start_),
   // then its arrivals of this tick (then, with kShared, the guest's), written to entries_ from the row's
   // start; sets block_start_. Within a block, each tag's entries stay in seq order. kVector: the survivors
-  // copied 16 at a time (keep_live_avx512), inlined here so that a block costs no call (merge_avx512 and
-  // merge_shared_avx512 compile this loop for AVX-512). Nothing is written past a row's last entry: the
+  // copied 16 at a time (keep_live_avx512) or 8 (keep_live_avx2), inlined here so that a block costs no call
+  // (merge_avx512, merge_avx2 and their shared forms compile this loop for the CPU's kernel). Nothing is written past a row's last entry: the
   // next row in memory may have been merged already (a band's first row, after the empty padding rows of
   // the plane below, is merged before the last band's rows of that plane).
-  template <bool kVector, bool kShared, bool kNarrow>
+  template <CopyKernel kVector, bool kShared, bool kNarrow>
   [[gnu::always_inline]] inline void merge_slabs(std::uint64_t u) {
     using Name = NameColumnT<kNarrow>;
     const std::uint32_t* const in_seq = previous_.seq();
@@ -653,6 +723,7 @@ class WindowStore {
         const std::uint64_t r = static_cast<std::uint64_t>(y) + static_cast<std::uint64_t>(by) * static_cast<std::uint64_t>(z);
         const std::uint64_t b0 = r * static_cast<std::uint64_t>(bx);
         std::size_t out = starts[b0], in = old[b0];
+        [[maybe_unused]] const std::size_t row_end = starts[b0 + static_cast<std::uint64_t>(bx)];  // the next row's start
         std::uint64_t mine = tick_first_ + row_first_[0][r];
         const std::uint64_t mine_end = mine + row_count_[0][r];
         std::int32_t mine_x = mine < mine_end ? block_x(event(mine)) : bx;
@@ -668,9 +739,11 @@ class WindowStore {
           const std::size_t end = old[b + 1];
           starts[b] = static_cast<std::uint32_t>(out);
 #if SWARMGRID_CEP_X86_SIMD
-          if constexpr (kVector) {
+          if constexpr (kVector == CopyKernel::avx512) {
             out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
             in = end;
+          } else if constexpr (kVector == CopyKernel::avx2) {
+            out = keep_live_avx2<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, row_end, tails, spans);
           }
 #endif
           // Survivors, one at a time: those still in their window (seq >= tail, in 32 bits: an expired
@@ -697,21 +770,27 @@ class WindowStore {
   }
 #if SWARMGRID_CEP_X86_SIMD
   template <bool kNarrow>
-  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_avx512(std::uint64_t u) { merge_slabs<true, false, kNarrow>(u); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_avx512(std::uint64_t u) { merge_slabs<CopyKernel::avx512, false, kNarrow>(u); }
   template <bool kNarrow>
-  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_shared_avx512(std::uint64_t u) { merge_slabs<true, true, kNarrow>(u); }
+  __attribute__((target(SWARMGRID_AVX512), flatten)) void merge_shared_avx512(std::uint64_t u) {
+    merge_slabs<CopyKernel::avx512, true, kNarrow>(u);
+  }
+  template <bool kNarrow>
+  __attribute__((target(SWARMGRID_AVX2), flatten)) void merge_avx2(std::uint64_t u) { merge_slabs<CopyKernel::avx2, false, kNarrow>(u); }
+  template <bool kNarrow>
+  __attribute__((target(SWARMGRID_AVX2), flatten)) void merge_shared_avx2(std::uint64_t u) { merge_slabs<CopyKernel::avx2, true, kNarrow>(u); }
 #endif
 
   template <bool kNarrow>
   void merge(std::uint64_t u) {
 #if SWARMGRID_CEP_X86_SIMD
-    if (merge_.vector && guest_) return merge_shared_avx512<kNarrow>(u);
-    if (merge_.vector) return merge_avx512<kNarrow>(u);
+    if (merge_.vector == CopyKernel::avx512) return guest_ ? merge_shared_avx512<kNarrow>(u) : merge_avx512<kNarrow>(u);
+    if (merge_.vector == CopyKernel::avx2) return guest_ ? merge_shared_avx2<kNarrow>(u) : merge_avx2<kNarrow>(u);
 #endif
     if (guest_) {
-      merge_slabs<false, true, kNarrow>(u);
+      merge_slabs<CopyKernel::scalar, true, kNarrow>(u);
     } else {
-      merge_slabs<false, false, kNarrow>(u);
+      merge_slabs<CopyKernel::scalar, false, kNarrow>(u);
     }
   }
 
@@ -1193,21 +1272,6 @@ template <bool kDistinct>
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-
-// kLanePositions[m]: the positions of m's set bits, packed one per byte from the lowest.
-constexpr std::array<std::uint64_t, 256> make_lane_positions() {
-  std::array<std::uint64_t, 256> t{};
-  for (unsigned m = 0; m < 256; ++m) {
-    std::uint64_t packed = 0;
-    unsigned k = 0;
-    for (unsigned bit = 0; bit < 8; ++bit) {
-      if (m & (1u << bit)) packed |= static_cast<std::uint64_t>(bit) << (8 * k++);
-    }
-    t[m] = packed;
-  }
-  return t;
-}
-constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
 
 // kTagged: only the entries of tag `tag` (a shared index, share_index).
 template <bool kDistinct, bool kTagged>
@@ -2180,6 +2244,8 @@ struct CepStage::Impl {
   std::optional<Tick> last_tick;
 
   ScanKernel kernel;  // StageConfig::scan, best resolved for this CPU
+  // the rebuild's survivor copy for that kernel
+  CopyKernel copy_kernel = kernel == ScanKernel::avx512 ? CopyKernel::avx512 : kernel == ScanKernel::avx2 ? CopyKernel::avx2 : CopyKernel::scalar;
   BlockGrid grid;     // the zone's index blocks, shared by every window
   Bands bands;        // the processing order's bands (StageConfig::band_rows)
   std::vector<std::uint32_t> found_seqs;   // a general or residual probe's kept seqs (low 32 bits), and
@@ -2535,7 +2601,7 @@ struct CepStage::Impl {
     const Slabs slabs{&bands, halo};
     rebuilding.clear();
     for (auto& store : stores) {
-      if (store->begin_rebuild(kernel == ScanKernel::avx512, slabs)) rebuilding.push_back(store.get());
+      if (store->begin_rebuild(copy_kernel, slabs)) rebuilding.push_back(store.get());
     }
     if (config.rebuild_chunk == 0) {
       for (WindowStore* store : rebuilding) store->finish_rebuild();
