@@ -1567,7 +1567,7 @@ struct TwoWindowHits {
 // set bit at a time (append_hits_avx2): a row has ~3 hits at the paper's density, half of the rows none.
 
 // The hit bits of the 32 entries whose cells are c: table as above (in both halves), bit_of byte i =
-// 1 << (i % 8), second: 0xFF in the lanes past the row's split.
+// 1 << (i % 8), second: 8 in the lanes past the row's split, 0 before it.
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t hit_bits_avx2(__m256i c, __m256i table, __m256i bit_of,
                                                                                                 __m256i second) noexcept {
   // The cell's bits 6-7 (the tag, a narrow name's bit 16) are cleared before either lookup: vpshufb reads
@@ -1575,25 +1575,28 @@ struct TwoWindowHits {
   const __m256i bit = _mm256_shuffle_epi8(bit_of, _mm256_and_si256(c, _mm256_set1_epi8(0x0F)));
   // cell / 8: a 16-bit shift moves the next byte's low bits into bits 5-7, which the mask clears
   const __m256i eighth = _mm256_and_si256(_mm256_srli_epi16(c, 3), _mm256_set1_epi8(0x07));
-  const __m256i byte = _mm256_or_si256(eighth, _mm256_and_si256(second, _mm256_set1_epi8(8)));
-  const __m256i t = _mm256_shuffle_epi8(table, byte);
+  const __m256i t = _mm256_shuffle_epi8(table, _mm256_or_si256(eighth, second));
   return static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_and_si256(t, bit), bit)));
 }
 
-// The lanes from position d on (0 <= d <= 32) as 0xFF bytes: lane_bytes holds 0..31.
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i lanes_from_avx2(__m256i lane_bytes, std::int64_t d) noexcept {
-  return _mm256_cmpgt_epi8(lane_bytes, _mm256_set1_epi8(static_cast<char>(d - 1)));
-}
+// kSecondBlock[64 - d + j] = 8 for lane j >= d, 0 below (0 <= d <= 64): the second block's offset in a
+// row's table for the 64 lanes of a step whose split is at lane d, as two unaligned loads.
+alignas(64) constexpr std::array<std::uint8_t, 128> kSecondBlock = [] {
+  std::array<std::uint8_t, 128> t{};
+  for (unsigned i = 64; i < 128; ++i) t[i] = 8;
+  return t;
+}();
 
 // The 64-bit hit mask of the 64 entries from `at` (cells c0, c1), within the row [.., end) whose second
 // block starts at split.
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t row_step_avx2(__m256i c0, __m256i c1, std::size_t at,
                                                                                                 std::size_t split, std::size_t end,
-                                                                                                __m256i table, __m256i bit_of,
-                                                                                                __m256i lane_bytes) noexcept {
-  const std::int64_t d = static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at);  // the split's lane, may be past 64
-  const std::uint64_t low = hit_bits_avx2(c0, table, bit_of, lanes_from_avx2(lane_bytes, std::clamp<std::int64_t>(d, 0, 32)));
-  const std::uint64_t high = hit_bits_avx2(c1, table, bit_of, lanes_from_avx2(lane_bytes, std::clamp<std::int64_t>(d - 32, 0, 32)));
+                                                                                                __m256i table, __m256i bit_of) noexcept {
+  // the split's lane, clamped: a long row's later steps lie wholly past it, its earlier ones before it
+  const auto d = static_cast<std::size_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64));
+  const std::uint8_t* const second = kSecondBlock.data() + 64 - d;
+  const std::uint64_t low = hit_bits_avx2(c0, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second)));
+  const std::uint64_t high = hit_bits_avx2(c1, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + 32)));
   const auto inside = static_cast<unsigned>(std::min<std::size_t>(end - at, 64));
   return _bzhi_u64(low | (high << 32), inside);  // bzhi keeps all 64 bits when inside = 64
 }
@@ -1661,8 +1664,7 @@ template <class Hits>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void short_rows_avx2(const RowProbe* probe, const RowProbe* last,
                                                                                          const std::uint32_t* at_block,
                                                                                          const std::uint8_t* cell, Hits& hits) noexcept {
-  const __m256i bit_of = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBitOf.data()));        // 1 << (i % 8), both halves
-  const __m256i lane_bytes = _mm256_load_si256(reinterpret_cast<const __m256i*>(kLaneBytes.data()));  // 0..31
+  const __m256i bit_of = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBitOf.data()));  // 1 << (i % 8), both halves
   constexpr std::size_t kRows = 16;
   while (probe != last) {
     const std::size_t rows = std::min<std::size_t>(static_cast<std::size_t>(last - probe), kRows);
@@ -1681,7 +1683,7 @@ template <class Hits>
       for (std::size_t at = first[r]; at < end[r]; at += 64) {  // once for a row of at most 64 entries
         const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
         const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at + 32));
-        hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of, lane_bytes));
+        hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of));
       }
     }
     probe += rows;
