@@ -7,3 +7,7 @@ target_link_libraries(bench_cep PRIVATE swarmgrid::cep benchmark::benchmark swar
 
 add_executable(bench_runtime bench_runtime.cpp)
 target_link_libraries(bench_runtime PRIVATE swarmgrid::runtime benchmark::benchmark swarmgrid::warnings)
+
+# A fixed number of bench_cep's ticks through the stage, for instruction counts under callgrind (docs/cep.md).
+add_executable(cep_ticks cep_ticks.cpp)
+target_link_libraries(cep_ticks PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)

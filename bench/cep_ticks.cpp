@@ -1,0 +1,86 @@
+// cep_ticks: a fixed number of the bench's ticks (bench_swarm.hpp) through a CEP stage running the paper's
+// three queries, for instruction counts: where bench_cep measures time, which a shared VM makes noisy,
+// callgrind counts the instructions of the same work exactly, run after run. The measured ticks run in
+// measured_ticks(), after kWarmTicks ticks that bring the windows to steady state, so that callgrind can
+// count them alone:
+//
+//   valgrind --tool=callgrind --toggle-collect='*measured_ticks*' build/release/bench/cep_ticks --drones 10000 --ticks 10
+//
+// (docs/cep.md). Prints the scan kernel, the events and the matches of the measured ticks.
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "bench_swarm.hpp"
+#include "swarmgrid/cep/stage.hpp"
+
+namespace {
+
+using namespace swarmgrid::cep;
+
+struct Totals {
+  std::uint64_t events = 0, matches = 0;
+};
+
+// The measured ticks (a function of its own, not inlined, for callgrind's --toggle-collect).
+template <class Producer>
+[[gnu::noinline]] Totals measured_ticks(CepStage& stage, Producer& producer, const std::vector<std::vector<Event>>& ticks, Tick first,
+                                        const std::uint64_t& matches) {
+  Totals out;
+  const std::uint64_t before = matches;
+  Tick t = first;
+  for (const auto& events : ticks) {
+    producer.push_bulk(events.data(), events.size());
+    stage.process_tick(t++);
+    out.events += events.size();
+  }
+  out.matches = matches - before;
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cep_ticks: the bench's ticks through the CEP stage, for instruction counts (callgrind)"};
+  std::int64_t drones = 10000;
+  int ticks = 10;
+  std::string scan = "best";
+  app.add_option("--drones", drones, "live drones")->check(CLI::Range(std::int64_t{1}, std::int64_t{10000000}))->capture_default_str();
+  app.add_option("--ticks", ticks, "ticks measured, after the warm-up's 20")->check(CLI::Range(1, 100000))->capture_default_str();
+  const std::map<std::string, ScanKernel> kernels{
+      {"best", ScanKernel::best}, {"avx512", ScanKernel::avx512}, {"avx2", ScanKernel::avx2}, {"portable", ScanKernel::portable}};
+  app.add_option("--scan", scan, "scan kernel (StageConfig::scan)")->check(CLI::IsMember({"best", "avx512", "avx2", "portable"}))->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  const ScanKernel kernel = kernels.at(scan);
+  if (!scan_kernel_supported(kernel)) {
+    std::fprintf(stderr, "cep_ticks: --scan %s: this CPU or build cannot run that kernel\n", scan.c_str());
+    return 2;
+  }
+  swarmgrid::bench::Swarm swarm(drones);
+  StageConfig config{swarm.zone(), 50, 1u << 23};
+  config.scan = kernel;
+  CepStage stage(config);
+  std::uint64_t matches = 0;
+  for (int listing = 1; listing <= 3; ++listing) {
+    stage.add_query(parse_epl(paper_query_text(listing)), [&](const MatchBatch& b) { matches += b.size(); });
+  }
+  auto producer = stage.queue().make_producer();
+  Tick t = 0;
+  for (; t < swarmgrid::bench::kWarmTicks; ++t) {
+    const auto events = swarm.tick(t);
+    producer.push_bulk(events.data(), events.size());
+    stage.process_tick(t);
+  }
+  // The measured ticks' events made first, so that making them is not counted.
+  std::vector<std::vector<Event>> measured;
+  for (int i = 0; i < ticks; ++i) measured.push_back(swarm.tick(t + static_cast<Tick>(i)));
+  const Totals done = measured_ticks(stage, producer, measured, t, matches);
+  std::printf("cep_ticks: %lld drones, %d ticks, scan kernel %s: %llu events, %llu matches\n", static_cast<long long>(drones), ticks,
+              std::string(to_string(stage.scan_kernel())).c_str(), static_cast<unsigned long long>(done.events),
+              static_cast<unsigned long long>(done.matches));
+  return 0;
+}
