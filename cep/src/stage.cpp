@@ -1459,6 +1459,28 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
   return n;
 }
 
+// Up to 16 short rows of an interior arrival from `probe` (its block's entry in the block starts at
+// at_block): each row's first entry, its second block's first and its end, read directly (no clipping:
+// the arrival is interior), and the entries the rows hold in all, so that a kernel makes the hits' room once
+// for them.
+struct ShortRows {
+  static constexpr std::size_t kMost = 16;
+  std::size_t rows, total;
+  std::uint32_t first[kMost], split[kMost], end[kMost];
+};
+[[gnu::always_inline]] inline void read_short_rows(const RowProbe* probe, const RowProbe* last, const std::uint32_t* at_block,
+                                                   ShortRows& out) noexcept {
+  out.rows = std::min<std::size_t>(static_cast<std::size_t>(last - probe), ShortRows::kMost);
+  out.total = 0;
+  for (std::size_t r = 0; r < out.rows; ++r) {
+    const std::uint32_t* const s = at_block + probe[r].delta;
+    out.first[r] = s[0];
+    out.split[r] = s[1];
+    out.end[r] = s[probe[r].len];
+    out.total += out.end[r] - out.first[r];
+  }
+}
+
 // The short rows [probe, last) of an interior arrival (rows of at most 2 blocks: StageConfig's boxes up to
 // 5 cells wide along x, the paper's), its block's entry in the block starts at `at_block`: each row's three
 // offsets read directly (no clipping), 16 rows at a time, the hits' room made once for them
@@ -1473,20 +1495,12 @@ template <class Hits>
   const __m512i bit_of = _mm512_load_si512(kBitOf.data());
   const __m512i byte_of = _mm512_load_si512(kByteOf.data());
   const __m512i eight = _mm512_set1_epi8(8);
-  constexpr std::size_t kRows = 16;
   while (probe != last) {
-    const std::size_t rows = std::min<std::size_t>(static_cast<std::size_t>(last - probe), kRows);
-    std::uint32_t first[kRows], split[kRows], end[kRows];
-    std::size_t total = 0;
-    for (std::size_t r = 0; r < rows; ++r) {
-      const std::uint32_t* const s = at_block + probe[r].delta;
-      first[r] = s[0];
-      split[r] = s[1];
-      end[r] = s[probe[r].len];
-      total += end[r] - first[r];
-    }
-    hits.reserve(total);
-    for (std::size_t r = 0; r < rows; ++r) {
+    ShortRows batch;
+    read_short_rows(probe, last, at_block, batch);
+    const std::uint32_t *const first = batch.first, *const split = batch.split, *const end = batch.end;
+    hits.reserve(batch.total);
+    for (std::size_t r = 0; r < batch.rows; ++r) {
       const __m512i table = _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));  // bytes 0..15
       if (end[r] - first[r] <= 64) [[likely]] {  // one step: split - first and end - first are at most 64
         const __m512i c = _mm512_loadu_si512(cell + first[r]);
@@ -1503,7 +1517,7 @@ template <class Hits>
         hits(at, c, hit_lanes(c, byte, inside, table, bit_of));
       }
     }
-    probe += rows;
+    probe += batch.rows;
   }
 }
 
@@ -1665,20 +1679,12 @@ template <class Hits>
                                                                                          const std::uint32_t* at_block,
                                                                                          const std::uint8_t* cell, Hits& hits) noexcept {
   const __m256i bit_of = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBitOf.data()));  // 1 << (i % 8), both halves
-  constexpr std::size_t kRows = 16;
   while (probe != last) {
-    const std::size_t rows = std::min<std::size_t>(static_cast<std::size_t>(last - probe), kRows);
-    std::uint32_t first[kRows], split[kRows], end[kRows];
-    std::size_t total = 0;
-    for (std::size_t r = 0; r < rows; ++r) {
-      const std::uint32_t* const s = at_block + probe[r].delta;
-      first[r] = s[0];
-      split[r] = s[1];
-      end[r] = s[probe[r].len];
-      total += end[r] - first[r];
-    }
-    hits.reserve(total);
-    for (std::size_t r = 0; r < rows; ++r) {
+    ShortRows batch;
+    read_short_rows(probe, last, at_block, batch);
+    const std::uint32_t *const first = batch.first, *const split = batch.split, *const end = batch.end;
+    hits.reserve(batch.total);
+    for (std::size_t r = 0; r < batch.rows; ++r) {
       const __m256i table = _mm256_broadcastsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));
       for (std::size_t at = first[r]; at < end[r]; at += 64) {  // once for a row of at most 64 entries
         const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
@@ -1686,7 +1692,7 @@ template <class Hits>
         hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of));
       }
     }
-    probe += rows;
+    probe += batch.rows;
   }
 }
 
