@@ -1461,17 +1461,17 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t row_hits_avx512(const RowR
 
 // Up to 16 short rows of an interior arrival from `probe` (its block's entry in the block starts at
 // at_block): each row's first entry, its second block's first and its end, read directly (no clipping:
-// the arrival is interior), and the entries the rows hold in all, so that a kernel makes the hits' room once
-// for them.
+// the arrival is interior); and room made in `hits` once for every entry they hold.
 struct ShortRows {
   static constexpr std::size_t kMost = 16;
-  std::size_t rows, total;
+  std::size_t rows = 0, total = 0;
   std::uint32_t first[kMost], split[kMost], end[kMost];
 };
-[[gnu::always_inline]] inline void read_short_rows(const RowProbe* probe, const RowProbe* last, const std::uint32_t* at_block,
-                                                   ShortRows& out) noexcept {
+template <class Hits>
+[[gnu::always_inline]] inline ShortRows read_short_rows(const RowProbe* probe, const RowProbe* last, const std::uint32_t* at_block,
+                                                        Hits& hits) {
+  ShortRows out;
   out.rows = std::min<std::size_t>(static_cast<std::size_t>(last - probe), ShortRows::kMost);
-  out.total = 0;
   for (std::size_t r = 0; r < out.rows; ++r) {
     const std::uint32_t* const s = at_block + probe[r].delta;
     out.first[r] = s[0];
@@ -1479,6 +1479,8 @@ struct ShortRows {
     out.end[r] = s[probe[r].len];
     out.total += out.end[r] - out.first[r];
   }
+  hits.reserve(out.total);
+  return out;
 }
 
 // The short rows [probe, last) of an interior arrival (rows of at most 2 blocks: StageConfig's boxes up to
@@ -1496,10 +1498,8 @@ template <class Hits>
   const __m512i byte_of = _mm512_load_si512(kByteOf.data());
   const __m512i eight = _mm512_set1_epi8(8);
   while (probe != last) {
-    ShortRows batch;
-    read_short_rows(probe, last, at_block, batch);
+    const ShortRows batch = read_short_rows(probe, last, at_block, hits);
     const std::uint32_t *const first = batch.first, *const split = batch.split, *const end = batch.end;
-    hits.reserve(batch.total);
     for (std::size_t r = 0; r < batch.rows; ++r) {
       const __m512i table = _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));  // bytes 0..15
       if (end[r] - first[r] <= 64) [[likely]] {  // one step: split - first and end - first are at most 64
@@ -1521,18 +1521,37 @@ template <class Hits>
   }
 }
 
-// One window's hits of a short row's step (with kTagged only its tag's entries; with kDistinct only names
-// not mine), appended to the batch's open run.
-template <bool kDistinct, bool kTagged>
-struct OneWindowHits {
+// Where a short-row kernel's hits go (OneWindowHits and TwoWindowHits, and their AVX2 forms): the
+// index's names and seqs, and the open run of one window's probe (OneRun) or of a paired scan's two
+// (TwoRuns, first_is_guest: the first run's window is the guest), with the hits written so far; reserve:
+// room for `more` hits in each.
+struct OneRun {
   MatchBuffer* batch;
   NameView name;
   const std::uint32_t* seq;
   std::uint32_t* hits;
   std::size_t n;
+  void reserve(std::size_t more) { hits = batch->open(n + more); }
+};
+struct TwoRuns {
+  MatchBuffer* batch[2];
+  NameView name;
+  const std::uint32_t* seq;
+  std::uint32_t* hits[2];
+  std::size_t n[2];
+  bool first_is_guest;
+  void reserve(std::size_t more) {
+    hits[0] = batch[0]->open(n[0] + more);
+    hits[1] = batch[1]->open(n[1] + more);
+  }
+};
+
+// One window's hits of a short row's step (with kTagged only its tag's entries; with kDistinct only names
+// not mine), appended to the batch's open run.
+template <bool kDistinct, bool kTagged>
+struct OneWindowHits : OneRun {
   MyName me;
   __m512i tag_bits, lane_bytes;
-  void reserve(std::size_t more) { hits = batch->open(n + more); }
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void operator()(std::size_t at, __m512i c, __mmask64 m) noexcept {
     n = window_hits<kDistinct, kTagged>(m, c, lane_bytes, me, tag_bits, name, at, seq + at, hits, n);
   }
@@ -1542,19 +1561,9 @@ struct OneWindowHits {
 // (tag 0) and of the guest (tag 1) split into the two windows' runs, each with its own name test.
 // first_is_guest: the first run's window is the guest.
 template <bool kDistinct1, bool kDistinct2>
-struct TwoWindowHits {
-  MatchBuffer* batch[2];
-  NameView name;
-  const std::uint32_t* seq;
-  std::uint32_t* hits[2];
-  std::size_t n[2];
-  bool first_is_guest;
+struct TwoWindowHits : TwoRuns {
   MyName me;
   __m512i lane_bytes;
-  void reserve(std::size_t more) {
-    hits[0] = batch[0]->open(n[0] + more);
-    hits[1] = batch[1]->open(n[1] + more);
-  }
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX512))) void operator()(std::size_t at, __m512i c, __mmask64 m) noexcept {
     const __mmask64 guest = _mm512_test_epi8_mask(c, _mm512_set1_epi8(IndexColumns::kTagBit));
     const __mmask64 firsts = first_is_guest ? guest : _knot_mask64(guest);
@@ -1680,10 +1689,8 @@ template <class Hits>
                                                                                          const std::uint8_t* cell, Hits& hits) noexcept {
   const __m256i bit_of = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBitOf.data()));  // 1 << (i % 8), both halves
   while (probe != last) {
-    ShortRows batch;
-    read_short_rows(probe, last, at_block, batch);
+    const ShortRows batch = read_short_rows(probe, last, at_block, hits);
     const std::uint32_t *const first = batch.first, *const split = batch.split, *const end = batch.end;
-    hits.reserve(batch.total);
     for (std::size_t r = 0; r < batch.rows; ++r) {
       const __m256i table = _mm256_broadcastsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));
       for (std::size_t at = first[r]; at < end[r]; at += 64) {  // once for a row of at most 64 entries
@@ -1698,15 +1705,9 @@ template <class Hits>
 
 // One window's hits of a short row's step (OneWindowHits' AVX2 form).
 template <bool kDistinct, bool kTagged>
-struct OneWindowHitsAvx2 {
-  MatchBuffer* batch;
-  NameView name;
-  const std::uint32_t* seq;
-  std::uint32_t* hits;
-  std::size_t n;
+struct OneWindowHitsAvx2 : OneRun {
   MyNameAvx2 me;
   bool guest;  // kTagged: my window is the guest (tag 1)
-  void reserve(std::size_t more) { hits = batch->open(n + more); }
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
                                                                                       std::uint64_t m) noexcept {
     if (kTagged) {
@@ -1720,18 +1721,8 @@ struct OneWindowHitsAvx2 {
 
 // A paired scan's hits of a short row's step (TwoWindowHits' AVX2 form).
 template <bool kDistinct1, bool kDistinct2>
-struct TwoWindowHitsAvx2 {
-  MatchBuffer* batch[2];
-  NameView name;
-  const std::uint32_t* seq;
-  std::uint32_t* hits[2];
-  std::size_t n[2];
-  bool first_is_guest;
+struct TwoWindowHitsAvx2 : TwoRuns {
   MyNameAvx2 me;
-  void reserve(std::size_t more) {
-    hits[0] = batch[0]->open(n[0] + more);
-    hits[1] = batch[1]->open(n[1] + more);
-  }
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
                                                                                       std::uint64_t m) noexcept {
     const std::uint64_t g = guest_lanes_avx2(c0, c1);
@@ -1894,16 +1885,25 @@ __attribute__((target(SWARMGRID_AVX2))) Kept filter_avx2(const FilterArgs& f, st
   return {w, f.mirrored ? 2 * w - selves : w};
 }
 
+// The runs (OneRun, TwoRuns) of the probe `a` (its run open at list), and of the paired scan of a and b (a's window the host or
+// the guest of the shared index both read; neither run holds a hit yet).
+inline OneRun one_run_of(const ScanArgs& a, std::uint32_t* list) {
+  const IndexColumns& all = a.other->entries();
+  return {a.batch, names_of(all), all.seq(), list, 0};
+}
+inline TwoRuns two_runs_of(const ScanArgs& a, const ScanArgs& b) {
+  const IndexColumns& all = a.other->entries();
+  return {{a.batch, b.batch}, names_of(all), all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0}, a.other->tag() == 1};
+}
+
 // An interior arrival's probe of one window whose rows are all short: its hits into the batch's open run
 // (list: where it is after the last row's room was made); returns how many.
 template <bool kDistinct, bool kTagged>
 __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const ScanArgs& a, std::uint32_t*& list) noexcept {
-  const WindowStore& other = *a.other;
-  const IndexColumns& all = other.entries();
-  const NameView names = names_of(all);
-  OneWindowHits<kDistinct, kTagged> h{a.batch, names, all.seq(), list, 0, my_name_of(a.my_name, names),
-                                      _mm512_set1_epi8(static_cast<char>(other.tag() << 6)), _mm512_load_si512(kLaneBytes.data())};
-  short_rows_avx512(a.probe, a.last, other.block_start() + a.pos.block, all.cell(), h);
+  const OneRun run = one_run_of(a, list);
+  OneWindowHits<kDistinct, kTagged> h{run, my_name_of(a.my_name, run.name), _mm512_set1_epi8(static_cast<char>(a.other->tag() << 6)),
+                                      _mm512_load_si512(kLaneBytes.data())};
+  short_rows_avx512(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
   list = h.hits;
   return h.n;
 }
@@ -1911,11 +1911,9 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const Sc
 // The same with the AVX2 kernel.
 template <bool kDistinct, bool kTagged>
 __attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, std::uint32_t*& list) noexcept {
-  const WindowStore& other = *a.other;
-  const IndexColumns& all = other.entries();
-  const NameView names = names_of(all);
-  OneWindowHitsAvx2<kDistinct, kTagged> h{a.batch, names, all.seq(), list, 0, my_name_avx2(a.my_name, names), other.tag() == 1};
-  short_rows_avx2(a.probe, a.last, other.block_start() + a.pos.block, all.cell(), h);
+  const OneRun run = one_run_of(a, list);
+  OneWindowHitsAvx2<kDistinct, kTagged> h{run, my_name_avx2(a.my_name, run.name), a.other->tag() == 1};
+  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
   list = h.hits;
   return h.n;
 }
@@ -2035,14 +2033,9 @@ __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_blocks_avx512(const
 // a.other and b.other the two windows); the matches are those of the two probes run apart.
 template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
 __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_pair_avx512(const ScanArgs& a, const ScanArgs& b) {
-  const IndexColumns& all = a.other->entries();
-  const std::uint32_t* const start = a.other->block_start();
-  const std::uint8_t* const cells = all.cell();
-  const NameView names = names_of(all);
-  TwoWindowHits<kDistinct1, kDistinct2> h{{a.batch, b.batch}, names, all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0},
-                                          a.other->tag() == 1, my_name_of(a.my_name, names),
-                                          _mm512_load_si512(kLaneBytes.data())};
-  short_rows_avx512(a.probe, a.last, start + a.pos.block, cells, h);
+  const TwoRuns runs = two_runs_of(a, b);
+  TwoWindowHits<kDistinct1, kDistinct2> h{runs, my_name_of(a.my_name, runs.name), _mm512_load_si512(kLaneBytes.data())};
+  short_rows_avx512(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
   finish_probe<kMirrored1, Kernel::avx512>(a, h.hits[0], h.n[0]);
   finish_probe<kMirrored2, Kernel::avx512>(b, h.hits[1], h.n[1]);
 }
@@ -2050,13 +2043,9 @@ __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_pair_avx512(const S
 // The paired scan on the AVX2 kernel (TwoWindowHitsAvx2).
 template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
 __attribute__((target(SWARMGRID_AVX2), flatten)) void scan_pair_avx2(const ScanArgs& a, const ScanArgs& b) {
-  const IndexColumns& all = a.other->entries();
-  const std::uint32_t* const start = a.other->block_start();
-  const std::uint8_t* const cells = all.cell();
-  const NameView names = names_of(all);
-  TwoWindowHitsAvx2<kDistinct1, kDistinct2> h{{a.batch, b.batch}, names, all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0},
-                                              a.other->tag() == 1, my_name_avx2(a.my_name, names)};
-  short_rows_avx2(a.probe, a.last, start + a.pos.block, cells, h);
+  const TwoRuns runs = two_runs_of(a, b);
+  TwoWindowHitsAvx2<kDistinct1, kDistinct2> h{runs, my_name_avx2(a.my_name, runs.name)};
+  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
   finish_probe<kMirrored1, Kernel::avx2>(a, h.hits[0], h.n[0]);
   finish_probe<kMirrored2, Kernel::avx2>(b, h.hits[1], h.n[1]);
 }
