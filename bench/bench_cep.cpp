@@ -1,11 +1,9 @@
 // bench_cep: events per second through the CEP stage, against the reference evaluator and against ingest
 // alone, for 10^3 to 10^6 live drones, in one run.
 //
-// The swarm keeps the density of the paper's Experiment 4 (100 drones, 50 static and 50 moving obstacles
-// in 20x20x20 cells): the zone has 80 cells per drone, there are half as many birds and half as many static
-// obstacles as drones. Each tick every drone moves one random step (or hovers) and reports its location,
-// every bird reports its location (it moves every 5 ticks), and static obstacles are reported once.
-// Windows are the paper's (1 sec = 20 ticks of 50 ms), warmed to steady state before measuring.
+// The swarm (bench_swarm.hpp, shared with cep_ticks) keeps the density of the paper's Experiment 4: 80 cells
+// per drone, half as many birds and static obstacles as drones. Windows are the paper's (1 sec = 20 ticks of
+// 50 ms), warmed to steady state before measuring.
 //
 // Cases (the number is the count of live drones):
 //   Stage/PaperQueries/N   the three paper queries on one stage: push (one producer) + drain + admit + order +

@@ -296,6 +296,9 @@ struct Slabs {
 // The rebuild's copy of the survivors (WindowStore::merge_slabs): one at a time, or the AVX2 or AVX-512
 // vector copy (keep_live_avx2, keep_live_avx512), as the stage's scan kernel (the CPU has it).
 enum class CopyKernel : std::uint8_t { scalar, avx2, avx512 };
+constexpr CopyKernel copy_kernel_for(ScanKernel k) noexcept {
+  return k == ScanKernel::avx512 ? CopyKernel::avx512 : k == ScanKernel::avx2 ? CopyKernel::avx2 : CopyKernel::scalar;
+}
 
 // A name column's element: 16-bit narrow, 32-bit wide (IndexColumns).
 template <bool kNarrow>
@@ -361,6 +364,19 @@ constexpr std::array<std::uint64_t, 256> make_lane_positions() {
 }
 constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
 
+// The first k (0 <= k <= 8) of 8 32-bit lanes, all ones (the lanes of a last, partial step).
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i first_lanes_avx2(std::size_t k) noexcept {
+  return _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(k)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+// below_avx2: x < y, unsigned, in each 32-bit lane, y given biased (bias_avx2: y ^ 2^31). AVX2 compares
+// signed only, and biasing both sides by 2^31 turns the unsigned order into the signed one.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i bias_avx2(__m256i v) noexcept {
+  return _mm256_xor_si256(v, _mm256_set1_epi32(static_cast<int>(0x80000000u)));
+}
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i below_avx2(__m256i x, __m256i y_biased) noexcept {
+  return _mm256_cmpgt_epi32(y_biased, bias_avx2(x));
+}
+
 // The same with AVX2, 8 entries a step, for a block's entries [in, end): the test of keep_live_avx512
 // (unsigned, biased by 2^31 for AVX2's signed compare), the kept lanes moved to the front by a permute of
 // the seqs (and of wide names) and byte shuffles of the cells (and of narrow names) whose indices are the
@@ -373,15 +389,13 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_live_avx2(
     const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t& in, std::size_t end,
     std::uint32_t* out_seq, NameColumnT<kNarrow>* out_name, std::uint8_t* out_cell, std::size_t out, std::size_t limit,
     const std::uint32_t (&tails)[2], const std::uint32_t (&spans)[2]) noexcept {
-  const __m256i bias = _mm256_set1_epi32(static_cast<int>(0x80000000u));
   const __m256i t0 = _mm256_set1_epi32(static_cast<int>(tails[0]));
-  const __m256i limit0 = _mm256_xor_si256(_mm256_set1_epi32(static_cast<int>(spans[0])), bias);
+  const __m256i limit0 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[0])));
   const __m256i t1 = _mm256_set1_epi32(static_cast<int>(tails[1]));
-  const __m256i limit1 = _mm256_xor_si256(_mm256_set1_epi32(static_cast<int>(spans[1])), bias);
+  const __m256i limit1 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[1])));
   const __m256i guest_bit = _mm256_set1_epi32(IndexColumns::kTagBit);
-  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   for (; in < end && out + 8 <= limit; in = std::min(in + 8, end)) {
-    const __m256i valid = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(std::min<std::size_t>(end - in, 8))), lanes);
+    const __m256i valid = first_lanes_avx2(std::min<std::size_t>(end - in, 8));
     const __m256i seq = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + in));
     const __m128i cell = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in_cell + in));
     __m256i t = t0, span = limit0;
@@ -390,7 +404,7 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_live_avx2(
       t = _mm256_blendv_epi8(t0, t1, guest);
       span = _mm256_blendv_epi8(limit0, limit1, guest);
     }
-    const __m256i live = _mm256_and_si256(valid, _mm256_cmpgt_epi32(span, _mm256_xor_si256(_mm256_sub_epi32(seq, t), bias)));
+    const __m256i live = _mm256_and_si256(valid, below_avx2(_mm256_sub_epi32(seq, t), span));
     const auto keep = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(live)));
     const __m128i pos = _mm_cvtsi64_si128(static_cast<long long>(kLanePositions[keep]));  // 8 lane indices, one a byte
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + out), _mm256_permutevar8x32_epi32(seq, _mm256_cvtepu8_epi32(pos)));
@@ -1863,17 +1877,15 @@ __attribute__((target(SWARMGRID_AVX512))) Kept filter_avx512(const FilterArgs& f
 // (kLanePositions) and stored whole at the write cursor (never past the step's own 8: safe in place).
 // Reads and writes up to 7 seqs past n (the run's slack).
 __attribute__((target(SWARMGRID_AVX2))) Kept filter_avx2(const FilterArgs& f, std::uint32_t* list, std::size_t n) noexcept {
-  const __m256i bias = _mm256_set1_epi32(static_cast<int>(0x80000000u));
   const __m256i tail = _mm256_set1_epi32(static_cast<int>(f.tail));
-  const __m256i visible = _mm256_xor_si256(_mm256_set1_epi32(static_cast<int>(f.visible)), bias);
+  const __m256i visible = bias_avx2(_mm256_set1_epi32(static_cast<int>(f.visible)));
   const __m256i mine = _mm256_set1_epi32(static_cast<int>(f.mine));
-  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const unsigned self_on = f.has_self ? 0xFFu : 0u;
   std::size_t w = 0, selves = 0;
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m256i valid = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(std::min<std::size_t>(n - i, 8))), lanes);
+    const __m256i valid = first_lanes_avx2(std::min<std::size_t>(n - i, 8));
     const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(list + i));
-    const __m256i before_lanes = _mm256_and_si256(valid, _mm256_cmpgt_epi32(visible, _mm256_xor_si256(_mm256_sub_epi32(v, tail), bias)));
+    const __m256i before_lanes = _mm256_and_si256(valid, below_avx2(_mm256_sub_epi32(v, tail), visible));
     const auto before = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(before_lanes)));
     const unsigned itself = before & static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v, mine)))) & self_on;
     const unsigned keep = f.skip_self ? before & ~itself : before;
@@ -2241,8 +2253,6 @@ struct CepStage::Impl {
   std::optional<Tick> last_tick;
 
   ScanKernel kernel;  // StageConfig::scan, best resolved for this CPU
-  // the rebuild's survivor copy for that kernel
-  CopyKernel copy_kernel = kernel == ScanKernel::avx512 ? CopyKernel::avx512 : kernel == ScanKernel::avx2 ? CopyKernel::avx2 : CopyKernel::scalar;
   BlockGrid grid;     // the zone's index blocks, shared by every window
   Bands bands;        // the processing order's bands (StageConfig::band_rows)
   std::vector<std::uint32_t> found_seqs;   // a general or residual probe's kept seqs (low 32 bits), and
@@ -2343,7 +2353,7 @@ struct CepStage::Impl {
   // yet), on a vector kernel (AVX-512 or AVX2); u the only task of its query for the stream (so that its
   // query's runs keep their order when it runs at t's place), t of another query.
   bool can_pair(const Task& t, const Task& u, std::size_t stream) const {
-    if ((kernel != ScanKernel::avx512 && kernel != ScanKernel::avx2) || t.kind != Task::Kind::scan || u.kind != Task::Kind::scan || t.c == u.c ||
+    if (kernel == ScanKernel::portable || t.kind != Task::Kind::scan || u.kind != Task::Kind::scan || t.c == u.c ||
         t.other == u.other || !t.o->short_rows || !u.o->short_rows || !same_rows(*t.o, *u.o)) {
       return false;
     }
@@ -2598,7 +2608,7 @@ struct CepStage::Impl {
     const Slabs slabs{&bands, halo};
     rebuilding.clear();
     for (auto& store : stores) {
-      if (store->begin_rebuild(copy_kernel, slabs)) rebuilding.push_back(store.get());
+      if (store->begin_rebuild(copy_kernel_for(kernel), slabs)) rebuilding.push_back(store.get());
     }
     if (config.rebuild_chunk == 0) {
       for (WindowStore* store : rebuilding) store->finish_rebuild();
