@@ -1638,6 +1638,17 @@ alignas(64) constexpr std::array<std::uint8_t, 128> kSecondBlock = [] {
   return _bzhi_u64(low | (high << 32), inside);  // bzhi keeps all 64 bits when inside = 64
 }
 
+// The same for a row's only step (it holds at most 64 entries): its split's lane d and its length n are
+// at most 64, so neither is clamped.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t row_one_step_avx2(__m256i c0, __m256i c1, std::size_t d,
+                                                                                                    std::size_t n, __m256i table,
+                                                                                                    __m256i bit_of) noexcept {
+  const std::uint8_t* const second = kSecondBlock.data() + 64 - d;
+  const std::uint64_t low = hit_bits_avx2(c0, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second)));
+  const std::uint64_t high = hit_bits_avx2(c1, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + 32)));
+  return _bzhi_u64(low | (high << 32), static_cast<unsigned>(n));
+}
+
 // The lanes of the 64 entries whose cells are c0, c1 holding a guest's entry (the tag bit, bit 6: doubled
 // into bit 7, which movemask reads).
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t guest_lanes_avx2(__m256i c0, __m256i c1) noexcept {
@@ -1695,6 +1706,22 @@ struct MyNameAvx2 {
   return n;
 }
 
+// The same without a branch on m: 8 lanes a step over all 64, each step's hit seqs moved to the front by
+// a permute whose indices come from its 8 bits (kLanePositions) and stored whole at hits + n (up to 8 past
+// the new n: the run's slack). Reads seq[0, 64), within the column's kPad past a row's end.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t compress_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
+                                                                                                   std::uint32_t* hits, std::size_t n) noexcept {
+#pragma GCC unroll 8
+  for (unsigned g = 0; g < 8; ++g) {
+    const auto bits = static_cast<unsigned>((m >> (8 * g)) & 0xFFu);
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seq + 8 * g));
+    const __m256i to = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[bits])));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), _mm256_permutevar8x32_epi32(v, to));
+    n += static_cast<std::size_t>(std::popcount(bits));
+  }
+  return n;
+}
+
 // The short rows [probe, last) of an interior arrival, as short_rows_avx512 reads them (16 rows' offsets at
 // a time, the hits' room made once for them), each row's 64-entry steps handed to `hits(at, c0, c1, m)`.
 template <class Hits>
@@ -1707,7 +1734,14 @@ template <class Hits>
     const std::uint32_t *const first = batch.first, *const split = batch.split, *const end = batch.end;
     for (std::size_t r = 0; r < batch.rows; ++r) {
       const __m256i table = _mm256_broadcastsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));
-      for (std::size_t at = first[r]; at < end[r]; at += 64) {  // once for a row of at most 64 entries
+      if (end[r] - first[r] <= 64) [[likely]] {  // one step: split - first and end - first are at most 64
+        const std::size_t at = first[r];
+        const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
+        const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at + 32));
+        hits(at, c0, c1, row_one_step_avx2(c0, c1, split[r] - at, end[r] - at, table, bit_of));
+        continue;
+      }
+      for (std::size_t at = first[r]; at < end[r]; at += 64) {
         const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
         const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at + 32));
         hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of));
@@ -1729,7 +1763,7 @@ struct OneWindowHitsAvx2 : OneRun {
       m &= guest ? g : ~g;
     }
     if (kDistinct) m &= names_differ_avx2(name, at, c0, c1, me);
-    n = append_hits_avx2(m, seq + at, hits, n);
+    n = compress_hits_avx2(m, seq + at, hits, n);
   }
 };
 
@@ -2206,6 +2240,10 @@ struct CepStage::Impl {
     std::uint32_t span[3];
     std::uint32_t partner;  // Kind::pair: the second scan, partners[stream][partner]
     PairScanFn pair_scan;   // Kind::pair
+    // What the k-th arrival of my stream this tick adds k to (set by begin_matching, once the tick's
+    // arrivals are in the stores): my copy is mine->event(me_first + k); with self, my copy in the other
+    // window is self_first + k; my horizon in the other window (horizon()) is horizon_first + horizon_step * k.
+    std::uint64_t me_first = 0, self_first = 0, horizon_first = 0, horizon_step = 0;
     bool interior_at(const BlockPos& pos) const noexcept {
       return static_cast<std::uint32_t>(pos.b[0]) - static_cast<std::uint32_t>(lo[0]) <= span[0] &&
              static_cast<std::uint32_t>(pos.b[1]) - static_cast<std::uint32_t>(lo[1]) <= span[1] &&
@@ -2232,6 +2270,7 @@ struct CepStage::Impl {
   BigVector<BlockKey> block_keys;  // order()'s counting sort
   BigVector<std::uint32_t> key_counts;
   BigVector<Event> ordered;  // the admitted events in processing order, contiguous
+  BigVector<std::uint64_t> order_keys;  // order(): ordered[i]'s group and cell (order_key_of)
   BigVector<Event> staged;   // order() on large grids: the events by slab of the order (Bands), then stream
   // order(): grids of more blocks than this (their counts over 1 MB, the core's L2) are ordered by slab first.
   static constexpr std::uint64_t kOrderCountsInCache = std::uint64_t{1} << 18;
@@ -2632,6 +2671,7 @@ struct CepStage::Impl {
     };
     if (rebuilding.empty()) upto = all_slabs;
     watch.lap(phases.index_ns);
+    begin_matching();
     const std::size_t arrivals = ordered.size();
     const std::int32_t last_plane = grid.bz - 1;
     std::size_t arrived[kStreamTypes] = {0, 0, 0};  // per stream: the arrival's place in its stream's order
@@ -2724,35 +2764,38 @@ struct CepStage::Impl {
   }
 
   // order()'s last pass: each (block, stream) group of `ordered`, already in block and stream order, by
-  // cell, then name.
-  template <class Primary>
-  void in_cell_and_name_order(const Primary& primary_of) {
+  // cell, then name. order_keys[i] is ordered[i]'s group and cell (order_key_of), written by the pass that
+  // put the event there, so that this pass does not work out an event's block again.
+  void in_cell_and_name_order() {
     const std::size_t n = ordered.size();
     // Each (block, stream) group's events by cell, then name: an insertion sort over the whole array
     // (no ties: names are unique within a stream's tick). Only an event that belongs before the previous
     // one moves, and an event never passes one of another group (the groups are already in order), so
     // the common case, an event of its own group or the next of its group in order, is one comparison
-    // that the CPU predicts (a loop over the groups mispredicted its exit at almost every group).
-    auto key_of = [&](const Event& e) {
-      return std::pair{primary_of(e), static_cast<std::uint64_t>(grid.cell_of(e)) << 32 | e.name};
+    // that the CPU predicts (a loop over the groups mispredicted its exit at almost every group). The
+    // names are compared only between events of one group and cell.
+    auto before = [&](std::uint64_t key, NameId name, std::size_t j) {
+      return key < order_keys[j] || (key == order_keys[j] && name < ordered[j].name);
     };
-    if (n > 0) {
-      auto largest = key_of(ordered[0]);  // of ordered[0 .. i)
-      for (std::size_t i = 1; i < n; ++i) {
-        const auto key = key_of(ordered[i]);
-        if (!(key < largest)) {
-          largest = key;
-          continue;
-        }
-        const Event e = ordered[i];
-        std::size_t j = i;
-        do {
-          ordered[j] = ordered[j - 1];
-          --j;
-        } while (j > 0 && key < key_of(ordered[j - 1]));
-        ordered[j] = e;
-      }
+    for (std::size_t i = 1; i < n; ++i) {
+      const std::uint64_t key = order_keys[i];
+      if (!before(key, ordered[i].name, i - 1)) continue;
+      const Event e = ordered[i];
+      std::size_t j = i;
+      do {
+        ordered[j] = ordered[j - 1];
+        order_keys[j] = order_keys[j - 1];
+        --j;
+      } while (j > 0 && before(key, e.name, j - 1));
+      ordered[j] = e;
+      order_keys[j] = key;
     }
+  }
+
+  // The group and cell of an event whose block's rank is `rank` (in_cell_and_name_order): the rank, then the
+  // stream's order, then the cell within the block (below 2^32 blocks: 40 bits).
+  std::uint64_t order_key_of(const Event& e, std::uint64_t rank) const noexcept {
+    return (rank * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type))) << 6 | grid.cell_of(e);
   }
 
   // An event's block's place in the processing order (Bands).
@@ -2772,6 +2815,7 @@ struct CepStage::Impl {
     const std::size_t n = admitted.size();
     const std::uint64_t blocks = grid.blocks();
     ordered.resize(n);
+    order_keys.resize(n);
     auto primary_of = [&](const Event& e) { return rank_of(e) * kStreamTypes + static_cast<std::uint64_t>(stream_order(e.type)); };
     const bool counting = blocks <= 16 * static_cast<std::uint64_t>(n) + 65536 && blocks < (std::uint64_t{1} << 32);
     const std::uint64_t per_slab = static_cast<std::uint64_t>(grid.bx) * static_cast<std::uint64_t>(bands.rows);  // at most
@@ -2807,10 +2851,15 @@ struct CepStage::Impl {
         for (std::size_t i = lo; i < hi; ++i) ++key_counts[rank_of(staged[i]) - first_rank + 1];
         key_counts[0] = static_cast<std::uint32_t>(lo);
         for (std::uint64_t c = 1; c <= per_slab; ++c) key_counts[c] += key_counts[c - 1];
-        for (std::size_t i = lo; i < hi; ++i) ordered[key_counts[rank_of(staged[i]) - first_rank]++] = staged[i];
+        for (std::size_t i = lo; i < hi; ++i) {
+          const std::uint64_t rank = rank_of(staged[i]);
+          const std::uint32_t to = key_counts[rank - first_rank]++;
+          ordered[to] = staged[i];
+          order_keys[to] = order_key_of(staged[i], rank);
+        }
         lo = hi;
       }
-      in_cell_and_name_order(primary_of);
+      in_cell_and_name_order();
     } else if (counting) {
       // A stable counting sort by rank of 8-byte keys (the block's rank, and where the event is in `admitted`)
       // whose input is in stream order (a first pass places each stream's keys after the earlier streams'),
@@ -2833,8 +2882,12 @@ struct CepStage::Impl {
       // The events themselves scattered to their places: the keys are read in order, and within a stream
       // their events too (admitted in order, skipping the other streams'); the random accesses are stores,
       // which do not hold the core up as the gather of a key-sorted array's events did.
-      for (const BlockKey& k : block_keys) ordered[key_counts[k.primary]++] = admitted[k.index];
-      in_cell_and_name_order(primary_of);
+      for (const BlockKey& k : block_keys) {
+        const std::uint32_t to = key_counts[k.primary]++;
+        ordered[to] = admitted[k.index];
+        order_keys[to] = order_key_of(admitted[k.index], k.primary);
+      }
+      in_cell_and_name_order();
     } else {  // few events in a large zone: the counts would cost more than a comparison sort
       keys.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
@@ -2856,6 +2909,21 @@ struct CepStage::Impl {
     return stream_order(s.stream()) < stream_order(mine) ? s.head() : s.tick_first();
   }
 
+  // Each task's per-tick constants (Task::me_first ..), for the tick whose arrivals are now in the stores.
+  void begin_matching() {
+    for (std::size_t s = 0; s < kStreamTypes; ++s) {
+      const auto mine = static_cast<StreamType>(s);
+      for (auto* list : {&tasks[s], &partners[s]}) {
+        for (Task& t : *list) {
+          t.me_first = t.mine->tick_first();
+          t.self_first = t.other->tick_first();
+          t.horizon_first = horizon(*t.other, mine, 0);
+          t.horizon_step = t.other->stream() == mine ? 1 : 0;
+        }
+      }
+    }
+  }
+
   // e: read in order from `ordered`, not from its copy in a ring (written a whole tick's inserts ago, and
   // only its address is needed below); pos: its place in the grid.
   void arrive(const Event& e, const BlockPos& pos, std::size_t k) {
@@ -2865,8 +2933,8 @@ struct CepStage::Impl {
       const Orientation& o = *t.o;
       // My own copy in the other window, if that window is over my stream (a self-join): the candidate
       // that is this very event.
-      const std::uint64_t my_seq = t.self ? t.other->tick_first() + k : kNotInStore;
-      return ScanArgs{&t.c->batch, &o, &t.mine->event(t.mine->tick_first() + k), e.name, my_seq, horizon(*t.other, e.type, k), t.other,
+      const std::uint64_t my_seq = t.self ? t.self_first + k : kNotInStore;
+      return ScanArgs{&t.c->batch, &o, &t.mine->event(t.me_first + k), e.name, my_seq, t.horizon_first + t.horizon_step * k, t.other,
                       o.probes.data() + o.probe_start[pos.cell], o.probes.data() + o.probe_start[pos.cell + 1], pos, interior};
     };
     auto scan = [&](const Task& t) {
@@ -2901,7 +2969,7 @@ struct CepStage::Impl {
           break;
         }
         case Task::Kind::one_stream: {
-          const Event& me = t.mine->event(t.mine->tick_first() + k);
+          const Event& me = t.mine->event(t.me_first + k);
           const Event* tuple[2] = {&me, nullptr};
           if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
             c.batch.open(1);
