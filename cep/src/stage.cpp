@@ -1600,8 +1600,12 @@ struct TwoWindowHits : TwoRuns {
 // a vector: a row's two masks are one 16-byte table (bytes 0-7 the first block's mask, 8-15 the second's),
 // an entry's bit in it byte cell / 8 (+ 8 past the split), bit cell % 8, each looked up by a byte shuffle
 // (vpshufb, within each 16-byte half: the table and the bit table are in both halves). A row of at most 64
-// entries (almost all of them) is two vectors and one 64-bit hit mask. Its hits' seqs are then written one
-// set bit at a time (append_hits_avx2): a row has ~3 hits at the paper's density, half of the rows none.
+// entries (three rows in four at 10^5 drones) is two vectors and one 64-bit hit mask, the others are
+// steps of 64. A step's hits' seqs are then written 8 lanes at a time without a branch (compress_hits_avx2:
+// a one-window probe, and a paired scan's first run) or one set bit at a time (append_hits_avx2: a paired
+// scan's second run): at the paper's density a row has ~3 hits, half of the rows none, so a loop's exit and
+// its test for none are mispredicted about once a step, which costs more than the 8 fixed steps where the
+// run is dense enough (docs/cep.md, session 11).
 
 // The hit bits of the 32 entries whose cells are c: table as above (in both halves), bit_of byte i =
 // 1 << (i % 8), second: 8 in the lanes past the row's split, 0 before it.
@@ -1708,7 +1712,8 @@ struct MyNameAvx2 {
 
 // The same without a branch on m: 8 lanes a step over all 64, each step's hit seqs moved to the front by
 // a permute whose indices come from its 8 bits (kLanePositions) and stored whole at hits + n (up to 8 past
-// the new n: the run's slack). Reads seq[0, 64), within the column's kPad past a row's end.
+// the new n: the run's slack). Reads seq[0, 64), within the column's kPad past a row's end. Unlike the fixed
+// tzcnt steps above, it has no loop past 8 hits and no step per hit: 8 groups, whatever m holds.
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t compress_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
                                                                                                    std::uint32_t* hits, std::size_t n) noexcept {
 #pragma GCC unroll 8
@@ -1781,7 +1786,11 @@ struct TwoWindowHitsAvx2 : TwoRuns {
       if (kDistinct1) m1 &= d;
       if (kDistinct2) m2 &= d;
     }
-    n[0] = append_hits_avx2(m1, seq + at, hits[0], n[0]);
+    // The first run without a branch, the second with the loop: on the paper's pair (the first run
+    // Listing 1's drone window, ~3.6 hits a row; the second the birds', ~1.9) that was 1.06x and 1.10x
+    // faster than both loops at 10^5 drones (best of 10 alternating runs, two sets), and both without a
+    // branch slower than both loops (docs/cep.md, session 11).
+    n[0] = compress_hits_avx2(m1, seq + at, hits[0], n[0]);
     n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
   }
 };
