@@ -13,7 +13,6 @@ then the function's totals. Costs of calls made from the function are not counte
 Needs objdump (binutils).
 """
 import argparse
-import collections
 import re
 import subprocess
 import sys
@@ -21,7 +20,7 @@ import sys
 
 def parse(path, text):
     """{address: [event counts]} of the functions whose name contains text, and the event names."""
-    costs = collections.defaultdict(lambda: None)
+    costs = {}
     names = {}
     events = []
     inside = False
@@ -63,12 +62,10 @@ def parse(path, text):
                 skip_next = False
                 continue
             if inside:
-                values = [int(v) for v in tokens[2:]]
-                old = costs[addr] or [0] * len(events)
-                for i, v in enumerate(values):
-                    old[i] += v
-                costs[addr] = old
-    return {a: c for a, c in costs.items() if c}, events
+                total = costs.setdefault(addr, [0] * len(events))
+                for i, v in enumerate(tokens[2:]):
+                    total[i] += int(v)
+    return costs, events
 
 
 def main():

@@ -364,6 +364,13 @@ constexpr std::array<std::uint64_t, 256> make_lane_positions() {
 }
 constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
 
+// The lanes of v whose bit is set in `bits` (8 bits), moved to the front in order (a permute whose indices
+// are kLanePositions[bits]); the lanes past them hold lane 0 (a whole-vector store puts them past the
+// caller's cursor, in room it owns).
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i lanes_to_front_avx2(__m256i v, unsigned bits) noexcept {
+  return _mm256_permutevar8x32_epi32(v, _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[bits]))));
+}
+
 // The first k (0 <= k <= 8) of 8 32-bit lanes, all ones (the lanes of a last, partial step).
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i first_lanes_avx2(std::size_t k) noexcept {
   return _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(k)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
@@ -1321,9 +1328,8 @@ __attribute__((target(SWARMGRID_AVX2))) std::size_t row_hits_avx2(const RowRun& 
     }
     auto m = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(take)));
     m &= (1u << std::min<std::size_t>(r.end - at, 8)) - 1;  // lanes past the row (min: no branch)
-    const __m256i pos = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[m])));
     const __m256i seqs = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seq + at));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), _mm256_permutevar8x32_epi32(seqs, pos));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), lanes_to_front_avx2(seqs, m));
     n += static_cast<std::size_t>(std::popcount(m));
   }
   return n;
@@ -1628,29 +1634,25 @@ alignas(64) constexpr std::array<std::uint8_t, 128> kSecondBlock = [] {
   return t;
 }();
 
-// The 64-bit hit mask of the 64 entries from `at` (cells c0, c1), within the row [.., end) whose second
-// block starts at split.
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t row_step_avx2(__m256i c0, __m256i c1, std::size_t at,
-                                                                                                std::size_t split, std::size_t end,
-                                                                                                __m256i table, __m256i bit_of) noexcept {
-  // the split's lane, clamped: a long row's later steps lie wholly past it, its earlier ones before it
-  const auto d = static_cast<std::size_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64));
-  const std::uint8_t* const second = kSecondBlock.data() + 64 - d;
-  const std::uint64_t low = hit_bits_avx2(c0, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second)));
-  const std::uint64_t high = hit_bits_avx2(c1, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + 32)));
-  const auto inside = static_cast<unsigned>(std::min<std::size_t>(end - at, 64));
-  return _bzhi_u64(low | (high << 32), inside);  // bzhi keeps all 64 bits when inside = 64
-}
-
-// The same for a row's only step (it holds at most 64 entries): its split's lane d and its length n are
-// at most 64, so neither is clamped.
+// The 64-bit hit mask of a row's step of at most 64 entries (cells c0, c1) whose second block starts at its
+// lane d and which holds n entries (0 <= d, n <= 64).
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t row_one_step_avx2(__m256i c0, __m256i c1, std::size_t d,
                                                                                                     std::size_t n, __m256i table,
                                                                                                     __m256i bit_of) noexcept {
   const std::uint8_t* const second = kSecondBlock.data() + 64 - d;
   const std::uint64_t low = hit_bits_avx2(c0, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second)));
   const std::uint64_t high = hit_bits_avx2(c1, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + 32)));
-  return _bzhi_u64(low | (high << 32), static_cast<unsigned>(n));
+  return _bzhi_u64(low | (high << 32), static_cast<unsigned>(n));  // bzhi keeps all 64 bits when n = 64
+}
+
+// The same for the 64 entries from `at` of a longer row [.., end) whose second block starts at split: the
+// split's lane clamped (a long row's later steps lie wholly past it, its earlier ones before it), and the
+// length.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t row_step_avx2(__m256i c0, __m256i c1, std::size_t at,
+                                                                                                std::size_t split, std::size_t end,
+                                                                                                __m256i table, __m256i bit_of) noexcept {
+  const auto d = static_cast<std::size_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64));
+  return row_one_step_avx2(c0, c1, d, std::min<std::size_t>(end - at, 64), table, bit_of);
 }
 
 // The lanes of the 64 entries whose cells are c0, c1 holding a guest's entry (the tag bit, bit 6: doubled
@@ -1720,8 +1722,7 @@ struct MyNameAvx2 {
   for (unsigned g = 0; g < 8; ++g) {
     const auto bits = static_cast<unsigned>((m >> (8 * g)) & 0xFFu);
     const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seq + 8 * g));
-    const __m256i to = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[bits])));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), _mm256_permutevar8x32_epi32(v, to));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), lanes_to_front_avx2(v, bits));
     n += static_cast<std::size_t>(std::popcount(bits));
   }
   return n;
@@ -1932,8 +1933,7 @@ __attribute__((target(SWARMGRID_AVX2))) Kept filter_avx2(const FilterArgs& f, st
     const auto before = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(before_lanes)));
     const unsigned itself = before & static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(v, mine)))) & self_on;
     const unsigned keep = f.skip_self ? before & ~itself : before;
-    const __m256i pos = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kLanePositions[keep])));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(list + w), _mm256_permutevar8x32_epi32(v, pos));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(list + w), lanes_to_front_avx2(v, keep));
     w += static_cast<std::size_t>(std::popcount(keep));
     selves += static_cast<std::size_t>(std::popcount(itself & keep));
   }
@@ -2251,8 +2251,9 @@ struct CepStage::Impl {
     PairScanFn pair_scan;   // Kind::pair
     // What the k-th arrival of my stream this tick adds k to (set by begin_matching, once the tick's
     // arrivals are in the stores): my copy is mine->event(me_first + k); with self, my copy in the other
-    // window is self_first + k; my horizon in the other window (horizon()) is horizon_first + horizon_step * k.
-    std::uint64_t me_first = 0, self_first = 0, horizon_first = 0, horizon_step = 0;
+    // window is self_first + k; my horizon in the other window (horizon()) is horizon_first, plus k with
+    // self (a window over my own stream).
+    std::uint64_t me_first = 0, self_first = 0, horizon_first = 0;
     bool interior_at(const BlockPos& pos) const noexcept {
       return static_cast<std::uint32_t>(pos.b[0]) - static_cast<std::uint32_t>(lo[0]) <= span[0] &&
              static_cast<std::uint32_t>(pos.b[1]) - static_cast<std::uint32_t>(lo[1]) <= span[1] &&
@@ -2927,7 +2928,6 @@ struct CepStage::Impl {
           t.me_first = t.mine->tick_first();
           t.self_first = t.other->tick_first();
           t.horizon_first = horizon(*t.other, mine, 0);
-          t.horizon_step = t.other->stream() == mine ? 1 : 0;
         }
       }
     }
@@ -2943,7 +2943,7 @@ struct CepStage::Impl {
       // My own copy in the other window, if that window is over my stream (a self-join): the candidate
       // that is this very event.
       const std::uint64_t my_seq = t.self ? t.self_first + k : kNotInStore;
-      return ScanArgs{&t.c->batch, &o, &t.mine->event(t.me_first + k), e.name, my_seq, t.horizon_first + t.horizon_step * k, t.other,
+      return ScanArgs{&t.c->batch, &o, &t.mine->event(t.me_first + k), e.name, my_seq, t.horizon_first + (t.self ? k : 0), t.other,
                       o.probes.data() + o.probe_start[pos.cell], o.probes.data() + o.probe_start[pos.cell + 1], pos, interior};
     };
     auto scan = [&](const Task& t) {
