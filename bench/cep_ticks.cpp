@@ -51,9 +51,9 @@ int main(int argc, char** argv) {
   std::string scan = "best";
   app.add_option("--drones", drones, "live drones")->check(CLI::Range(std::int64_t{1}, std::int64_t{10000000}))->capture_default_str();
   app.add_option("--ticks", ticks, "ticks measured, after the warm-up's 20")->check(CLI::Range(1, 100000))->capture_default_str();
-  const std::map<std::string, ScanKernel> kernels{
-      {"best", ScanKernel::best}, {"avx512", ScanKernel::avx512}, {"avx2", ScanKernel::avx2}, {"portable", ScanKernel::portable}};
-  app.add_option("--scan", scan, "scan kernel (StageConfig::scan)")->check(CLI::IsMember({"best", "avx512", "avx2", "portable"}))->capture_default_str();
+  std::map<std::string, ScanKernel> kernels;  // by the names to_string gives them
+  for (ScanKernel k : {ScanKernel::best, ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) kernels.emplace(to_string(k), k);
+  app.add_option("--scan", scan, "scan kernel (StageConfig::scan)")->check(CLI::IsMember(kernels))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const ScanKernel kernel = kernels.at(scan);
   if (!scan_kernel_supported(kernel)) {
