@@ -90,7 +90,11 @@ constexpr std::uint64_t kNoRow = std::numeric_limits<std::uint64_t>::max();     
 //
 // INVARIANT (after rebuild, during a tick): the index holds exactly the live events of the window plus
 // those a unique window replaced during this tick, in (block, seq) order; while the merge is in steps, so
-// do the rows it has reached, which are every row a probe of the tick's next arrival reads.
+// do the rows it has reached, which are every row a probe of the tick's next arrival reads. A shared index
+// (share_index) holds each block's entries of both windows in (arrival tick, tag, seq) order: the merge
+// appends a tick's arrivals after the survivors, the host's first, and the rebuild from the rings merges
+// the two by tick. So each tag's entries are in seq order, and when both windows are as long, a block's
+// expired entries are its first ones (the merge copies the rest untested: Merge::prefix).
 constexpr std::int32_t kBlockSide = 4;
 constexpr std::int32_t kBlockShift = 2;
 
@@ -430,6 +434,65 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_live_avx2(
   }
   return out;
 }
+
+// The same for an index whose blocks hold their entries in arrival-tick order and whose windows expire at
+// the same tick (WindowStore::merge_slabs: merge_.prefix): a block's expired entries are then a prefix of
+// it, so the survivors are [first live, end), copied as they are, 16 entries a step (two vectors of seqs,
+// one or two of names, one of cells), no compress. The first live entry is found 8 at a time (the live
+// lanes of a step are its last ones: the first is the step's lowest set bit). A copy step writes 16
+// entries from out, past the survivors; so it runs only while out + 16 <= limit (the row's end, as in
+// keep_live_avx2), and the rest is copied one at a time. Reads up to 15 past end (the column's kPad).
+// Returns the new out; in is end.
+template <bool kShared, bool kNarrow>
+inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_suffix_avx2(
+    const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t& in, std::size_t end,
+    std::uint32_t* out_seq, NameColumnT<kNarrow>* out_name, std::uint8_t* out_cell, std::size_t out, std::size_t limit,
+    const std::uint32_t (&tails)[2], const std::uint32_t (&spans)[2]) noexcept {
+  const __m256i t0 = _mm256_set1_epi32(static_cast<int>(tails[0]));
+  const __m256i limit0 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[0])));
+  const __m256i t1 = _mm256_set1_epi32(static_cast<int>(tails[1]));
+  const __m256i limit1 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[1])));
+  const __m256i guest_bit = _mm256_set1_epi32(IndexColumns::kTagBit);
+  // The expired prefix: a block holds ~1.6 entries of its oldest tick at 10^5 drones, so one step almost
+  // always finds the first live entry.
+  while (in < end) {
+    const std::size_t k = std::min<std::size_t>(end - in, 8);
+    const __m256i seq = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + in));
+    __m256i t = t0, span = limit0;
+    if constexpr (kShared) {
+      const __m128i cell = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in_cell + in));
+      const __m256i guest = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_cvtepu8_epi32(cell), guest_bit), guest_bit);
+      t = _mm256_blendv_epi8(t0, t1, guest);
+      span = _mm256_blendv_epi8(limit0, limit1, guest);
+    }
+    const auto live = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(below_avx2(_mm256_sub_epi32(seq, t), span))));
+    // tzcnt of the live lanes with a bit set at k: the first live lane, or k when none of the k is
+    const unsigned first = static_cast<unsigned>(std::countr_zero(live | (1u << k)));
+    in += first;
+    if (first < k) break;
+  }
+  const std::size_t n = end - in;
+  std::size_t i = 0;
+  for (; i < n && out + i + 16 <= limit; i += 16) {
+    const std::size_t from = in + i, to = out + i;
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to + 8),
+                        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from + 8)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from)));
+    if constexpr (!kNarrow) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to + 8),
+                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from + 8)));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + to), _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + from)));
+  }
+  for (; i < n; ++i) {  // within 16 of the row's end
+    out_seq[out + i] = in_seq[in + i];
+    out_name[out + i] = in_name[in + i];
+    out_cell[out + i] = in_cell[in + i];
+  }
+  in = end;
+  return out + n;
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -633,6 +696,7 @@ class WindowStore {
     merge_.vector = vector;
 #endif
     merge_.slabs = slabs;
+    merge_.prefix = !guest_ || guest_->ticks_ == ticks_;
     merge_.tails[0] = static_cast<std::uint32_t>(tail_);
     merge_.spans[0] = static_cast<std::uint32_t>(head_ - tail_);
     if (guest_) {
@@ -702,6 +766,9 @@ class WindowStore {
     std::uint64_t slab = 0;
     Slabs slabs;
     std::uint32_t tails[2] = {0, 0}, spans[2] = {0, 0};
+    // Every block's expired entries are a prefix of it: the index's windows expire at the same tick, and
+    // each block holds its entries in arrival-tick order (the INVARIANT at the top).
+    bool prefix = false;
   };
 
   // The rebuild's merge (begin_rebuild): slab by slab from merge_.slab to u, row by row, block by block,
@@ -737,6 +804,7 @@ class WindowStore {
     const Slabs slabs = merge_.slabs;
     const std::int32_t bx = grid_.bx, by = grid_.by, bz = grid_.bz;
     const WindowStore* const guest = guest_;
+    const bool prefix = merge_.prefix;
     for (std::uint64_t s = merge_.slab; s < u; ++s) {
       const auto k = static_cast<std::int32_t>(s / static_cast<std::uint64_t>(bz));
       const auto z = static_cast<std::int32_t>(s % static_cast<std::uint64_t>(bz));
@@ -764,14 +832,25 @@ class WindowStore {
             out = keep_live_avx512<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, tails, spans);
             in = end;
           } else if constexpr (kVector == CopyKernel::avx2) {
-            out = keep_live_avx2<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, row_end, tails, spans);
+            out = prefix ? keep_suffix_avx2<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, row_end,
+                                                              tails, spans)
+                         : keep_live_avx2<kShared, kNarrow>(in_seq, in_name, in_cell, in, end, out_seq, out_name, out_cell, out, row_end,
+                                                            tails, spans);
           }
 #endif
           // Survivors, one at a time: those still in their window (seq >= tail, in 32 bits: an expired
-          // entry is at most one window below the tail, so its difference wraps to >= 2^31 > span).
+          // entry is at most one window below the tail, so its difference wraps to >= 2^31 > span). With
+          // prefix, the expired are the block's first entries and the rest is copied untested.
+          auto live = [&](std::size_t i) {
+            const unsigned tag = kShared ? (in_cell[i] >> 6) & 1u : 0u;
+            return static_cast<std::uint32_t>(in_seq[i] - tails[tag]) < spans[tag];
+          };
+          if (prefix) {
+            while (in != end && !live(in)) ++in;
+          }
           for (; in != end; ++in) {
-            const unsigned tag = kShared ? (in_cell[in] >> 6) & 1u : 0u;
-            if (static_cast<std::uint32_t>(in_seq[in] - tails[tag]) >= spans[tag]) continue;
+            if (!prefix && !live(in)) continue;
+            assert(live(in));
             out_seq[out] = in_seq[in];
             out_name[out] = in_name[in];
             out_cell[out] = in_cell[in];
@@ -843,10 +922,19 @@ class WindowStore {
     for (std::uint64_t b = 0; b < blocks; ++b) block_start_[b + 1] += block_start_[b];
     entries_.resize(block_start_[blocks]);
     std::vector<std::uint32_t> fill(block_start_.begin(), block_start_.end() - 1);
-    for (const WindowStore* w : members) {  // mine first, then the guest's: each tag in seq order per block
-      if (!w) continue;
-      for (std::uint64_t s = w->tail_; s < w->head_; ++s) {
-        if (visible(*w, s)) entries_.set(fill[block_of(w->event(s))]++, w->entry_of(s));
+    // Each block's entries in arrival-tick order (with a guest, both windows' events merged by tick, mine
+    // first within a tick, as the merge appends a tick's arrivals: the INVARIANT at the top), so each tag's
+    // in seq order.
+    const std::uint64_t guest_head = guest_ ? guest_->head_ : 0;
+    std::uint64_t s0 = tail_, s1 = guest_ ? guest_->tail_ : 0;
+    auto place = [&](const WindowStore& w, std::uint64_t s) {
+      if (visible(w, s)) entries_.set(fill[block_of(w.event(s))]++, w.entry_of(s));
+    };
+    while (s0 < head_ || s1 < guest_head) {
+      if (s1 == guest_head || (s0 < head_ && event(s0).tick <= guest_->event(s1).tick)) {
+        place(*this, s0++);
+      } else {
+        place(*guest_, s1++);
       }
     }
   }
