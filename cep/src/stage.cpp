@@ -2819,7 +2819,7 @@ struct CepStage::Impl {
     // Early events held from earlier ticks whose tick has come.
     std::vector<Event> still_pending;
     bool held_back_before = false;  // true while re-considering events held from an earlier tick
-    auto consider = [&](const Event& e) {
+    auto consider = [&](const Event& e) __attribute__((always_inline)) {  // inlined in both loops: a call per event cost ~35 instructions
       if (e.tick < t) {
         ++counters.late;
         return;
