@@ -1743,12 +1743,28 @@ alignas(64) constexpr std::array<std::uint8_t, 128> kSecondBlock = [] {
   return row_one_step_avx2(c0, c1, d, std::min<std::size_t>(end - at, 64), table, bit_of);
 }
 
+// The hit bits of a long row's last entries [at, end), at most 32 (cells c0), whose second block starts
+// at split: one vector.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t row_half_step_avx2(__m256i c0, std::size_t at, std::size_t split,
+                                                                                                     std::size_t end, __m256i table,
+                                                                                                     __m256i bit_of) noexcept {
+  const auto d = static_cast<std::size_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64));
+  const std::uint8_t* const second = kSecondBlock.data() + 64 - d;
+  const std::uint32_t bits = hit_bits_avx2(c0, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second)));
+  return _bzhi_u32(bits, static_cast<unsigned>(end - at));
+}
+
 // The lanes of the 64 entries whose cells are c0, c1 holding a guest's entry (the tag bit, bit 6: doubled
 // into bit 7, which movemask reads).
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t guest_lanes_avx2(__m256i c0, __m256i c1) noexcept {
   const auto low = static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_add_epi8(c0, c0)));
   const auto high = static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_add_epi8(c1, c1)));
   return low | (static_cast<std::uint64_t>(high) << 32);
+}
+
+// The same for the 32 entries whose cells are c0.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t guest_lanes_avx2(__m256i c0) noexcept {
+  return static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_add_epi8(c0, c0)));
 }
 
 // My name as the AVX2 name test compares it (as MyName does for AVX-512).
@@ -1788,6 +1804,12 @@ struct MyNameAvx2 {
   return ~same | me.all;
 }
 
+// The lanes of the 32 entries from `at` (cells c0) whose name is not mine.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t names_differ_avx2(const NameView& v, std::size_t at, __m256i c0,
+                                                                                                    const MyNameAvx2& me) noexcept {
+  return ~names_same_avx2(v, at, c0, me) | static_cast<std::uint32_t>(me.all);
+}
+
 // The seqs seq[i] of the set bits i of m, appended at hits[n..] in order; returns the new n. One bit a
 // step (tzcnt, then blsr clears it). Measured against writing 8 without a branch (bits past the last give
 // tzcnt 64) and a longer loop only past 8, with a test for none first, and 4 without a branch: at the
@@ -1804,10 +1826,12 @@ struct MyNameAvx2 {
 // a permute whose indices come from its 8 bits (kLanePositions) and stored whole at hits + n (up to 8 past
 // the new n: the run's slack). Reads seq[0, 64), within the column's kPad past a row's end. Unlike the fixed
 // tzcnt steps above, it has no loop past 8 hits and no step per hit: 8 groups, whatever m holds.
+// kGroups: the groups of 8 lanes m may have bits in (8: 64 lanes; 4: a 32-lane step, below).
+template <unsigned kGroups = 8>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t compress_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
                                                                                                    std::uint32_t* hits, std::size_t n) noexcept {
 #pragma GCC unroll 8
-  for (unsigned g = 0; g < 8; ++g) {
+  for (unsigned g = 0; g < kGroups; ++g) {
     const auto bits = static_cast<unsigned>((m >> (8 * g)) & 0xFFu);
     const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seq + 8 * g));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), lanes_to_front_avx2(v, bits));
@@ -1835,8 +1859,14 @@ template <class Hits>
         hits(at, c0, c1, row_one_step_avx2(c0, c1, split[r] - at, end[r] - at, table, bit_of));
         continue;
       }
+      // A longer row: steps of 64, the last one of 32 lanes when at most 32 entries are left (a row of 65 to
+      // 96 entries, most of the long ones at 10^5 drones, is a 64-lane step and a 32-lane one).
       for (std::size_t at = first[r]; at < end[r]; at += 64) {
         const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
+        if (end[r] - at <= 32) {
+          hits.half(at, c0, row_half_step_avx2(c0, at, split[r], end[r], table, bit_of));
+          break;
+        }
         const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at + 32));
         hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of));
       }
@@ -1859,6 +1889,15 @@ struct OneWindowHitsAvx2 : OneRun {
     if (kDistinct) m &= names_differ_avx2(name, at, c0, c1, me);
     n = compress_hits_avx2(m, seq + at, hits, n);
   }
+  // A 32-lane step (a long row's last): the same for one vector.
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
+    if (kTagged) {
+      const std::uint32_t g = guest_lanes_avx2(c0);
+      m &= guest ? g : ~g;
+    }
+    if (kDistinct) m &= names_differ_avx2(name, at, c0, me);
+    n = compress_hits_avx2<4>(m, seq + at, hits, n);
+  }
 };
 
 // A paired scan's hits of a short row's step (TwoWindowHits' AVX2 form).
@@ -1880,6 +1919,19 @@ struct TwoWindowHitsAvx2 : TwoRuns {
     // faster than both loops at 10^5 drones (best of 10 alternating runs, two sets), and both without a
     // branch slower than both loops (docs/cep.md, session 11).
     n[0] = compress_hits_avx2(m1, seq + at, hits[0], n[0]);
+    n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
+  }
+  // A 32-lane step (a long row's last): the same for one vector.
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
+    const std::uint32_t g = guest_lanes_avx2(c0);
+    const std::uint32_t firsts = first_is_guest ? g : ~g;
+    std::uint32_t m1 = m & firsts, m2 = m & ~firsts;
+    if (kDistinct1 || kDistinct2) {
+      const std::uint32_t d = names_differ_avx2(name, at, c0, me);
+      if (kDistinct1) m1 &= d;
+      if (kDistinct2) m2 &= d;
+    }
+    n[0] = compress_hits_avx2<4>(m1, seq + at, hits[0], n[0]);
     n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
   }
 };
