@@ -1993,8 +1993,8 @@ struct ScanArgs {
   NameId my_name;
   std::uint64_t my_seq, horizon;
   const WindowStore* other;
-  const RowProbe *probe, *last;
-  BlockPos pos;
+  const RowProbe *probe, *last;  // a paired scan's second probe: unused (the first's rows are its rows)
+  const BlockPos* pos;           // the arrival's block and cell
   bool interior;  // every row lies inside the (padded) grid: none is clipped
 };
 
@@ -2098,7 +2098,7 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const Sc
   const OneRun run = one_run_of(a, list);
   OneWindowHits<kDistinct, kTagged> h{run, my_name_of(a.my_name, run.name), _mm512_set1_epi8(static_cast<char>(a.other->tag() << 6)),
                                       _mm512_load_si512(kLaneBytes.data())};
-  short_rows_avx512(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
+  short_rows_avx512(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
   list = h.hits;
   return h.n;
 }
@@ -2108,7 +2108,7 @@ template <bool kDistinct, bool kTagged>
 __attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, std::uint32_t*& list) noexcept {
   const OneRun run = one_run_of(a, list);
   OneWindowHitsAvx2<kDistinct, kTagged> h{run, my_name_avx2(a.my_name, run.name), a.other->tag() == 1};
-  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
+  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
   list = h.hits;
   return h.n;
 }
@@ -2182,8 +2182,8 @@ template <bool kMirrored, bool kDistinctNames, bool kTagged, Kernel K>
     RowRun run;
     for (const RowProbe* probe = a.probe; probe != a.last; ++probe) {
       if (a.interior) {
-        row_run_interior(*probe, a.pos.block, start, run);
-      } else if (!row_run(*probe, a.pos, g, start, run)) {
+        row_run_interior(*probe, a.pos->block, start, run);
+      } else if (!row_run(*probe, *a.pos, g, start, run)) {
         continue;  // beyond the zone
       }
       list = batch.open(n + (run.end - run.first));
@@ -2230,7 +2230,7 @@ template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
 __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_pair_avx512(const ScanArgs& a, const ScanArgs& b) {
   const TwoRuns runs = two_runs_of(a, b);
   TwoWindowHits<kDistinct1, kDistinct2> h{runs, my_name_of(a.my_name, runs.name), _mm512_load_si512(kLaneBytes.data())};
-  short_rows_avx512(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
+  short_rows_avx512(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
   finish_probe<kMirrored1, Kernel::avx512>(a, h.hits[0], h.n[0]);
   finish_probe<kMirrored2, Kernel::avx512>(b, h.hits[1], h.n[1]);
 }
@@ -2240,7 +2240,7 @@ template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
 __attribute__((target(SWARMGRID_AVX2), flatten)) void scan_pair_avx2(const ScanArgs& a, const ScanArgs& b) {
   const TwoRuns runs = two_runs_of(a, b);
   TwoWindowHitsAvx2<kDistinct1, kDistinct2> h{runs, my_name_avx2(a.my_name, runs.name)};
-  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos.block, a.other->entries().cell(), h);
+  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
   finish_probe<kMirrored1, Kernel::avx2>(a, h.hits[0], h.n[0]);
   finish_probe<kMirrored2, Kernel::avx2>(b, h.hits[1], h.n[1]);
 }
@@ -3078,13 +3078,16 @@ struct CepStage::Impl {
   void arrive(const Event& e, const BlockPos& pos, std::size_t k) {
     const auto s = static_cast<std::size_t>(e.type);
     // A scan task's arguments for this arrival.
-    auto args_of = [&](const Task& t, bool interior) {
+    // rows: the probe's rows are looked up (not for a paired scan's second probe, which reads the first's).
+    auto args_of = [&](const Task& t, bool interior, bool rows = true) {
       const Orientation& o = *t.o;
       // My own copy in the other window, if that window is over my stream (a self-join): the candidate
       // that is this very event.
       const std::uint64_t my_seq = t.self ? t.self_first + k : kNotInStore;
+      const RowProbe* const probes = rows ? o.probes.data() : nullptr;
       return ScanArgs{&t.c->batch, &o, &t.mine->event(t.me_first + k), e.name, my_seq, t.horizon_first + (t.self ? k : 0), t.other,
-                      o.probes.data() + o.probe_start[pos.cell], o.probes.data() + o.probe_start[pos.cell + 1], pos, interior};
+                      rows ? probes + o.probe_start[pos.cell] : nullptr, rows ? probes + o.probe_start[pos.cell + 1] : nullptr, &pos,
+                      interior};
     };
     auto scan = [&](const Task& t) {
       if (t.o->cover.active() && !t.o->cover.may_find(pos)) return;  // nothing within reach
@@ -3098,7 +3101,7 @@ struct CepStage::Impl {
         case Task::Kind::pair: {
           const Task& u = partners[s][t.partner];
           if (t.interior_at(pos) && !o.cover.active() && !u.o->cover.active()) {
-            t.pair_scan(args_of(t, true), args_of(u, true));
+            t.pair_scan(args_of(t, true), args_of(u, true, false));
           } else {
             scan(t);
             scan(u);
