@@ -388,6 +388,33 @@ constexpr std::array<std::uint64_t, 256> kLanePositions = make_lane_positions();
   return _mm256_cmpgt_epi32(y_biased, bias_avx2(x));
 }
 
+// The AVX2 rebuild's test of whether an entry is still in its window (keep_live_avx2, keep_suffix_avx2):
+// seq - tail < span, with kShared the tail and span of the entry's tag (bit 6 of its cell byte), unsigned
+// (the span biased by 2^31 for AVX2's signed compare, below_avx2).
+struct LiveTestAvx2 {
+  __m256i t0, limit0, t1, limit1, guest_bit;
+};
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) LiveTestAvx2 live_test_avx2(const std::uint32_t (&tails)[2],
+                                                                                                const std::uint32_t (&spans)[2]) noexcept {
+  return {_mm256_set1_epi32(static_cast<int>(tails[0])), bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[0]))),
+          _mm256_set1_epi32(static_cast<int>(tails[1])), bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[1]))),
+          _mm256_set1_epi32(IndexColumns::kTagBit)};
+}
+// The live lanes (all ones) of the 8 entries whose seqs are seq and whose cell bytes are cell's low 8.
+template <bool kShared>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) __m256i live_lanes_avx2(const LiveTestAvx2& test, __m256i seq,
+                                                                                           __m128i cell) noexcept {
+  __m256i t = test.t0, span = test.limit0;
+  if constexpr (kShared) {
+    const __m256i guest = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_cvtepu8_epi32(cell), test.guest_bit), test.guest_bit);
+    t = _mm256_blendv_epi8(test.t0, test.t1, guest);
+    span = _mm256_blendv_epi8(test.limit0, test.limit1, guest);
+  } else {
+    (void)cell;
+  }
+  return below_avx2(_mm256_sub_epi32(seq, t), span);
+}
+
 // The same with AVX2, 8 entries a step, for a block's entries [in, end): the test of keep_live_avx512
 // (unsigned, biased by 2^31 for AVX2's signed compare), the kept lanes moved to the front by a permute of
 // the seqs (and of wide names) and byte shuffles of the cells (and of narrow names) whose indices are the
@@ -400,22 +427,12 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_live_avx2(
     const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t& in, std::size_t end,
     std::uint32_t* out_seq, NameColumnT<kNarrow>* out_name, std::uint8_t* out_cell, std::size_t out, std::size_t limit,
     const std::uint32_t (&tails)[2], const std::uint32_t (&spans)[2]) noexcept {
-  const __m256i t0 = _mm256_set1_epi32(static_cast<int>(tails[0]));
-  const __m256i limit0 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[0])));
-  const __m256i t1 = _mm256_set1_epi32(static_cast<int>(tails[1]));
-  const __m256i limit1 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[1])));
-  const __m256i guest_bit = _mm256_set1_epi32(IndexColumns::kTagBit);
+  const LiveTestAvx2 test = live_test_avx2(tails, spans);
   for (; in < end && out + 8 <= limit; in = std::min(in + 8, end)) {
     const __m256i valid = first_lanes_avx2(std::min<std::size_t>(end - in, 8));
     const __m256i seq = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + in));
     const __m128i cell = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in_cell + in));
-    __m256i t = t0, span = limit0;
-    if constexpr (kShared) {
-      const __m256i guest = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_cvtepu8_epi32(cell), guest_bit), guest_bit);
-      t = _mm256_blendv_epi8(t0, t1, guest);
-      span = _mm256_blendv_epi8(limit0, limit1, guest);
-    }
-    const __m256i live = _mm256_and_si256(valid, below_avx2(_mm256_sub_epi32(seq, t), span));
+    const __m256i live = _mm256_and_si256(valid, live_lanes_avx2<kShared>(test, seq, cell));
     const auto keep = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(live)));
     const __m128i pos = _mm_cvtsi64_si128(static_cast<long long>(kLanePositions[keep]));  // 8 lane indices, one a byte
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + out), _mm256_permutevar8x32_epi32(seq, _mm256_cvtepu8_epi32(pos)));
@@ -448,24 +465,14 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_suffix_avx2(
     const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t& in, std::size_t end,
     std::uint32_t* out_seq, NameColumnT<kNarrow>* out_name, std::uint8_t* out_cell, std::size_t out, std::size_t limit,
     const std::uint32_t (&tails)[2], const std::uint32_t (&spans)[2]) noexcept {
-  const __m256i t0 = _mm256_set1_epi32(static_cast<int>(tails[0]));
-  const __m256i limit0 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[0])));
-  const __m256i t1 = _mm256_set1_epi32(static_cast<int>(tails[1]));
-  const __m256i limit1 = bias_avx2(_mm256_set1_epi32(static_cast<int>(spans[1])));
-  const __m256i guest_bit = _mm256_set1_epi32(IndexColumns::kTagBit);
+  const LiveTestAvx2 test = live_test_avx2(tails, spans);
   // The expired prefix: a block holds ~1.2 entries of its oldest tick at 10^5 drones, so one step almost
   // always finds the first live entry.
   while (in < end) {
     const std::size_t k = std::min<std::size_t>(end - in, 8);
     const __m256i seq = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + in));
-    __m256i t = t0, span = limit0;
-    if constexpr (kShared) {
-      const __m128i cell = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in_cell + in));
-      const __m256i guest = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_cvtepu8_epi32(cell), guest_bit), guest_bit);
-      t = _mm256_blendv_epi8(t0, t1, guest);
-      span = _mm256_blendv_epi8(limit0, limit1, guest);
-    }
-    const auto live = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(below_avx2(_mm256_sub_epi32(seq, t), span))));
+    const __m128i cell = kShared ? _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in_cell + in)) : _mm_setzero_si128();
+    const auto live = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(live_lanes_avx2<kShared>(test, seq, cell))));
     // tzcnt of the live lanes with a bit set at k: the first live lane, or k when none of the k is
     const unsigned first = static_cast<unsigned>(std::countr_zero(live | (1u << k)));
     in += first;
