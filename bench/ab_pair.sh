@@ -7,8 +7,9 @@
 #   bench/ab_pair.sh FILTER ROUNDS BIN_A BIN_B [COUNTER]
 #   e.g. bench/ab_pair.sh 'Stage/PaperQueries/(1000|100000)/' 4 /tmp/a/bench_cep /tmp/b/bench_cep ns_match
 #
-# Prints per round and case: A's items_per_second and COUNTER (default ns_match) | B's. Needs taskset
-# (util-linux) and at least two cores. MIN_TIME (seconds, default 0.5) is passed as --benchmark_min_time.
+# Prints per round and case: A's items_per_second and COUNTER (default ns_match) | B's; at the end, per case,
+# B's rate / A's in each round and the median of those ratios. Needs taskset (util-linux), /usr/bin/python3
+# and at least two cores. MIN_TIME (seconds, default 0.5) is passed as --benchmark_min_time.
 set -euo pipefail
 if [[ $# -lt 4 ]]; then
   sed -n '2,12p' "$0" >&2
@@ -35,4 +36,20 @@ for ((i = 1; i <= rounds; i++)); do
   wait
   echo "round $i (A on core $ca, B on core $cb)"
   paste -d' ' "$work/a" "$work/b" | awk '{print "  " $1, "A:", $2, $3, "| B:", $5, $6}'
+  paste -d' ' "$work/a" "$work/b" | awk '{print $1, $2, $5}' >> "$work/rates"
 done
+# Per case: B's rate / A's in each round, and their median (the rounds' interference is shared by A and B).
+/usr/bin/python3 -c '
+import re, statistics, sys
+scale = {"": 1.0, "k": 1e3, "M": 1e6, "G": 1e9}
+def rate(field):
+    m = re.match(r"items_per_second=([0-9.]+)([kMG]?)/s", field)
+    return float(m.group(1)) * scale[m.group(2)] if m else None
+ratios = {}
+for line in open(sys.argv[1]):
+    name, a, b = line.split()
+    ra, rb = rate(a), rate(b)
+    if ra and rb:
+        ratios.setdefault(name, []).append(rb / ra)
+for name, r in ratios.items():
+    print("%s B / A per round: %s; median %.3f" % (name, " ".join("%.3f" % x for x in r), statistics.median(r)))' "$work/rates"
