@@ -1740,14 +1740,18 @@ alignas(64) constexpr std::array<std::uint8_t, 128> kSecondBlock = [] {
   return _bzhi_u64(low | (high << 32), static_cast<unsigned>(n));  // bzhi keeps all 64 bits when n = 64
 }
 
-// The same for the 64 entries from `at` of a longer row [.., end) whose second block starts at split: the
-// split's lane clamped (a long row's later steps lie wholly past it, its earlier ones before it), and the
-// length.
+// The lane of a step from `at` at which a row's second block (from split) starts, clamped to 0..64: a long
+// row's later steps lie wholly past it, its earlier ones before it.
+[[gnu::always_inline]] inline std::size_t split_lane(std::size_t split, std::size_t at) noexcept {
+  return static_cast<std::size_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64));
+}
+
+// The same for the 64 entries from `at` of a longer row [.., end) whose second block starts at split (the
+// split's lane clamped, split_lane) and the length.
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t row_step_avx2(__m256i c0, __m256i c1, std::size_t at,
                                                                                                 std::size_t split, std::size_t end,
                                                                                                 __m256i table, __m256i bit_of) noexcept {
-  const auto d = static_cast<std::size_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64));
-  return row_one_step_avx2(c0, c1, d, std::min<std::size_t>(end - at, 64), table, bit_of);
+  return row_one_step_avx2(c0, c1, split_lane(split, at), std::min<std::size_t>(end - at, 64), table, bit_of);
 }
 
 // The hit bits of a long row's last entries [at, end), at most 32 (cells c0), whose second block starts
@@ -1755,8 +1759,7 @@ alignas(64) constexpr std::array<std::uint8_t, 128> kSecondBlock = [] {
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t row_half_step_avx2(__m256i c0, std::size_t at, std::size_t split,
                                                                                                      std::size_t end, __m256i table,
                                                                                                      __m256i bit_of) noexcept {
-  const auto d = static_cast<std::size_t>(std::clamp<std::int64_t>(static_cast<std::int64_t>(split) - static_cast<std::int64_t>(at), 0, 64));
-  const std::uint8_t* const second = kSecondBlock.data() + 64 - d;
+  const std::uint8_t* const second = kSecondBlock.data() + 64 - split_lane(split, at);
   const std::uint32_t bits = hit_bits_avx2(c0, table, bit_of, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second)));
   return _bzhi_u32(bits, static_cast<unsigned>(end - at));
 }
@@ -1889,21 +1892,18 @@ struct OneWindowHitsAvx2 : OneRun {
   bool guest;  // kTagged: my window is the guest (tag 1)
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
                                                                                       std::uint64_t m) noexcept {
-    if (kTagged) {
-      const std::uint64_t g = guest_lanes_avx2(c0, c1);
-      m &= guest ? g : ~g;
-    }
-    if (kDistinct) m &= names_differ_avx2(name, at, c0, c1, me);
-    n = compress_hits_avx2(m, seq + at, hits, n);
+    take<8>(at, m, kTagged ? guest_lanes_avx2(c0, c1) : 0, kDistinct ? names_differ_avx2(name, at, c0, c1, me) : ~std::uint64_t{0});
   }
   // A 32-lane step (a long row's last): the same for one vector.
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
-    if (kTagged) {
-      const std::uint32_t g = guest_lanes_avx2(c0);
-      m &= guest ? g : ~g;
-    }
-    if (kDistinct) m &= names_differ_avx2(name, at, c0, me);
-    n = compress_hits_avx2<4>(m, seq + at, hits, n);
+    take<4>(at, m, kTagged ? guest_lanes_avx2(c0) : 0u, kDistinct ? names_differ_avx2(name, at, c0, me) : ~0u);
+  }
+  // Both: the step's hit lanes m (Mask: 64 or 32 of them, in kGroups compress groups) kept to my tag's
+  // (g: the guest's lanes) and to the names not mine (differ), appended to the run.
+  template <unsigned kGroups, class Mask>
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ) noexcept {
+    if (kTagged) m &= guest ? g : ~g;
+    n = compress_hits_avx2<kGroups>(m & differ, seq + at, hits, n);
   }
 };
 
@@ -1913,32 +1913,24 @@ struct TwoWindowHitsAvx2 : TwoRuns {
   MyNameAvx2 me;
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
                                                                                       std::uint64_t m) noexcept {
-    const std::uint64_t g = guest_lanes_avx2(c0, c1);
-    const std::uint64_t firsts = first_is_guest ? g : ~g;
-    std::uint64_t m1 = m & firsts, m2 = m & ~firsts;
-    if (kDistinct1 || kDistinct2) {
-      const std::uint64_t d = names_differ_avx2(name, at, c0, c1, me);
-      if (kDistinct1) m1 &= d;
-      if (kDistinct2) m2 &= d;
-    }
+    take<8>(at, m, guest_lanes_avx2(c0, c1), kDistinct1 || kDistinct2 ? names_differ_avx2(name, at, c0, c1, me) : ~std::uint64_t{0});
+  }
+  // A 32-lane step (a long row's last): the same for one vector.
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
+    take<4>(at, m, guest_lanes_avx2(c0), kDistinct1 || kDistinct2 ? names_differ_avx2(name, at, c0, me) : ~0u);
+  }
+  // Both: the step's hit lanes m (Mask: 64 or 32, kGroups compress groups) split by tag (g: the guest's
+  // lanes) into the two runs, each kept to the names not mine (differ) if its query asks.
+  template <unsigned kGroups, class Mask>
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ) noexcept {
+    const Mask firsts = first_is_guest ? g : ~g;
+    const Mask m1 = m & firsts & (kDistinct1 ? differ : ~Mask{0});
+    const Mask m2 = m & ~firsts & (kDistinct2 ? differ : ~Mask{0});
     // The first run without a branch, the second with the loop: on the paper's pair (the first run
     // Listing 1's drone window, ~3.6 hits a row; the second the birds', ~1.9) that was 1.06x and 1.10x
     // faster than both loops at 10^5 drones (best of 10 alternating runs, two sets), and both without a
     // branch slower than both loops (docs/cep.md, session 11).
-    n[0] = compress_hits_avx2(m1, seq + at, hits[0], n[0]);
-    n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
-  }
-  // A 32-lane step (a long row's last): the same for one vector.
-  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
-    const std::uint32_t g = guest_lanes_avx2(c0);
-    const std::uint32_t firsts = first_is_guest ? g : ~g;
-    std::uint32_t m1 = m & firsts, m2 = m & ~firsts;
-    if (kDistinct1 || kDistinct2) {
-      const std::uint32_t d = names_differ_avx2(name, at, c0, me);
-      if (kDistinct1) m1 &= d;
-      if (kDistinct2) m2 &= d;
-    }
-    n[0] = compress_hits_avx2<4>(m1, seq + at, hits[0], n[0]);
+    n[0] = compress_hits_avx2<kGroups>(m1, seq + at, hits[0], n[0]);
     n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
   }
 };
@@ -3091,10 +3083,13 @@ struct CepStage::Impl {
       // My own copy in the other window, if that window is over my stream (a self-join): the candidate
       // that is this very event.
       const std::uint64_t my_seq = t.self ? t.self_first + k : kNotInStore;
-      const RowProbe* const probes = rows ? o.probes.data() : nullptr;
+      const RowProbe *first = nullptr, *last = nullptr;
+      if (rows) {
+        first = o.probes.data() + o.probe_start[pos.cell];
+        last = o.probes.data() + o.probe_start[pos.cell + 1];
+      }
       return ScanArgs{&t.c->batch, &o, &t.mine->event(t.me_first + k), e.name, my_seq, t.horizon_first + (t.self ? k : 0), t.other,
-                      rows ? probes + o.probe_start[pos.cell] : nullptr, rows ? probes + o.probe_start[pos.cell + 1] : nullptr, &pos,
-                      interior};
+                      first, last, &pos, interior};
     };
     auto scan = [&](const Task& t) {
       if (t.o->cover.active() && !t.o->cover.may_find(pos)) return;  // nothing within reach
