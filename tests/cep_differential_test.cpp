@@ -290,6 +290,33 @@ TEST(CepDifferential, QueriesSharingAStageEachEmitWhatTheirReferenceEmits) {
   }
 }
 
+// Listing 3 added before Listing 1, then a self-join of the birds of the same 5x5x5 shape: a drone's
+// probes of the birds' window (first) and of the drones' (second) pair, the birds' window the host (tag 0);
+// a bird's probes of the drones' window (first, now the guest: tag 1) and of the birds' pair too, so that
+// paired scan's first run is the guest's (TwoRuns::first_is_guest), which the paper's order never gives.
+TEST(CepDifferential, APairedScanWhoseFirstRunIsTheGuestsEmitsWhatItsReferencesEmit) {
+  const auto base = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(base));
+  const std::vector<std::string> epls = {
+      std::string(paper_query_text(3)), std::string(paper_query_text(1)),
+      "select A.obstacleName from MObsEvent.win:time(1 sec) A, MObsEvent.win:time(1 sec) B where A.obstacleName != B.obstacleName "
+      "and A.x in [B.x-2:B.x+2] and A.y in [B.y-2:B.y+2] and A.z in [B.z-2:B.z+2] and (A.x = B.x or A.y = B.y or A.z = B.z)"};
+  for (ScanKernel kernel : {ScanKernel::avx512, ScanKernel::avx2}) {
+    if (!scan_kernel_supported(kernel)) continue;
+    SCOPED_TRACE(std::string(to_string(kernel)) + " scan kernel");
+    StageConfig config{Zone{12, 12, 12}, 50, 4096};
+    config.scan = kernel;
+    CepStage stage(config);
+    std::vector<QueryId> ids;
+    for (const std::string& e : epls) ids.push_back(stage.add_query(parse_epl(e), [](const MatchBatch&) {}));
+    // Each query pairs with the others: the drones' pair (Listings 3 and 1), the birds' (Listing 3 and the birds' self-join).
+    ASSERT_EQ(stage.plan(ids[0]).paired_with, (std::vector<QueryId>{ids[1], ids[2]}));
+    ASSERT_EQ(stage.plan(ids[2]).paired_with, std::vector<QueryId>{ids[0]});
+    run_together(epls, base + 7300, kSmall, kernel, 3);
+    run_together(epls, base + 7400, kLarge, kernel, StageConfig{}.sink_batch);
+  }
+}
+
 // The indexes rebuilt in steps while the arrivals are matched (StageConfig::rebuild_chunk) emit the same
 // matches in the same order as indexes rebuilt whole before the tick's first arrival: on a zone of 2,197
 // index blocks (the differential zones have at most 180, fewer than the default step of 256), for steps

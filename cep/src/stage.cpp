@@ -1789,9 +1789,12 @@ struct MyNameAvx2 {
 }
 
 // The lanes of the 32 entries from `at` (cells c) whose name is mine.
+// kWide: v's names are the 32-bit column (v.wide), else the narrow one; a template parameter, so that a
+// scan's steps do not test it (the scans choose once per probe, with_names_avx2).
+template <bool kWide>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t names_same_avx2(const NameView& v, std::size_t at, __m256i c,
                                                                                                   const MyNameAvx2& me) noexcept {
-  if (v.wide) {
+  if constexpr (kWide) {
     std::uint32_t same = 0;
     for (unsigned k = 0; k < 4; ++k) {
       const __m256i eq = _mm256_cmpeq_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(v.wide + at + 8 * k)), me.wide);
@@ -1808,16 +1811,19 @@ struct MyNameAvx2 {
 }
 
 // The lanes of the 64 entries from `at` (cells c0, c1) whose name is not mine.
+template <bool kWide>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t names_differ_avx2(const NameView& v, std::size_t at, __m256i c0,
                                                                                                     __m256i c1, const MyNameAvx2& me) noexcept {
-  const std::uint64_t same = names_same_avx2(v, at, c0, me) | (static_cast<std::uint64_t>(names_same_avx2(v, at + 32, c1, me)) << 32);
+  const std::uint64_t same =
+      names_same_avx2<kWide>(v, at, c0, me) | (static_cast<std::uint64_t>(names_same_avx2<kWide>(v, at + 32, c1, me)) << 32);
   return ~same | me.all;
 }
 
 // The lanes of the 32 entries from `at` (cells c0) whose name is not mine.
+template <bool kWide>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t names_differ_avx2(const NameView& v, std::size_t at, __m256i c0,
                                                                                                     const MyNameAvx2& me) noexcept {
-  return ~names_same_avx2(v, at, c0, me) | static_cast<std::uint32_t>(me.all);
+  return ~names_same_avx2<kWide>(v, at, c0, me) | static_cast<std::uint32_t>(me.all);
 }
 
 // The seqs seq[i] of the set bits i of m, appended at hits[n..] in order; returns the new n. One bit a
@@ -1885,45 +1891,49 @@ template <class Hits>
   }
 }
 
-// One window's hits of a short row's step (OneWindowHits' AVX2 form).
-template <bool kDistinct, bool kTagged>
+// One window's hits of a short row's step (OneWindowHits' AVX2 form). kWide: the index's names are 32 bits
+// wide (names_same_avx2); kGuest (with kTagged): my window is the guest (tag 1). Both are fixed for a probe,
+// so they are template parameters, chosen once per probe (with_names_avx2), not tested at every row.
+template <bool kDistinct, bool kTagged, bool kWide, bool kGuest>
 struct OneWindowHitsAvx2 : OneRun {
   MyNameAvx2 me;
-  bool guest;  // kTagged: my window is the guest (tag 1)
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
                                                                                       std::uint64_t m) noexcept {
-    take<8>(at, m, kTagged ? guest_lanes_avx2(c0, c1) : 0, kDistinct ? names_differ_avx2(name, at, c0, c1, me) : ~std::uint64_t{0});
+    take<8>(at, m, kTagged ? guest_lanes_avx2(c0, c1) : 0,
+            kDistinct ? names_differ_avx2<kWide>(name, at, c0, c1, me) : ~std::uint64_t{0});
   }
   // A 32-lane step (a long row's last): the same for one vector.
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
-    take<4>(at, m, kTagged ? guest_lanes_avx2(c0) : 0u, kDistinct ? names_differ_avx2(name, at, c0, me) : ~0u);
+    take<4>(at, m, kTagged ? guest_lanes_avx2(c0) : 0u, kDistinct ? names_differ_avx2<kWide>(name, at, c0, me) : ~0u);
   }
   // Both: the step's hit lanes m (Mask: 64 or 32 of them, in kGroups compress groups) kept to my tag's
   // (g: the guest's lanes) and to the names not mine (differ), appended to the run.
   template <unsigned kGroups, class Mask>
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ) noexcept {
-    if (kTagged) m &= guest ? g : ~g;
+    if (kTagged) m &= kGuest ? g : ~g;
     n = compress_hits_avx2<kGroups>(m & differ, seq + at, hits, n);
   }
 };
 
-// A paired scan's hits of a short row's step (TwoWindowHits' AVX2 form).
-template <bool kDistinct1, bool kDistinct2>
+// A paired scan's hits of a short row's step (TwoWindowHits' AVX2 form). kWide: as OneWindowHitsAvx2's;
+// kFirstIsGuest: TwoRuns::first_is_guest, as a template parameter (chosen once per probe).
+template <bool kDistinct1, bool kDistinct2, bool kWide, bool kFirstIsGuest>
 struct TwoWindowHitsAvx2 : TwoRuns {
   MyNameAvx2 me;
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
                                                                                       std::uint64_t m) noexcept {
-    take<8>(at, m, guest_lanes_avx2(c0, c1), kDistinct1 || kDistinct2 ? names_differ_avx2(name, at, c0, c1, me) : ~std::uint64_t{0});
+    take<8>(at, m, guest_lanes_avx2(c0, c1),
+            kDistinct1 || kDistinct2 ? names_differ_avx2<kWide>(name, at, c0, c1, me) : ~std::uint64_t{0});
   }
   // A 32-lane step (a long row's last): the same for one vector.
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
-    take<4>(at, m, guest_lanes_avx2(c0), kDistinct1 || kDistinct2 ? names_differ_avx2(name, at, c0, me) : ~0u);
+    take<4>(at, m, guest_lanes_avx2(c0), kDistinct1 || kDistinct2 ? names_differ_avx2<kWide>(name, at, c0, me) : ~0u);
   }
   // Both: the step's hit lanes m (Mask: 64 or 32, kGroups compress groups) split by tag (g: the guest's
   // lanes) into the two runs, each kept to the names not mine (differ) if its query asks.
   template <unsigned kGroups, class Mask>
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ) noexcept {
-    const Mask firsts = first_is_guest ? g : ~g;
+    const Mask firsts = kFirstIsGuest ? g : ~g;
     const Mask m1 = m & firsts & (kDistinct1 ? differ : ~Mask{0});
     const Mask m2 = m & ~firsts & (kDistinct2 ? differ : ~Mask{0});
     // The first run without a branch, the second with the loop: on the paper's pair (the first run
@@ -2102,14 +2112,24 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const Sc
   return h.n;
 }
 
-// The same with the AVX2 kernel.
-template <bool kDistinct, bool kTagged>
-__attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, std::uint32_t*& list) noexcept {
-  const OneRun run = one_run_of(a, list);
-  OneWindowHitsAvx2<kDistinct, kTagged> h{run, my_name_avx2(a.my_name, run.name), a.other->tag() == 1};
+// The same with the AVX2 kernel, its steps specialised (kWide, kGuest: OneWindowHitsAvx2) for the names'
+// width and my tag, which short_scan_avx2 reads once per probe instead of every row testing them.
+template <bool kDistinct, bool kTagged, bool kWide, bool kGuest>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, const OneRun& run,
+                                                                                                std::uint32_t*& list) noexcept {
+  OneWindowHitsAvx2<kDistinct, kTagged, kWide, kGuest> h{run, my_name_avx2(a.my_name, run.name)};
   short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
   list = h.hits;
   return h.n;
+}
+template <bool kDistinct, bool kTagged>
+__attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, std::uint32_t*& list) noexcept {
+  const OneRun run = one_run_of(a, list);
+  const bool guest = kTagged && a.other->tag() == 1;
+  if (run.name.wide != nullptr) {
+    return guest ? short_scan_avx2<kDistinct, kTagged, true, true>(a, run, list) : short_scan_avx2<kDistinct, kTagged, true, false>(a, run, list);
+  }
+  return guest ? short_scan_avx2<kDistinct, kTagged, false, true>(a, run, list) : short_scan_avx2<kDistinct, kTagged, false, false>(a, run, list);
 }
 #endif
 
@@ -2234,14 +2254,31 @@ __attribute__((target(SWARMGRID_AVX512), flatten)) void scan_pair_avx512(const S
   finish_probe<kMirrored2, Kernel::avx512>(b, h.hits[1], h.n[1]);
 }
 
-// The paired scan on the AVX2 kernel (TwoWindowHitsAvx2).
-template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
-__attribute__((target(SWARMGRID_AVX2), flatten)) void scan_pair_avx2(const ScanArgs& a, const ScanArgs& b) {
-  const TwoRuns runs = two_runs_of(a, b);
-  TwoWindowHitsAvx2<kDistinct1, kDistinct2> h{runs, my_name_avx2(a.my_name, runs.name)};
+// The paired scan on the AVX2 kernel (TwoWindowHitsAvx2): its rows, then each run filtered and closed.
+template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2, bool kWide, bool kFirstIsGuest>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void pair_rows_avx2(const ScanArgs& a, const ScanArgs& b,
+                                                                                       const TwoRuns& runs) {
+  TwoWindowHitsAvx2<kDistinct1, kDistinct2, kWide, kFirstIsGuest> h{runs, my_name_avx2(a.my_name, runs.name)};
   short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
   finish_probe<kMirrored1, Kernel::avx2>(a, h.hits[0], h.n[0]);
   finish_probe<kMirrored2, Kernel::avx2>(b, h.hits[1], h.n[1]);
+}
+template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
+__attribute__((target(SWARMGRID_AVX2), flatten)) void scan_pair_avx2(const ScanArgs& a, const ScanArgs& b) {
+  const TwoRuns runs = two_runs_of(a, b);
+  // The steps specialised for the names' width and which run is the guest's (TwoWindowHitsAvx2), chosen here
+  // once instead of tested at every row.
+  if (runs.name.wide != nullptr) {
+    if (runs.first_is_guest) {
+      pair_rows_avx2<kMirrored1, kDistinct1, kMirrored2, kDistinct2, true, true>(a, b, runs);
+    } else {
+      pair_rows_avx2<kMirrored1, kDistinct1, kMirrored2, kDistinct2, true, false>(a, b, runs);
+    }
+  } else if (runs.first_is_guest) {
+    pair_rows_avx2<kMirrored1, kDistinct1, kMirrored2, kDistinct2, false, true>(a, b, runs);
+  } else {
+    pair_rows_avx2<kMirrored1, kDistinct1, kMirrored2, kDistinct2, false, false>(a, b, runs);
+  }
 }
 #pragma GCC diagnostic pop
 #endif
