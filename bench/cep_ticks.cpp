@@ -9,6 +9,7 @@
 // (docs/cep.md). Prints the scan kernel, the events and the matches of the measured ticks.
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -54,6 +55,8 @@ int main(int argc, char** argv) {
   std::map<std::string, ScanKernel> kernels;  // by the names to_string gives them
   for (ScanKernel k : {ScanKernel::best, ScanKernel::avx512, ScanKernel::avx2, ScanKernel::portable}) kernels.emplace(to_string(k), k);
   app.add_option("--scan", scan, "scan kernel (StageConfig::scan)")->check(CLI::IsMember(kernels))->capture_default_str();
+  std::size_t band_rows = 0;
+  app.add_option("--band-rows", band_rows, "StageConfig::band_rows (0: the stage's choice for the zone)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const ScanKernel kernel = kernels.at(scan);
   if (!scan_kernel_supported(kernel)) {
@@ -63,6 +66,7 @@ int main(int argc, char** argv) {
   swarmgrid::bench::Swarm swarm(drones);
   StageConfig config{swarm.zone(), 50, 1u << 23};
   config.scan = kernel;
+  config.band_rows = band_rows;
   CepStage stage(config);
   std::uint64_t matches = 0;
   for (int listing = 1; listing <= 3; ++listing) {
@@ -78,9 +82,13 @@ int main(int argc, char** argv) {
   // The measured ticks' events made first, so that making them is not counted.
   std::vector<std::vector<Event>> measured;
   for (int i = 0; i < ticks; ++i) measured.push_back(swarm.tick(t + static_cast<Tick>(i)));
+  const auto begin = std::chrono::steady_clock::now();
   const Totals done = measured_ticks(stage, producer, measured, t, matches);
-  std::printf("cep_ticks: %lld drones, %d ticks, scan kernel %s: %llu events, %llu matches\n", static_cast<long long>(drones), ticks,
-              std::string(to_string(stage.scan_kernel())).c_str(), static_cast<unsigned long long>(done.events),
-              static_cast<unsigned long long>(done.matches));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  // The rate is the measured ticks' wall time (push, drain and process, as bench_cep's stage cases), for a
+  // quick look; bench_cep is the measurement (repetitions, phase times).
+  std::printf("cep_ticks: %lld drones, %d ticks, scan kernel %s: %llu events, %llu matches, %.3f M events/s\n", static_cast<long long>(drones),
+              ticks, std::string(to_string(stage.scan_kernel())).c_str(), static_cast<unsigned long long>(done.events),
+              static_cast<unsigned long long>(done.matches), static_cast<double>(done.events) / seconds / 1e6);
   return 0;
 }
