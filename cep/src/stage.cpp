@@ -1790,7 +1790,7 @@ struct MyNameAvx2 {
 
 // The lanes of the 32 entries from `at` (cells c) whose name is mine.
 // kWide: v's names are the 32-bit column (v.wide), else the narrow one; a template parameter, so that a
-// scan's steps do not test it (the scans choose once per probe, with_names_avx2).
+// scan's steps do not test it (short_scan_avx2 and scan_pair_avx2 choose once per probe).
 template <bool kWide>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint32_t names_same_avx2(const NameView& v, std::size_t at, __m256i c,
                                                                                                   const MyNameAvx2& me) noexcept {
@@ -1893,7 +1893,7 @@ template <class Hits>
 
 // One window's hits of a short row's step (OneWindowHits' AVX2 form). kWide: the index's names are 32 bits
 // wide (names_same_avx2); kGuest (with kTagged): my window is the guest (tag 1). Both are fixed for a probe,
-// so they are template parameters, chosen once per probe (with_names_avx2), not tested at every row.
+// so they are template parameters, chosen once per probe (short_scan_avx2), not tested at every row.
 template <bool kDistinct, bool kTagged, bool kWide, bool kGuest>
 struct OneWindowHitsAvx2 : OneRun {
   MyNameAvx2 me;
