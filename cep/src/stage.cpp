@@ -2125,11 +2125,13 @@ template <bool kDistinct, bool kTagged, bool kWide, bool kGuest>
 template <bool kDistinct, bool kTagged>
 __attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, std::uint32_t*& list) noexcept {
   const OneRun run = one_run_of(a, list);
-  const bool guest = kTagged && a.other->tag() == 1;
-  if (run.name.wide != nullptr) {
-    return guest ? short_scan_avx2<kDistinct, kTagged, true, true>(a, run, list) : short_scan_avx2<kDistinct, kTagged, true, false>(a, run, list);
+  const bool wide = run.name.wide != nullptr;
+  if constexpr (kTagged) {  // kGuest only means something for a tagged probe
+    if (a.other->tag() == 1) {
+      return wide ? short_scan_avx2<kDistinct, true, true, true>(a, run, list) : short_scan_avx2<kDistinct, true, false, true>(a, run, list);
+    }
   }
-  return guest ? short_scan_avx2<kDistinct, kTagged, false, true>(a, run, list) : short_scan_avx2<kDistinct, kTagged, false, false>(a, run, list);
+  return wide ? short_scan_avx2<kDistinct, kTagged, true, false>(a, run, list) : short_scan_avx2<kDistinct, kTagged, false, false>(a, run, list);
 }
 #endif
 
