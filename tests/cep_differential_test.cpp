@@ -45,6 +45,11 @@ const char* const kQueries[] = {
     // both ends of the zone.
     "select A.droneName from DroneLocEvent.win:time(250 msec) A, DroneLocEvent.win:time(250 msec) B "
     "where A.droneName != B.droneName and A.x in [B.x-9:B.x+9] and A.y in [B.y-1:B.y+1] and A.z = B.z",
+    // A box 11 cells tall in y and z: its rows reach 2 blocks beyond the arrival's there, past the one layer of
+    // empty blocks around the zone, so an arrival near the zone's edge takes the clipped path (the paper's
+    // boxes, which reach 1 block, never do: Task::always_interior).
+    "select A.droneName from DroneLocEvent.win:time(300 msec) A, MObsEvent.win:time(300 msec) O "
+    "where A.x in [O.x-1:O.x+1] and A.y in [O.y-5:O.y+5] and A.z in [O.z-5:O.z+5]",
 };
 
 // Two queries of Listing 3's shape over a 2-second birds' window and the static obstacles' window: on a

@@ -2090,14 +2090,16 @@ __attribute__((target(SWARMGRID_AVX2))) Kept filter_avx2(const FilterArgs& f, st
 }
 
 // The runs (OneRun, TwoRuns) of the probe `a` (its run open at list), and of the paired scan of a and b (a's window the host or
-// the guest of the shared index both read; neither run holds a hit yet).
+// the guest of the shared index both read; neither run holds a hit yet, and neither is opened before the
+// first reserve makes room for the rows' entries: an open(0) of each first cost two more capacity tests a
+// scan, 1.5 M instructions a tick at 10^5 drones).
 inline OneRun one_run_of(const ScanArgs& a, std::uint32_t* list) {
   const IndexColumns& all = a.other->entries();
   return {a.batch, names_of(all), all.seq(), list, 0};
 }
 inline TwoRuns two_runs_of(const ScanArgs& a, const ScanArgs& b) {
   const IndexColumns& all = a.other->entries();
-  return {{a.batch, b.batch}, names_of(all), all.seq(), {a.batch->open(0), b.batch->open(0)}, {0, 0}, a.other->tag() == 1};
+  return {{a.batch, b.batch}, names_of(all), all.seq(), {nullptr, nullptr}, {0, 0}, a.other->tag() == 1};
 }
 
 // An interior arrival's probe of one window whose rows are all short: its hits into the batch's open run
@@ -2425,6 +2427,9 @@ struct CepStage::Impl {
     // span[a] in unsigned 32-bit arithmetic on each axis (lo = INT32_MIN, span = 0 when no block is interior).
     std::int32_t lo[3];
     std::uint32_t span[3];
+    // Every arrival is interior: the rows reach at most kBlockPad blocks beyond the arrival's on each axis
+    // (the paper's queries), and an arrival's block is inside the zone, which the padding surrounds.
+    bool always_interior = false;
     std::uint32_t partner;  // Kind::pair: the second scan, partners[stream][partner]
     PairScanFn pair_scan;   // Kind::pair
     // What the k-th arrival of my stream this tick adds k to (set by begin_matching, once the tick's
@@ -2433,6 +2438,7 @@ struct CepStage::Impl {
     // self (a window over my own stream).
     std::uint64_t me_first = 0, self_first = 0, horizon_first = 0;
     bool interior_at(const BlockPos& pos) const noexcept {
+      if (always_interior) return true;
       return static_cast<std::uint32_t>(pos.b[0]) - static_cast<std::uint32_t>(lo[0]) <= span[0] &&
              static_cast<std::uint32_t>(pos.b[1]) - static_cast<std::uint32_t>(lo[1]) <= span[1] &&
              static_cast<std::uint32_t>(pos.b[2]) - static_cast<std::uint32_t>(lo[2]) <= span[2];
@@ -2551,6 +2557,8 @@ struct CepStage::Impl {
             t.span[a] = hi >= lo ? static_cast<std::uint32_t>(hi - lo) : 0u;
             if (hi < lo) t.lo[a] = std::numeric_limits<std::int32_t>::min();
           }
+          t.always_interior = std::all_of(std::begin(o.reach_lo), std::end(o.reach_lo), [](std::int32_t r) { return r >= -kBlockPad; }) &&
+                              std::all_of(std::begin(o.reach_hi), std::end(o.reach_hi), [](std::int32_t r) { return r <= kBlockPad; });
         } else {
           t.kind = Task::Kind::residual;
         }
