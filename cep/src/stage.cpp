@@ -458,8 +458,8 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_live_avx2(
 // one or two of names, one of cells), no compress. The first live entry is found 8 at a time (the live
 // lanes of a step are its last ones: the first is the step's lowest set bit). A copy step writes 16
 // entries from out, past the survivors; so it runs only while out + 16 <= limit (the row's end, as in
-// keep_live_avx2), and the rest is copied one at a time. Reads up to 15 past end (the column's kPad).
-// Returns the new out; in is end.
+// keep_live_avx2), and the rest is copied one at a time; up to 48 survivors are copied in three steps
+// without a test. Reads up to 47 past end (the column's kPad). Returns the new out; in is end.
 template <bool kShared, bool kNarrow>
 inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_suffix_avx2(
     const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name, const std::uint8_t* in_cell, std::size_t& in, std::size_t end,
@@ -480,6 +480,28 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_suffix_avx2(
   }
   const std::size_t n = end - in;
   std::size_t i = 0;
+  if (n <= 48 && out + 48 <= limit) [[likely]] {
+    // Three steps whatever n is (up to 47 entries written past the survivors, which the block's arrivals and
+    // the next blocks overwrite): the loop below exits after one, two or three steps depending on the
+    // block's size, a branch mispredicted about once in three blocks at 10^5 drones (callgrind's model:
+    // the merge's mispredictions 260 k -> 190 k a tick; ns_index 30.9 -> 29.1 in ab_pair's 8 rounds).
+    // A block holds at most 48 survivors 94% of the time there (131,513 of 140,608 blocks a tick); the others
+    // take the loop.
+    for (std::size_t j = 0; j < 48; j += 16) {
+      const std::size_t from = in + j, to = out + j;
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from)));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to + 8),
+                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from + 8)));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from)));
+      if constexpr (!kNarrow) {
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to + 8),
+                            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from + 8)));
+      }
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + to), _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + from)));
+    }
+    in = end;
+    return out + n;
+  }
   for (; i < n && out + i + 16 <= limit; i += 16) {
     const std::size_t from = in + i, to = out + i;
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from)));
