@@ -452,6 +452,24 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_live_avx2(
   return out;
 }
 
+// 16 entries copied as they are, from `from` to `to` (keep_suffix_avx2's step): two vectors of seqs, one or two
+// of names, one of cells.
+template <bool kNarrow>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void copy16_avx2(const std::uint32_t* in_seq, const NameColumnT<kNarrow>* in_name,
+                                                                                     const std::uint8_t* in_cell, std::size_t from,
+                                                                                     std::uint32_t* out_seq, NameColumnT<kNarrow>* out_name,
+                                                                                     std::uint8_t* out_cell, std::size_t to) noexcept {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to + 8),
+                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from + 8)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from)));
+  if constexpr (!kNarrow) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to + 8),
+                        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from + 8)));
+  }
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + to), _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + from)));
+}
+
 // The same for an index whose blocks hold their entries in arrival-tick order and whose windows expire at
 // the same tick (WindowStore::merge_slabs: merge_.prefix): a block's expired entries are then a prefix of
 // it, so the survivors are [first live, end), copied as they are, 16 entries a step (two vectors of seqs,
@@ -487,33 +505,11 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_suffix_avx2(
     // the merge's mispredictions 260 k -> 190 k a tick; ns_index 30.9 -> 29.1 in ab_pair's 8 rounds).
     // A block holds at most 48 survivors 94% of the time there (131,513 of 140,608 blocks a tick); the others
     // take the loop.
-    for (std::size_t j = 0; j < 48; j += 16) {
-      const std::size_t from = in + j, to = out + j;
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from)));
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to + 8),
-                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from + 8)));
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from)));
-      if constexpr (!kNarrow) {
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to + 8),
-                            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from + 8)));
-      }
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + to), _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + from)));
-    }
+    for (std::size_t j = 0; j < 48; j += 16) copy16_avx2<kNarrow>(in_seq, in_name, in_cell, in + j, out_seq, out_name, out_cell, out + j);
     in = end;
     return out + n;
   }
-  for (; i < n && out + i + 16 <= limit; i += 16) {
-    const std::size_t from = in + i, to = out + i;
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_seq + to + 8),
-                        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_seq + from + 8)));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from)));
-    if constexpr (!kNarrow) {
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_name + to + 8),
-                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(in_name + from + 8)));
-    }
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_cell + to), _mm_loadu_si128(reinterpret_cast<const __m128i*>(in_cell + from)));
-  }
+  for (; i < n && out + i + 16 <= limit; i += 16) copy16_avx2<kNarrow>(in_seq, in_name, in_cell, in + i, out_seq, out_name, out_cell, out + i);
   for (; i < n; ++i) {  // within 16 of the row's end
     out_seq[out + i] = in_seq[in + i];
     out_name[out + i] = in_name[in + i];
