@@ -497,18 +497,21 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_suffix_avx2(
     if (first < k) break;
   }
   const std::size_t n = end - in;
-  std::size_t i = 0;
-  if (n <= 48 && out + 48 <= limit) [[likely]] {
+  // A block of at most kFixed survivors, whose fixed steps fit before the row's end: copied in kFixed / 16 steps.
+  constexpr std::size_t kFixed = 48;
+  static_assert(kFixed % 16 == 0 && kFixed - 1 <= IndexColumns::kPad, "the fixed steps read up to kFixed - 1 past the block");
+  if (n <= kFixed && out + kFixed <= limit) [[likely]] {
     // Three steps whatever n is (up to 47 entries written past the survivors, which the block's arrivals and
     // the next blocks overwrite): the loop below exits after one, two or three steps depending on the
     // block's size, a branch mispredicted about once in three blocks at 10^5 drones (callgrind's model:
     // the merge's mispredictions 260 k -> 190 k a tick; ns_index 30.9 -> 29.1 in ab_pair's 8 rounds).
     // A block holds at most 48 survivors 94% of the time there (131,513 of 140,608 blocks a tick); the others
     // take the loop.
-    for (std::size_t j = 0; j < 48; j += 16) copy16_avx2<kNarrow>(in_seq, in_name, in_cell, in + j, out_seq, out_name, out_cell, out + j);
+    for (std::size_t j = 0; j < kFixed; j += 16) copy16_avx2<kNarrow>(in_seq, in_name, in_cell, in + j, out_seq, out_name, out_cell, out + j);
     in = end;
     return out + n;
   }
+  std::size_t i = 0;
   for (; i < n && out + i + 16 <= limit; i += 16) copy16_avx2<kNarrow>(in_seq, in_name, in_cell, in + i, out_seq, out_name, out_cell, out + i);
   for (; i < n; ++i) {  // within 16 of the row's end
     out_seq[out + i] = in_seq[in + i];
