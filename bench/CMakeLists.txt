@@ -11,3 +11,7 @@ target_link_libraries(bench_runtime PRIVATE swarmgrid::runtime benchmark::benchm
 # A fixed number of bench_cep's ticks through the stage, for instruction counts under callgrind (docs/cep.md).
 add_executable(cep_ticks cep_ticks.cpp)
 target_link_libraries(cep_ticks PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)
+
+# A design study (docs/cep.md, session 15): a cell-sorted block index's probes against the stage's.
+add_executable(cell_index_study cell_index_study.cpp)
+target_link_libraries(cell_index_study PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)
