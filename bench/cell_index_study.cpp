@@ -228,12 +228,19 @@ struct Arrival {
   int x, y, z;
 };
 
+// A tick's hits: a drone's of drones (Listing 1: each is 2 matches, both orientations) and of birds (Listing
+// 3), a bird's of drones (Listing 3, the bird's orientation).
+struct Hits {
+  std::uint64_t drone_drone = 0, drone_bird = 0, bird_drone = 0;
+  std::uint64_t total() const { return drone_drone + drone_bird + bird_drone; }
+};
+
 // Every arrival's probe, in order; the runs written to `out` as a ring of room (as the stage's sink batches
-// keep its buffer small). Returns the hits. Not inlined, for callgrind's --toggle-collect.
-[[gnu::noinline]] std::uint64_t measured_probes(const Index& ix, const std::array<std::vector<Segment>, 64>& segments,
+// keep its buffer small). Not inlined, for callgrind's --toggle-collect.
+[[gnu::noinline]] Hits measured_probes(const Index& ix, const std::array<std::vector<Segment>, 64>& segments,
                                                 const std::vector<Arrival>& arrivals, std::vector<std::uint32_t>& out,
                                                 std::vector<std::uint32_t>& seqs, std::vector<std::uint32_t>& keys) {
-  std::uint64_t hits = 0;
+  Hits hits;
   std::size_t used = 0;
   for (const Arrival& a : arrivals) {
     if (used + 2 * seqs.size() + 16 > out.size()) used = 0;
@@ -241,12 +248,13 @@ struct Arrival {
     if (a.bird) {
       const std::size_t k = split_bird(seqs.data(), keys.data(), n, a.horizon, out.data() + used);
       used += k + 8;
-      hits += k;
+      hits.bird_drone += k;
     } else {
       std::size_t nd = 0, nb = 0;
       split_drone(seqs.data(), keys.data(), n, a.name, a.horizon, out.data() + used, nd, out.data() + used + n + 8, nb);
       used += n + nb + 16;
-      hits += nd + nb;
+      hits.drone_drone += nd;
+      hits.drone_bird += nb;
     }
   }
   return hits;
@@ -318,12 +326,12 @@ int main(int argc, char** argv) {
   std::vector<std::uint32_t> seqs(8 * most + 64), keys(8 * most + 64), out(std::size_t{1} << 20);
   std::printf("cell_index_study: %lld drones, zone %d^3, %zu entries in %lld blocks, %zu arrivals, 34 segments a probe\n",
               static_cast<long long>(drones), zone.x, entries.size(), static_cast<long long>(g.blocks()), arrivals.size());
-  std::uint64_t hits = 0;
+  Hits hits;
   if (verify) {
     hits = measured_probes(ix, segments, arrivals, out, seqs, keys);
     const std::uint64_t want = brute_force(entries, arrivals);
-    std::printf("hits %llu, brute force %llu\n", static_cast<unsigned long long>(hits), static_cast<unsigned long long>(want));
-    if (hits != want) {
+    std::printf("hits %llu, brute force %llu\n", static_cast<unsigned long long>(hits.total()), static_cast<unsigned long long>(want));
+    if (hits.total() != want) {
       std::fprintf(stderr, "cell_index_study: the probes' hits differ from the brute force's\n");
       return 1;
     }
@@ -335,22 +343,38 @@ int main(int argc, char** argv) {
     best = std::min(best, std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count());
   }
   std::printf("cell-sorted index, the probes alone: %.1f ns an arrival (best of %d), %.2f hits an arrival\n", best / static_cast<double>(arrivals.size()),
-              reps, static_cast<double>(hits) / static_cast<double>(arrivals.size()));
+              reps, static_cast<double>(hits.total()) / static_cast<double>(arrivals.size()));
 
   // The stage on the same ticks: its match time at tick 20 (phase_times().match_ns), per arrival of tick 20.
+  // Its matches of Listings 1 and 3 at tick 20 are the study's hits (Listing 1's twice), which checks that
+  // the study probes what the stage does.
   double stage_best = 1e300;
   std::string kernel;
+  std::uint64_t matches[4] = {0, 0, 0, 0};  // by listing, at tick 20
   for (int r = 0; r < stage_reps; ++r) {
     cep::StageConfig config{zone, 50, 1u << 23};
     cep::CepStage stage(config);
     kernel = cep::to_string(stage.scan_kernel());
-    for (int listing = 1; listing <= 3; ++listing) stage.add_query(cep::parse_epl(cep::paper_query_text(listing)), [](const cep::MatchBatch&) {});
+    for (int listing = 1; listing <= 3; ++listing) {
+      stage.add_query(cep::parse_epl(cep::paper_query_text(listing)), [&matches, listing](const cep::MatchBatch& b) {
+        if (b.tick() == kTick) matches[listing] += b.size();
+      });
+    }
     for (cep::Tick t = 0; t < kTick; ++t) stage.process_tick(t, ticks[static_cast<std::size_t>(t)]);
     const double before = stage.phase_times().match_ns;
+    std::fill(std::begin(matches), std::end(matches), 0);
     stage.process_tick(kTick, ticks[static_cast<std::size_t>(kTick)]);
     stage_best = std::min(stage_best, stage.phase_times().match_ns - before);
   }
   if (stage_reps > 0) {
+    if (matches[1] != 2 * hits.drone_drone || matches[3] != hits.drone_bird + hits.bird_drone) {
+      std::fprintf(stderr, "cell_index_study: the stage's matches at tick 20 (Listing 1 %llu, Listing 3 %llu) are not the study's (%llu, %llu)\n",
+                   static_cast<unsigned long long>(matches[1]), static_cast<unsigned long long>(matches[3]),
+                   static_cast<unsigned long long>(2 * hits.drone_drone), static_cast<unsigned long long>(hits.drone_bird + hits.bird_drone));
+      return 1;
+    }
+    std::printf("the stage's matches at tick 20: Listing 1 %llu, Listing 3 %llu, the study's\n", static_cast<unsigned long long>(matches[1]),
+                static_cast<unsigned long long>(matches[3]));
     std::printf("the stage (%s scan), matching the same tick (Listings 1-3, runs, sinks): %.1f ns an arrival (best of %d)\n",
                 kernel.c_str(),
                 stage_best / static_cast<double>(arrivals.size()), stage_reps);
