@@ -50,6 +50,10 @@ const char* const kQueries[] = {
     // boxes, which reach 1 block, never do: Task::always_interior).
     "select A.droneName from DroneLocEvent.win:time(300 msec) A, MObsEvent.win:time(300 msec) O "
     "where A.x in [O.x-1:O.x+1] and A.y in [O.y-5:O.y+5] and A.z in [O.z-5:O.z+5]",
+    // Listing 3's shape over a drones' window of one tick: every drone expires at the next tick, before its
+    // arrivals are matched, so a bird's probe finds no drone and a drone's finds the birds of 20 ticks.
+    "select A.droneName from DroneLocEvent.win:time(50 msec) A, MObsEvent.win:time(1 sec) O "
+    "where A.x in [O.x-2:O.x+2] and A.y in [O.y-2:O.y+2] and A.z in [O.z-2:O.z+2] and (A.x = O.x or A.y = O.y or A.z = O.z)",
 };
 
 // Two queries of Listing 3's shape over a 2-second birds' window and the static obstacles' window: on a
