@@ -8,10 +8,10 @@ target_link_libraries(bench_cep PRIVATE swarmgrid::cep benchmark::benchmark swar
 add_executable(bench_runtime bench_runtime.cpp)
 target_link_libraries(bench_runtime PRIVATE swarmgrid::runtime benchmark::benchmark swarmgrid::warnings)
 
-# A fixed number of bench_cep's ticks through the stage, for instruction counts under callgrind (docs/cep.md).
+# A fixed number of bench_cep's ticks through the stage, for instruction counts under callgrind (docs/cep-speed.md).
 add_executable(cep_ticks cep_ticks.cpp)
 target_link_libraries(cep_ticks PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)
 
-# A design study (docs/cep.md, session 15): a cell-sorted block index's probes against the stage's.
+# A design study (docs/cep-speed.md, session 15): a cell-sorted block index's probes against the stage's.
 add_executable(cell_index_study cell_index_study.cpp)
 target_link_libraries(cell_index_study PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)

@@ -30,7 +30,7 @@
 // ns_admit, ns_order, ns_insert, ns_index, ns_match, ns_sink (the rest is the push).
 //
 // Reproduce: build/release/bench/bench_cep --benchmark_repetitions=3 --benchmark_format=json --benchmark_out=cep.json
-//            /usr/bin/python3 bench/cep_table.py cep.json     (the medians; docs/cep.md)
+//            /usr/bin/python3 bench/cep_table.py cep.json     (the medians; docs/cep-speed.md)
 
 #include <benchmark/benchmark.h>
 

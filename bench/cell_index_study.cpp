@@ -19,7 +19,7 @@
 //   build/release/bench/cell_index_study --drones 100000 --reps 20
 //   valgrind --tool=callgrind --toggle-collect='*measured_probes*' build/release/bench/cell_index_study --drones 100000 --reps 1 --stage-reps 0
 //
-// Findings on the machines measured: docs/cep.md ("Session 15").
+// Findings on the machines measured: docs/cep-speed.md ("Session 15").
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -277,7 +277,7 @@ std::uint64_t brute_force(const std::vector<Entry>& entries, const std::vector<A
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"cell_index_study: a cell-sorted block index's probes against the stage's (a design study, docs/cep.md)"};
+  CLI::App app{"cell_index_study: a cell-sorted block index's probes against the stage's (a design study, docs/cep-speed.md)"};
   std::int64_t drones = 100000;
   int reps = 20, stage_reps = 5;
   bool verify = false;

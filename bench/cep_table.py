@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The table of docs/cep.md from a bench_cep JSON run.
+"""The table of docs/cep-speed.md from a bench_cep JSON run.
 
 Usage: /usr/bin/python3 bench/cep_table.py cep.json
 """

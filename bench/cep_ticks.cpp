@@ -6,7 +6,7 @@
 //
 //   valgrind --tool=callgrind --toggle-collect='*measured_ticks*' build/release/bench/cep_ticks --drones 10000 --ticks 10
 //
-// (docs/cep.md). Prints the scan kernel, the events and the matches of the measured ticks.
+// (docs/cep-speed.md). Prints the scan kernel, the events and the matches of the measured ticks.
 #include <CLI/CLI.hpp>
 
 #include <chrono>

@@ -29,7 +29,7 @@ inline std::size_t huge_rounded(std::size_t bytes) noexcept { return (bytes + kH
 // by 2 MiB, the ends beyond the boundary unmapped): from the heap it was often a reused chunk whose pages
 // had been touched as ordinary pages (at 10^5 drones, 9 of the 48 MB of the heap region holding two index
 // columns were not on huge pages; the mapping of its own: 2% end to end,
-// docs/cep.md). Under AddressSanitizer the heap is kept, so that its redzones guard these arrays too.
+// docs/cep-speed.md). Under AddressSanitizer the heap is kept, so that its redzones guard these arrays too.
 #if defined(__linux__) && defined(MADV_HUGEPAGE) && !defined(__SANITIZE_ADDRESS__)
 #define SWARMGRID_CEP_MMAP_LARGE 1
 #else
