@@ -9,9 +9,9 @@
 // of the paper's Listings 1 and 3, as the stage's shared index holds them: both windows in one index, each
 // entry tagged), then runs every arrival of tick 20 in the processing order: a drone's paired probe (its
 // drone hits, not itself and before its horizon, and its bird hits, as two runs of seqs) and a bird's probe
-// (the drones of earlier ticks). The hits are checked against a brute force on small swarms (--verify).
-// Then, in the same run, the stage itself runs the same ticks and reports its match time of tick 20 per
-// arrival: that also holds the Listing 2 probes, the runs' headers and the sinks' batches, which the study's
+// (the drones of earlier ticks). Then, in the same run, the stage itself runs the same ticks: its matches
+// of tick 20 must be the study's hits (the study's check: the stage is the one tested against the
+// reference evaluator), and it reports its match time of tick 20 per arrival: that also holds the Listing 2 probes, the runs' headers and the sinks' batches, which the study's
 // probes do not, so the study's figure is a lower bound for the layout and the comparison favours it.
 // What the layout would also cost, the merge that keeps each block's cells sorted as entries expire and
 // arrive, is not modelled: it can only add.
@@ -59,7 +59,6 @@ struct Entry {
   std::uint32_t seq;  // in its window
   std::uint32_t key;  // name | tag
   std::int64_t flat;  // block * 64 + cell
-  int x, y, z;        // for the brute force
 };
 
 // The index: entries sorted by (block, cell), stably (so by seq within a cell and window); start[b] the
@@ -225,7 +224,6 @@ struct Arrival {
   int cell;
   bool bird;
   std::uint32_t name, horizon;  // horizon: a drone sees the drones before it (and itself), a bird those of earlier ticks
-  int x, y, z;
 };
 
 // A tick's hits: a drone's of drones (Listing 1: each is 2 matches, both orientations) and of birds (Listing
@@ -260,33 +258,17 @@ struct Hits {
   return hits;
 }
 
-// The same hits by brute force over the entries' coordinates.
-std::uint64_t brute_force(const std::vector<Entry>& entries, const std::vector<Arrival>& arrivals) {
-  std::uint64_t hits = 0;
-  for (const Arrival& a : arrivals) {
-    for (const Entry& e : entries) {
-      const int dx = std::abs(e.x - a.x), dy = std::abs(e.y - a.y), dz = std::abs(e.z - a.z);
-      if (dx > 2 || dy > 2 || dz > 2 || (dx != 0 && dy != 0 && dz != 0)) continue;
-      const bool bird = (e.key & kBirdTag) != 0;
-      if (a.bird ? !bird && e.seq < a.horizon : bird || (e.key != a.name && e.seq < a.horizon)) ++hits;
-    }
-  }
-  return hits;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cell_index_study: a cell-sorted block index's probes against the stage's (a design study, docs/cep-speed.md)"};
   std::int64_t drones = 100000;
   int reps = 20, stage_reps = 5;
-  bool verify = false;
   app.add_option("--drones", drones, "live drones")->check(CLI::Range(std::int64_t{100}, std::int64_t{1000000}))->capture_default_str();
   app.add_option("--reps", reps, "timed passes over the tick's probes (the best is reported)")->check(CLI::Range(1, 1000))->capture_default_str();
   app.add_option("--stage-reps", stage_reps, "stages run to tick 20 for the comparison (the best is reported; 0: none)")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
-  app.add_flag("--verify", verify, "check the hits against a brute force (quadratic: small swarms only)");
   CLI11_PARSE(app, argc, argv);
   if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("bmi2")) {
     std::fprintf(stderr, "cell_index_study: this CPU has no AVX2 and BMI2, which the study's probes use\n");
@@ -299,8 +281,9 @@ int main(int argc, char** argv) {
   const cep::Zone zone = swarm.zone();
   const Grid g{(zone.x + 3) / 4 + 2, (zone.y + 3) / 4 + 2, (zone.z + 3) / 4 + 2};
 
-  // The windows' entries, each tick's in the stage's processing order (block, birds before drones, cell,
-  // name: stage.hpp), so that seqs and horizons are the stage's.
+  // The windows' entries, each tick's in the stage's processing order in one band (block, birds before
+  // drones, cell, name: stage.hpp), as the stage orders zones of up to 10^5 drones' (band_rows_of); on
+  // larger ones its bands order them otherwise, but a tick's matches do not depend on the order.
   std::vector<Entry> entries;
   std::vector<Arrival> arrivals;
   std::uint32_t drone_seq = 0, bird_seq = 0;
@@ -315,8 +298,8 @@ int main(int argc, char** argv) {
     for (const Event& e : order) {
       const bool bird = e.type == StreamType::MObsEvent;
       const std::uint32_t seq = bird ? bird_seq++ : drone_seq++;
-      entries.push_back({seq, e.name | (bird ? kBirdTag : 0u), g.block_of(e) * 64 + Grid::cell_of(e), e.x, e.y, e.z});
-      if (t == kTick) arrivals.push_back({g.block_of(e), Grid::cell_of(e), bird, e.name, bird ? tick_first : seq + 1, e.x, e.y, e.z});
+      entries.push_back({seq, e.name | (bird ? kBirdTag : 0u), g.block_of(e) * 64 + Grid::cell_of(e)});
+      if (t == kTick) arrivals.push_back({g.block_of(e), Grid::cell_of(e), bird, e.name, bird ? tick_first : seq + 1});
     }
   }
   const Index ix = build(g, entries);
@@ -327,15 +310,6 @@ int main(int argc, char** argv) {
   std::printf("cell_index_study: %lld drones, zone %d^3, %zu entries in %lld blocks, %zu arrivals, 34 segments a probe\n",
               static_cast<long long>(drones), zone.x, entries.size(), static_cast<long long>(g.blocks()), arrivals.size());
   Hits hits;
-  if (verify) {
-    hits = measured_probes(ix, segments, arrivals, out, seqs, keys);
-    const std::uint64_t want = brute_force(entries, arrivals);
-    std::printf("hits %llu, brute force %llu\n", static_cast<unsigned long long>(hits.total()), static_cast<unsigned long long>(want));
-    if (hits.total() != want) {
-      std::fprintf(stderr, "cell_index_study: the probes' hits differ from the brute force's\n");
-      return 1;
-    }
-  }
   double best = 1e300;
   for (int r = 0; r < reps; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
