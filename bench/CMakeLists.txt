@@ -12,6 +12,6 @@ target_link_libraries(bench_runtime PRIVATE swarmgrid::runtime benchmark::benchm
 add_executable(cep_ticks cep_ticks.cpp)
 target_link_libraries(cep_ticks PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)
 
-# A design study (docs/cep-speed.md, session 15): a cell-sorted block index's probes against the stage's.
+# A design study (docs/cep-speed.md, sessions 15 and 17): cell-sorted indexes' probes against the stage's.
 add_executable(cell_index_study cell_index_study.cpp)
 target_link_libraries(cell_index_study PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)

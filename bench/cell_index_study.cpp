@@ -67,12 +67,12 @@ constexpr std::uint32_t kBirdTag = 0x80000000u;  // a key's tag bit: the entry i
 struct Entry {
   std::uint32_t seq;  // in its window
   std::uint32_t key;  // name | tag
-  std::int64_t flat;  // block * 64 + cell
+  std::int64_t flat;  // its cell's place in the layout: block * 64 + cell (blocks), or the cell's number (rows)
 };
 
-// The index: entries sorted by (block, cell), stably (so by seq within a cell and window); start[b] the
-// block's first entry; cum[b * 64 + c] the block's entries in cells below c. Entries are 8 bytes (seq and key
-// columns), blocks 68 (start and counts), against the stage's 7 and 4.
+// The index: entries sorted by flat index (block or chunk of 64 cells, then cell), stably (so by seq within a
+// cell and window); start[b] block b's first entry; cum[b * 64 + c] its entries in cells below c. Entries are
+// 8 bytes (seq and key columns), blocks 68 (start and counts), against the stage's 7 and 4.
 struct Index {
   std::vector<std::uint32_t> start;
   std::vector<std::uint8_t> cum;
@@ -124,9 +124,9 @@ Index build(std::int64_t blocks, std::vector<Entry> es, bool with_prefix, bool w
   return ix;
 }
 
-// A segment: the cells [d0, d1) of one block (flat index deltas from the arrival's block * 64). The entries
-// of a segment are [start[i >> 6] + cum[i]) for i = base + d0 .. base + d1 (cell 64 of a block is the next
-// block's cell 0).
+// A segment: the cells [d0, d1), flat index deltas from the arrival's base (Arrival::base). The entries of a
+// segment are [start[i >> 6] + cum[i]) for i = base + d0 .. base + d1 (cell 64 of a block or chunk is the
+// next one's cell 0).
 struct Segment {
   std::int32_t d0, d1;
 };
@@ -198,7 +198,11 @@ STUDY_AVX2 inline __m256i kept_lanes(unsigned m) {
 
 // The candidates of a probe: every entry of its segments, seqs and keys, 8 copied a step (a segment of more
 // than 8 entries takes more steps). Returns their number.
-template <bool kAbs, bool kPairs = false>
+// How a probe reads the index: chunk starts and 8-bit counts, and the seq and key columns (blocks, rows);
+// one 32-bit count a cell (rows32); seq and key in one 8-byte word (rows-pairs).
+enum class Reads { counts, prefix, pairs };
+
+template <Reads kReads>
 STUDY_AVX2 inline std::size_t gather(const Index& ix, const std::vector<Segment>& segments, std::int64_t base, std::uint32_t* seqs,
                                      std::uint32_t* keys) {
   // The columns' addresses held in locals: the vector stores may alias anything, the vectors' members too.
@@ -210,7 +214,7 @@ STUDY_AVX2 inline std::size_t gather(const Index& ix, const std::vector<Segment>
   const Segment* const end = segments.data() + segments.size();
   const std::uint64_t* const pair = ix.pair.data();
   auto copy8 = [&](std::size_t to, std::uint32_t from) STUDY_AVX2 {
-    if constexpr (kPairs) {
+    if constexpr (kReads == Reads::pairs) {
       // two loads of 4 (seq, key) words, each split into its seqs (low half) and keys (high half)
       const __m256i split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
       const __m256i a = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(pair + from)), split);
@@ -226,7 +230,7 @@ STUDY_AVX2 inline std::size_t gather(const Index& ix, const std::vector<Segment>
   for (const Segment* s = segments.data(); s != end; ++s) {
     const std::int64_t i0 = base + s->d0, i1 = base + s->d1;
     std::uint32_t lo, hi;
-    if constexpr (kAbs) {
+    if constexpr (kReads == Reads::prefix) {
       lo = prefix[i0];
       hi = prefix[i1];
     } else {
@@ -299,7 +303,7 @@ struct Hits {
 
 // Every arrival's probe, in order; the runs written to `out` as a ring of room (as the stage's sink batches
 // keep its buffer small). Not inlined, for callgrind's --toggle-collect.
-template <bool kAbs, bool kPairs = false>
+template <Reads kReads>
 [[gnu::noinline]] Hits measured_probes(const Index& ix, const std::vector<std::vector<Segment>>& segments,
                                                 const std::vector<Arrival>& arrivals, std::vector<std::uint32_t>& out,
                                                 std::vector<std::uint32_t>& seqs, std::vector<std::uint32_t>& keys) {
@@ -307,7 +311,7 @@ template <bool kAbs, bool kPairs = false>
   std::size_t used = 0;
   for (const Arrival& a : arrivals) {
     if (used + 2 * seqs.size() + 16 > out.size()) used = 0;
-    const std::size_t n = gather<kAbs, kPairs>(ix, segments[static_cast<std::size_t>(a.list)], a.base, seqs.data(), keys.data());
+    const std::size_t n = gather<kReads>(ix, segments[static_cast<std::size_t>(a.list)], a.base, seqs.data(), keys.data());
     if (a.bird) {
       const std::size_t k = split_bird(seqs.data(), keys.data(), n, a.horizon, out.data() + used);
       used += k + 8;
@@ -402,9 +406,9 @@ int main(int argc, char** argv) {
   double best = 1e300;
   for (int r = 0; r < reps; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
-    hits = layout == "rows32"       ? measured_probes<true>(ix, segments, arrivals, out, seqs, keys)
-           : layout == "rows-pairs" ? measured_probes<false, true>(ix, segments, arrivals, out, seqs, keys)
-                                    : measured_probes<false>(ix, segments, arrivals, out, seqs, keys);
+    hits = layout == "rows32"       ? measured_probes<Reads::prefix>(ix, segments, arrivals, out, seqs, keys)
+           : layout == "rows-pairs" ? measured_probes<Reads::pairs>(ix, segments, arrivals, out, seqs, keys)
+                                    : measured_probes<Reads::counts>(ix, segments, arrivals, out, seqs, keys);
     best = std::min(best, std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count());
   }
   std::printf("cell-sorted index (%s), the probes alone: %.1f ns an arrival (best of %d), %.2f hits an arrival\n", layout.c_str(), best / static_cast<double>(arrivals.size()),
