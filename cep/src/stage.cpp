@@ -95,16 +95,6 @@ constexpr std::uint64_t kNoRow = std::numeric_limits<std::uint64_t>::max();     
 // appends a tick's arrivals after the survivors, the host's first, and the rebuild from the rings merges
 // the two by tick. So each tag's entries are in seq order, and when both windows are as long, a block's
 // expired entries are its first ones (the merge copies the rest untested: Merge::prefix).
-//
-// FRESH ENTRIES: block b's entries from block_start_[b] + settled_[b] on may not be visible to every
-// arrival of the tick. INVARIANT (during a tick, for every block a probe reads): every entry of block b
-// before that arrived in an earlier tick and is live, so it is visible to every probe of the tick (every
-// horizon is at least the store's tick_first); block_start_[b] + settled_[b] <= block_start_[b + 1]. The
-// merge sets settled_[b] to the block's survivors, at most 255 (its arrivals of this tick follow them; a
-// byte a block, so that the probes' reads of it stay in the core's cache); the rebuild from the rings to 0
-// (nothing is assumed); an index left as it was (nothing arrived or expired) holds only earlier ticks' live
-// entries, so any value in range holds. The AVX2 short scans test only the hits past the settled entries
-// against the horizon (FreshTest), instead of every hit.
 constexpr std::int32_t kBlockSide = 4;
 constexpr std::int32_t kBlockShift = 2;
 
@@ -560,7 +550,6 @@ class WindowStore {
   // The index this window's events are in: its own, or its host's (share_index).
   const IndexColumns& entries() const noexcept { return owner().entries_; }
   const std::uint32_t* block_start() const noexcept { return owner().block_start_.data(); }
-  const std::uint8_t* settled() const noexcept { return owner().settled_.data(); }  // FRESH ENTRIES, above
   // Its entries' tag in that index (the cell byte's bits 6-7): 0 unless it is a guest.
   std::uint8_t tag() const noexcept { return tag_; }
   bool shared() const noexcept { return host_ != nullptr || guest_ != nullptr; }
@@ -570,7 +559,6 @@ class WindowStore {
     if (spatial()) return;
     block_start_.assign(grid_.blocks() + 1, 0);
     previous_start_.assign(grid_.blocks() + 1, 0);
-    settled_.assign(grid_.blocks() + 1, 0);
     row_dropped_.assign(static_cast<std::size_t>(grid_.by) * static_cast<std::size_t>(grid_.bz), 0);
     rebuild_from_ring();
   }
@@ -587,7 +575,6 @@ class WindowStore {
     guest.tag_ = 1;
     guest.block_start_ = {};
     guest.previous_start_ = {};
-    guest.settled_ = {};
     guest.entries_ = {};
     guest.previous_ = {};
     rebuild_from_ring_pending_ = true;
@@ -837,7 +824,6 @@ class WindowStore {
     std::uint32_t* const out_seq = entries_.seq();
     std::uint8_t* const out_cell = entries_.cell();
     std::uint32_t* const starts = block_start_.data();
-    std::uint8_t* const settled = settled_.data();
     const std::uint32_t* const old = previous_start_.data();
     // The merge's state in locals (registers) for the loop. Not as one copy of merge_: GCC copies such a
     // struct with 64-byte aligned vector stores to a stack slot it aligns itself, which AddressSanitizer's
@@ -898,7 +884,6 @@ class WindowStore {
             out_cell[out] = in_cell[in];
             ++out;
           }
-          settled[b] = static_cast<std::uint8_t>(std::min<std::size_t>(out - starts[b], 255));  // this tick's arrivals follow
           for (; mine_x == x; mine_x = ++mine < mine_end ? block_x(event(mine)) : bx) entries_.set(out++, entry_of(mine));
           if constexpr (kShared) {
             for (; theirs_x == x; theirs_x = ++theirs < theirs_end ? guest->block_x(guest->event(theirs)) : bx) {
@@ -963,7 +948,6 @@ class WindowStore {
       }
     }
     for (std::uint64_t b = 0; b < blocks; ++b) block_start_[b + 1] += block_start_[b];
-    std::fill(settled_.begin(), settled_.end(), 0);  // FRESH ENTRIES: every entry tested
     entries_.resize(block_start_[blocks]);
     std::vector<std::uint32_t> fill(block_start_.begin(), block_start_.end() - 1);
     // Each block's entries in arrival-tick order (with a guest, both windows' events merged by tick, mine
@@ -1041,7 +1025,6 @@ class WindowStore {
   std::size_t live_ = 0;
   BigVector<std::uint32_t> block_start_;        // spatial only: blocks + 1 offsets into entries_
   BigVector<std::uint32_t> previous_start_;     // spatial only: previous_'s block starts (the merge reads them)
-  BigVector<std::uint8_t> settled_;             // spatial only: per block, its entries visible to every probe (FRESH ENTRIES)
   std::vector<std::uint32_t> row_dropped_;      // spatial only: per row, entries expired since the last rebuild
   std::vector<std::uint32_t> row_count_[2], row_first_[2];  // this tick's arrivals per row (count_arrivals)
   IndexColumns entries_, previous_;             // spatial only: the index, and the previous tick's (the merge reads it)
@@ -1181,30 +1164,11 @@ class MatchBuffer {
     // The header built in place, field by field (a copy of one built beside it was read back as one
     // 32-byte load of four smaller stores, which the CPU cannot forward: a stall per run).
     new (data_ + used_) Run{me, ring, static_cast<std::uint32_t>(mask), static_cast<std::uint32_t>(count), flags, 0};
-    used_ += Run::bytes(static_cast<std::uint32_t>(count), flags);
-    matches_ += matches;
-  }
-  // Ends the open run in the masked form (detail::MatchRun): its seq area's words [kMaskedFirst, words) hold
-  // the steps (a 64-bit mask of index lanes, then the position of lane 0: 3 words each, every mask nonzero)
-  // that the scan wrote; the two words before them get the index's seq column, `seqs`. No step: nothing is
-  // kept.
-  void close_masked(const Event* me, const Event* ring, std::uint64_t mask, std::uint32_t flags, const std::uint32_t* seqs,
-                    std::size_t words, std::size_t matches) noexcept {
-    if (words == kMaskedFirst) return;
-    unsigned char* const body = data_ + used_ + Run::kBytes;
-    std::memcpy(body, &seqs, sizeof seqs);
-    const auto steps = static_cast<std::uint32_t>((words - kMaskedFirst) / kMaskedStepWords);
-    new (data_ + used_) Run{me, ring, static_cast<std::uint32_t>(mask), steps, flags | Run::kMasked, 0};
-    used_ += Run::bytes(steps, flags | Run::kMasked);
+    used_ += Run::bytes(static_cast<std::uint32_t>(count));
     matches_ += matches;
   }
 
-  // The vector kernels write past the last seq (or step) they keep, up to this many words; open(n) makes
-  // room for them.
   static constexpr std::size_t kSlack = 64;
-  // A masked run's layout in 32-bit words of its seq area: the seq column pointer, then steps of 3 words.
-  static constexpr std::size_t kMaskedFirst = 2, kMaskedStepWords = 3;
-  static_assert(Run::kStepBytes == 4 * kMaskedStepWords);
 
  private:
   void grow(std::size_t need) {
@@ -1697,57 +1661,12 @@ template <class Hits>
 // index's names and seqs, and the open run of one window's probe (OneRun) or of a paired scan's two
 // (TwoRuns, first_is_guest: the first run's window is the guest), with the hits written so far; reserve:
 // room for `more` hits in each.
-//
-// The AVX2 kernel writes its runs in the masked form (MatchBuffer::close_masked): n then counts the words
-// of the run's seq area written, from MatchBuffer::kMaskedFirst, and `hits` the matches' lanes so far
-// (cnt); test is the horizon test of the hits at fresh lanes (FreshTest). The AVX-512 kernel writes seqs
-// (n: the seqs so far) and filters them afterwards (finish_probe).
-#if SWARMGRID_CEP_X86_SIMD
-// The horizon test of a probe's hits among the fresh entries of the blocks it reads (FRESH ENTRIES, at the
-// top): a hit there is kept iff it arrived before me (seq - tail < visible, in 32 bits, as filter_portable)
-// and, with skip_self, is not me; the copies of me kept are counted (selves: a mirrored run yields (me, me)
-// once). Every hit before the fresh entries is visible: only the fresh ones are tested, one at a time (at
-// the paper's density a drone's probe of the drone window has ~0.8 of its ~15 hits there, a bird's ~0.8).
-// gate: all ones if the hits need the test, 0 if every one arrived before me and none is me (a window over
-// a stream processed before mine that holds no copy of me: finish_probe's shortcut).
-struct FreshTest {
-  std::uint64_t gate;  // all ones: the hits need the test; 0: every one arrived before me and none is me
-  bool has_self, skip_self;
-  std::uint32_t tail, visible, mine;
-  std::size_t selves = 0;
-  // m (a step's kept lanes) less those of t (its lanes at fresh entries, if the test is on: t = m & fresh &
-  // gate) that fail; seq: the step's lane 0's seq. Called only for a step that has any (a branch, taken by
-  // ~1 step in 6): the masked form reads no seq otherwise, and a test of the first such lane without a
-  // branch made every step read a line of seqs (0.89x at 10^5 drones, docs/cep-speed.md, session 18).
-  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t keep(std::uint64_t m, std::uint64_t t,
-                                                                                        const std::uint32_t* seq) noexcept {
-    for (; t != 0; t = _blsr_u64(t)) {
-      const auto lane = static_cast<unsigned>(_tzcnt_u64(t));
-      m &= ~(static_cast<std::uint64_t>(fails(seq[lane], true)) << lane);
-    }
-    return m;
-  }
-  // A hit of seq s at a fresh entry (if valid; else nothing): dropped (true) if it arrived after me, or is
-  // me with skip_self; a kept copy of me is counted. Bitwise, so that it compiles without a branch.
-  [[gnu::always_inline]] inline bool fails(std::uint32_t s, bool valid) noexcept {
-    const bool before = s - tail < visible;
-    const bool itself = valid & has_self & before & (s == mine);
-    const bool drop = valid & (!before | (skip_self & itself));
-    selves += static_cast<std::size_t>(itself & !drop);
-    return drop;
-  }
-};
-#endif
 struct OneRun {
   MatchBuffer* batch;
   NameView name;
   const std::uint32_t* seq;
   std::uint32_t* hits;
   std::size_t n;
-#if SWARMGRID_CEP_X86_SIMD
-  FreshTest test{};  // the masked form only
-  std::size_t cnt = 0;
-#endif
   void reserve(std::size_t more) { hits = batch->open(n + more); }
 };
 struct TwoRuns {
@@ -1757,10 +1676,6 @@ struct TwoRuns {
   std::uint32_t* hits[2];
   std::size_t n[2];
   bool first_is_guest;
-#if SWARMGRID_CEP_X86_SIMD
-  FreshTest test[2] = {};  // the masked form only
-  std::size_t cnt[2] = {0, 0};
-#endif
   void reserve(std::size_t more) {
     hits[0] = batch[0]->open(n[0] + more);
     hits[1] = batch[1]->open(n[1] + more);
@@ -1808,12 +1723,11 @@ struct TwoWindowHits : TwoRuns {
 // an entry's bit in it byte cell / 8 (+ 8 past the split), bit cell % 8, each looked up by a byte shuffle
 // (vpshufb, within each 16-byte half: the table and the bit table are in both halves). A row of at most 64
 // entries (three rows in four at 10^5 drones) is two vectors and one 64-bit hit mask, the others are
-// steps of 64. A step's hit mask is then appended to the run as it is (the masked form, MatchBuffer::
-// close_masked), without a branch: AVX2 has no compress, and moving each hit's seq into place took 8
-// permutes and 8 stores a step without a branch (sessions 11-17) or a loop per hit, whose exit the CPU
-// mispredicts about once a step (half the rows have no hit, a tenth more than 8); the masked form made
-// Stage/PaperQueries 1.4x faster at 10^5 drones (docs/cep-speed.md, session 18). The hits' horizon test
-// runs on the few at fresh entries only (FreshTest), not on every hit after the scan.
+// steps of 64. A step's hits' seqs are then written 8 lanes at a time without a branch (compress_hits_avx2:
+// a one-window probe, and a paired scan's first run) or one set bit at a time (append_hits_avx2: a paired
+// scan's second run): at the paper's density a row has ~3 hits, half of the rows none, so a loop's exit and
+// its test for none are mispredicted about once a step, which costs more than the 8 fixed steps where the
+// run is dense enough (docs/cep-speed.md, session 11).
 
 // The hit bits of the 32 entries whose cells are c: table as above (in both halves), bit_of byte i =
 // 1 << (i % 8), second: 8 in the lanes past the row's split, 0 before it.
@@ -1933,135 +1847,122 @@ template <bool kWide>
   return ~names_same_avx2<kWide>(v, at, c0, me) | static_cast<std::uint32_t>(me.all);
 }
 
-// The lanes of the 64-lane step from `at` that lie in [lo, hi) (none if hi <= lo), any lo and hi.
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::uint64_t lanes_in(std::size_t lo, std::size_t hi,
-                                                                                           std::size_t at) noexcept {
-  const auto l = static_cast<unsigned>(split_lane(lo, at)), h = static_cast<unsigned>(split_lane(hi, at));
-  return _bzhi_u64(~std::uint64_t{0}, h) & ~_bzhi_u64(~std::uint64_t{0}, l);
+// The seqs seq[i] of the set bits i of m, appended at hits[n..] in order; returns the new n. One bit a
+// step (tzcnt, then blsr clears it). Measured against writing 8 without a branch (bits past the last give
+// tzcnt 64) and a longer loop only past 8, with a test for none first, and 4 without a branch: at the
+// paper's density half the rows have no hit and a tenth more than 8 (the birds hover, so their rows hold
+// clusters of 5), so the fixed steps were mostly wasted (0.86x against this loop at 10^5, docs/cep-speed.md), and
+// the others were within the machine's noise of it.
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t append_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
+                                                                                                 std::uint32_t* hits, std::size_t n) noexcept {
+  for (; m != 0; m = _blsr_u64(m)) hits[n++] = seq[_tzcnt_u64(m)];
+  return n;
+}
+
+// The same without a branch on m: 8 lanes a step over all 64, each step's hit seqs moved to the front by
+// a permute whose indices come from its 8 bits (kLanePositions) and stored whole at hits + n (up to 8 past
+// the new n: the run's slack). Reads seq[0, 64), within the column's kPad past a row's end. Unlike the fixed
+// tzcnt steps above, it has no loop past 8 hits and no step per hit: 8 groups, whatever m holds.
+// kGroups: the groups of 8 lanes m may have bits in (8: 64 lanes; 4: a 32-lane step, below).
+template <unsigned kGroups = 8>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t compress_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
+                                                                                                   std::uint32_t* hits, std::size_t n) noexcept {
+#pragma GCC unroll 8
+  for (unsigned g = 0; g < kGroups; ++g) {
+    const auto bits = static_cast<unsigned>((m >> (8 * g)) & 0xFFu);
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(seq + 8 * g));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hits + n), lanes_to_front_avx2(v, bits));
+    n += static_cast<std::size_t>(std::popcount(bits));
+  }
+  return n;
 }
 
 // The short rows [probe, last) of an interior arrival, as short_rows_avx512 reads them (16 rows' offsets at
-// a time, the hits' room made once for them), each row's 64-entry steps handed to `hits(at, c0, c1, m,
-// fresh)`: m the step's hit lanes, fresh its lanes at the fresh entries of the row's blocks (at_settled: the
-// arrival's block's entry in the index's settled(); FRESH ENTRIES, at the top), [start[A] + settled[A],
-// start[B]) and [start[B] + settled[B], end) for a row of blocks A, B.
+// a time, the hits' room made once for them), each row's 64-entry steps handed to `hits(at, c0, c1, m)`.
 template <class Hits>
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void short_rows_avx2(const RowProbe* probe, const RowProbe* last,
                                                                                          const std::uint32_t* at_block,
-                                                                                         const std::uint8_t* at_settled,
                                                                                          const std::uint8_t* cell, Hits& hits) noexcept {
   const __m256i bit_of = _mm256_load_si256(reinterpret_cast<const __m256i*>(kBitOf.data()));  // 1 << (i % 8), both halves
-  constexpr std::uint64_t kAll = ~std::uint64_t{0};
   while (probe != last) {
     const ShortRows batch = read_short_rows(probe, last, at_block, hits);
     const std::uint32_t *const first = batch.first, *const split = batch.split, *const end = batch.end;
     for (std::size_t r = 0; r < batch.rows; ++r) {
       const __m256i table = _mm256_broadcastsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(probe[r].mask)));
-      // The row's fresh entries: from fa to the second block's start, and from fb to the row's end (a row of
-      // one block: none in the second; its settled count is not read, as it may lie in a row not yet merged).
-      const std::uint8_t* const st = at_settled + probe[r].delta;
-      const std::uint32_t fa = first[r] + st[0];
-      const std::uint32_t fb = probe[r].len == 2 ? split[r] + st[1] : end[r];
       if (end[r] - first[r] <= 64) [[likely]] {  // one step: split - first and end - first are at most 64
         const std::size_t at = first[r];
         const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
         const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at + 32));
-        // first <= fa <= split <= fb <= end <= first + 64 (the INVARIANT of FRESH ENTRIES): no clamping.
-        const std::uint64_t fresh = (_bzhi_u64(kAll, static_cast<unsigned>(split[r] - at)) & ~_bzhi_u64(kAll, static_cast<unsigned>(fa - at))) |
-                                    (_bzhi_u64(kAll, static_cast<unsigned>(end[r] - at)) & ~_bzhi_u64(kAll, static_cast<unsigned>(fb - at)));
-        hits(at, c0, c1, row_one_step_avx2(c0, c1, split[r] - at, end[r] - at, table, bit_of), fresh);
+        hits(at, c0, c1, row_one_step_avx2(c0, c1, split[r] - at, end[r] - at, table, bit_of));
         continue;
       }
       // A longer row: steps of 64, the last one of 32 lanes when at most 32 entries are left (a row of 65 to
       // 96 entries, most of the long ones at 10^5 drones, is a 64-lane step and a 32-lane one).
       for (std::size_t at = first[r]; at < end[r]; at += 64) {
         const __m256i c0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at));
-        const std::uint64_t fresh = lanes_in(fa, split[r], at) | lanes_in(fb, end[r], at);
         if (end[r] - at <= 32) {
-          hits.half(at, c0, row_half_step_avx2(c0, at, split[r], end[r], table, bit_of), static_cast<std::uint32_t>(fresh));
+          hits.half(at, c0, row_half_step_avx2(c0, at, split[r], end[r], table, bit_of));
           break;
         }
         const __m256i c1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cell + at + 32));
-        hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of), fresh);
+        hits(at, c0, c1, row_step_avx2(c0, c1, at, split[r], end[r], table, bit_of));
       }
     }
     probe += batch.rows;
   }
 }
 
-// A step's kept lanes k (from `at`) appended to a masked run (MatchBuffer::close_masked's form: the mask, then
-// the position) at hits + n: written whatever k holds, so without a branch, and kept (n advanced) if k has
-// a bit; cnt counts the lanes.
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void put_step(std::uint32_t* hits, std::size_t& n, std::size_t& cnt,
-                                                                                 std::uint64_t k, std::size_t at) noexcept {
-  std::uint32_t* const p = hits + n;
-  std::memcpy(p, &k, sizeof k);
-  p[2] = static_cast<std::uint32_t>(at);
-  n += k != 0 ? MatchBuffer::kMaskedStepWords : 0;
-  cnt += static_cast<std::size_t>(std::popcount(k));
-}
-
-// One window's hits of a short row's step (OneWindowHits' AVX2 form), as masked steps. kWide: the index's
-// names are 32 bits wide (names_same_avx2); kGuest (with kTagged): my window is the guest (tag 1). Both are
-// fixed for a probe, so they are template parameters, chosen once per probe (short_scan_avx2), not tested at
-// every row.
+// One window's hits of a short row's step (OneWindowHits' AVX2 form). kWide: the index's names are 32 bits
+// wide (names_same_avx2); kGuest (with kTagged): my window is the guest (tag 1). Both are fixed for a probe,
+// so they are template parameters, chosen once per probe (short_scan_avx2), not tested at every row.
 template <bool kDistinct, bool kTagged, bool kWide, bool kGuest>
 struct OneWindowHitsAvx2 : OneRun {
   MyNameAvx2 me;
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
-                                                                                      std::uint64_t m, std::uint64_t fresh) noexcept {
-    take(at, m, kTagged ? guest_lanes_avx2(c0, c1) : 0,
-         kDistinct ? names_differ_avx2<kWide>(name, at, c0, c1, me) : ~std::uint64_t{0}, fresh);
+                                                                                      std::uint64_t m) noexcept {
+    take<8>(at, m, kTagged ? guest_lanes_avx2(c0, c1) : 0,
+            kDistinct ? names_differ_avx2<kWide>(name, at, c0, c1, me) : ~std::uint64_t{0});
   }
   // A 32-lane step (a long row's last): the same for one vector.
-  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m,
-                                                                                std::uint32_t fresh) noexcept {
-    take(at, m, kTagged ? guest_lanes_avx2(c0) : 0u, kDistinct ? names_differ_avx2<kWide>(name, at, c0, me) : ~0u, fresh);
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
+    take<4>(at, m, kTagged ? guest_lanes_avx2(c0) : 0u, kDistinct ? names_differ_avx2<kWide>(name, at, c0, me) : ~0u);
   }
-  // Both: the step's hit lanes m (Mask: 64 or 32 of them) kept to my tag's (g: the guest's lanes) and to the
-  // names not mine (differ), those at fresh entries tested against my horizon, appended to the run.
-  template <class Mask>
-  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ,
-                                                                                Mask fresh) noexcept {
+  // Both: the step's hit lanes m (Mask: 64 or 32 of them, in kGroups compress groups) kept to my tag's
+  // (g: the guest's lanes) and to the names not mine (differ), appended to the run.
+  template <unsigned kGroups, class Mask>
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ) noexcept {
     if (kTagged) m &= kGuest ? g : ~g;
-    std::uint64_t k = static_cast<std::uint64_t>(m & differ);
-    const std::uint64_t t = k & static_cast<std::uint64_t>(fresh) & test.gate;
-    if (t != 0) [[unlikely]] k = test.keep(k, t, seq + at);
-    put_step(hits, n, cnt, k, at);
+    n = compress_hits_avx2<kGroups>(m & differ, seq + at, hits, n);
   }
 };
 
-// A paired scan's hits of a short row's step (TwoWindowHits' AVX2 form), as masked steps. kWide: as
-// OneWindowHitsAvx2's; kFirstIsGuest: TwoRuns::first_is_guest, as a template parameter (chosen once per
-// probe).
+// A paired scan's hits of a short row's step (TwoWindowHits' AVX2 form). kWide: as OneWindowHitsAvx2's;
+// kFirstIsGuest: TwoRuns::first_is_guest, as a template parameter (chosen once per probe).
 template <bool kDistinct1, bool kDistinct2, bool kWide, bool kFirstIsGuest>
 struct TwoWindowHitsAvx2 : TwoRuns {
   MyNameAvx2 me;
   [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void operator()(std::size_t at, __m256i c0, __m256i c1,
-                                                                                      std::uint64_t m, std::uint64_t fresh) noexcept {
-    take(at, m, guest_lanes_avx2(c0, c1), kDistinct1 || kDistinct2 ? names_differ_avx2<kWide>(name, at, c0, c1, me) : ~std::uint64_t{0},
-         fresh);
+                                                                                      std::uint64_t m) noexcept {
+    take<8>(at, m, guest_lanes_avx2(c0, c1),
+            kDistinct1 || kDistinct2 ? names_differ_avx2<kWide>(name, at, c0, c1, me) : ~std::uint64_t{0});
   }
   // A 32-lane step (a long row's last): the same for one vector.
-  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m,
-                                                                                std::uint32_t fresh) noexcept {
-    take(at, m, guest_lanes_avx2(c0), kDistinct1 || kDistinct2 ? names_differ_avx2<kWide>(name, at, c0, me) : ~0u, fresh);
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void half(std::size_t at, __m256i c0, std::uint32_t m) noexcept {
+    take<4>(at, m, guest_lanes_avx2(c0), kDistinct1 || kDistinct2 ? names_differ_avx2<kWide>(name, at, c0, me) : ~0u);
   }
-  // Both: the step's hit lanes m (Mask: 64 or 32) split by tag (g: the guest's lanes) into the two runs,
-  // each kept to the names not mine (differ) if its query asks, and its hits at fresh entries tested
-  // against its horizon.
-  template <class Mask>
-  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ,
-                                                                                Mask fresh) noexcept {
-    const Mask firsts = kFirstIsGuest ? g : static_cast<Mask>(~g);
-    std::uint64_t k1 = static_cast<std::uint64_t>(m & firsts & (kDistinct1 ? differ : static_cast<Mask>(~Mask{0})));
-    std::uint64_t k2 = static_cast<std::uint64_t>(m & static_cast<Mask>(~firsts) & (kDistinct2 ? differ : static_cast<Mask>(~Mask{0})));
-    const std::uint64_t t1 = k1 & static_cast<std::uint64_t>(fresh) & test[0].gate;
-    const std::uint64_t t2 = k2 & static_cast<std::uint64_t>(fresh) & test[1].gate;
-    if (t1 != 0) [[unlikely]] k1 = test[0].keep(k1, t1, seq + at);
-    if (t2 != 0) [[unlikely]] k2 = test[1].keep(k2, t2, seq + at);
-    put_step(hits[0], n[0], cnt[0], k1, at);
-    put_step(hits[1], n[1], cnt[1], k2, at);
+  // Both: the step's hit lanes m (Mask: 64 or 32, kGroups compress groups) split by tag (g: the guest's
+  // lanes) into the two runs, each kept to the names not mine (differ) if its query asks.
+  template <unsigned kGroups, class Mask>
+  [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void take(std::size_t at, Mask m, Mask g, Mask differ) noexcept {
+    const Mask firsts = kFirstIsGuest ? g : ~g;
+    const Mask m1 = m & firsts & (kDistinct1 ? differ : ~Mask{0});
+    const Mask m2 = m & ~firsts & (kDistinct2 ? differ : ~Mask{0});
+    // The first run without a branch, the second with the loop: on the paper's pair (the first run
+    // Listing 1's drone window, ~3.6 hits a row; the second the birds', ~1.9) that was 1.06x and 1.10x
+    // faster than both loops at 10^5 drones (best of 10 alternating runs, two sets), and both without a
+    // branch slower than both loops (docs/cep-speed.md, session 11).
+    n[0] = compress_hits_avx2<kGroups>(m1, seq + at, hits[0], n[0]);
+    n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
   }
 };
 #endif
@@ -2234,65 +2135,26 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const Sc
   return h.n;
 }
 
-// The horizon test of probe a's hits at fresh entries (FreshTest): what finish_probe's filter tests of every
-// hit of a seq run.
-inline FreshTest fresh_test_of(const ScanArgs& a) noexcept {
-  const WindowStore& other = *a.other;
-  const bool all_before = a.my_seq == kNotInStore && a.horizon >= other.head();  // finish_probe's shortcut
-  return {all_before ? std::uint64_t{0} : ~std::uint64_t{0},
-          a.my_seq != kNotInStore,
-          a.o->skip_self,
-          static_cast<std::uint32_t>(other.tail()),
-          static_cast<std::uint32_t>(a.horizon - other.tail()),
-          static_cast<std::uint32_t>(a.my_seq),
-          0};
-}
-// The masked runs (OneRun, TwoRuns) of the AVX2 kernel's probe `a`, and of its paired scan of a and b
-// (MatchBuffer::close_masked; nothing written yet: the first reserve opens them).
-inline OneRun masked_run_of(const ScanArgs& a) {
-  const IndexColumns& all = a.other->entries();
-  return {a.batch, names_of(all), all.seq(), nullptr, MatchBuffer::kMaskedFirst, fresh_test_of(a), 0};
-}
-inline TwoRuns masked_runs_of(const ScanArgs& a, const ScanArgs& b) {
-  const IndexColumns& all = a.other->entries();
-  return {{a.batch, b.batch},
-          names_of(all),
-          all.seq(),
-          {nullptr, nullptr},
-          {MatchBuffer::kMaskedFirst, MatchBuffer::kMaskedFirst},
-          a.other->tag() == 1,
-          {fresh_test_of(a), fresh_test_of(b)},
-          {0, 0}};
-}
-// Closes probe a's masked run: n words written, cnt hit lanes kept, selves of them my own copy (a mirrored
-// run yields two matches per lane, (me, me) one).
-template <bool kMirrored>
-[[gnu::always_inline]] inline void close_masked_run(const ScanArgs& a, std::size_t n, std::size_t cnt, std::size_t selves) noexcept {
-  const WindowStore& other = *a.other;
-  a.batch->close_masked(a.me, other.events_data(), other.mask(), a.o->run_flags(), other.entries().seq(), n,
-                        kMirrored ? 2 * cnt - selves : cnt);
-}
-
-// The same with the AVX2 kernel, as a masked run, its steps specialised (kWide, kGuest: OneWindowHitsAvx2)
-// for the names' width and my tag, which short_scan_avx2 reads once per probe instead of every row testing
-// them; the run is closed here.
-template <bool kMirrored, bool kDistinct, bool kTagged, bool kWide, bool kGuest>
-[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void short_scan_avx2(const ScanArgs& a, const OneRun& run) noexcept {
+// The same with the AVX2 kernel, its steps specialised (kWide, kGuest: OneWindowHitsAvx2) for the names'
+// width and my tag, which short_scan_avx2 reads once per probe instead of every row testing them.
+template <bool kDistinct, bool kTagged, bool kWide, bool kGuest>
+[[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, const OneRun& run,
+                                                                                                std::uint32_t*& list) noexcept {
   OneWindowHitsAvx2<kDistinct, kTagged, kWide, kGuest> h{run, my_name_avx2(a.my_name, run.name)};
-  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->settled() + a.pos->block, a.other->entries().cell(), h);
-  close_masked_run<kMirrored>(a, h.n, h.cnt, h.test.selves);
+  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
+  list = h.hits;
+  return h.n;
 }
-template <bool kMirrored, bool kDistinct, bool kTagged>
-__attribute__((target(SWARMGRID_AVX2))) void short_scan_avx2(const ScanArgs& a) noexcept {
-  const OneRun run = masked_run_of(a);
+template <bool kDistinct, bool kTagged>
+__attribute__((target(SWARMGRID_AVX2))) std::size_t short_scan_avx2(const ScanArgs& a, std::uint32_t*& list) noexcept {
+  const OneRun run = one_run_of(a, list);
   const bool wide = run.name.wide != nullptr;
   if constexpr (kTagged) {  // kGuest only means something for a tagged probe
     if (a.other->tag() == 1) {
-      return wide ? short_scan_avx2<kMirrored, kDistinct, true, true, true>(a, run) : short_scan_avx2<kMirrored, kDistinct, true, false, true>(a, run);
+      return wide ? short_scan_avx2<kDistinct, true, true, true>(a, run, list) : short_scan_avx2<kDistinct, true, false, true>(a, run, list);
     }
   }
-  return wide ? short_scan_avx2<kMirrored, kDistinct, kTagged, true, false>(a, run)
-              : short_scan_avx2<kMirrored, kDistinct, kTagged, false, false>(a, run);
+  return wide ? short_scan_avx2<kDistinct, kTagged, true, false>(a, run, list) : short_scan_avx2<kDistinct, kTagged, false, false>(a, run, list);
 }
 #endif
 
@@ -2357,8 +2219,7 @@ template <bool kMirrored, bool kDistinctNames, bool kTagged, Kernel K>
     if constexpr (K == Kernel::avx512) {
       n = short_scan_avx512<kDistinctNames, kTagged>(a, list);
     } else {
-      short_scan_avx2<kMirrored, kDistinctNames, kTagged>(a);  // a masked run, filtered and closed there
-      return;
+      n = short_scan_avx2<kDistinctNames, kTagged>(a, list);
     }
 #endif
   } else {
@@ -2423,13 +2284,13 @@ template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2, bo
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) void pair_rows_avx2(const ScanArgs& a, const ScanArgs& b,
                                                                                        const TwoRuns& runs) {
   TwoWindowHitsAvx2<kDistinct1, kDistinct2, kWide, kFirstIsGuest> h{runs, my_name_avx2(a.my_name, runs.name)};
-  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->settled() + a.pos->block, a.other->entries().cell(), h);
-  close_masked_run<kMirrored1>(a, h.n[0], h.cnt[0], h.test[0].selves);
-  close_masked_run<kMirrored2>(b, h.n[1], h.cnt[1], h.test[1].selves);
+  short_rows_avx2(a.probe, a.last, a.other->block_start() + a.pos->block, a.other->entries().cell(), h);
+  finish_probe<kMirrored1, Kernel::avx2>(a, h.hits[0], h.n[0]);
+  finish_probe<kMirrored2, Kernel::avx2>(b, h.hits[1], h.n[1]);
 }
 template <bool kMirrored1, bool kDistinct1, bool kMirrored2, bool kDistinct2>
 __attribute__((target(SWARMGRID_AVX2), flatten)) void scan_pair_avx2(const ScanArgs& a, const ScanArgs& b) {
-  const TwoRuns runs = masked_runs_of(a, b);
+  const TwoRuns runs = two_runs_of(a, b);
   // The steps specialised for the names' width and which run is the guest's (TwoWindowHitsAvx2), chosen here
   // once instead of tested at every row.
   if (runs.name.wide != nullptr) {

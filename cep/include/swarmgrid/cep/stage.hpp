@@ -78,7 +78,6 @@
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
 // multi-producer side and may be used from any thread concurrently with process_tick.
 
-#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <iterator>
@@ -188,35 +187,21 @@ struct Match {
 
 namespace detail {
 // How the stage hands matches over (stage.cpp writes them, MatchView reads them): a sequence of runs, each
-// one arriving event and the events it matched in the other window, instead of a pair of pointers per
-// match. A run is this 32-byte header and its body, in one of two forms:
-// - SEQS: `count` 32-bit seqs (padded to a multiple of two, so the next header is 8-byte aligned); the
-//   event of seq s is ring[s & mask]. An arrival's ~29 matches at the paper's density cost ~100 bytes so,
-//   not 464.
-// - MASKED (kMasked; the AVX2 kernel's short rows): a pointer to the seq column of the other window's block
-//   index, then `count` steps of 12 bytes, each a 64-bit mask of index lanes and the 32-bit position of its
-//   lane 0 (padded to 8 bytes). Bit i of a step is the entry at position pos + i, whose seq is seqs[pos + i].
-//   The scan writes a step's hit mask as it is, instead of moving each hit's seq into place (8 permutes and
-//   8 stores a step on AVX2, which has no compress instruction: docs/cep-speed.md, session 18); the seqs are
-//   read when the matches are. Every step holds at least one bit; matches come in step order, lanes in
-//   ascending order, as the seqs form lists them. The index stays as it is during the tick (its rebuild
-//   writes the next tick's into the other buffer), so the positions are valid while the batch is.
+// one arriving event and the seqs of the events it matched in the other window, instead of a pair of
+// pointers per match. A run is this 32-byte header and `count` 32-bit seqs after it (padded to a multiple
+// of two, so the next header is 8-byte aligned); the event of seq s is ring[s & mask]. An arrival's ~29
+// matches at the paper's density cost ~100 bytes so, not 464.
 struct MatchRun {
   static constexpr std::uint32_t kFirst = 1;     // me is the match's a (else its b)
   static constexpr std::uint32_t kMirrored = 2;  // per seq, (me, f) then (f, me); (me, me) once (a self-join's both orientations)
-  static constexpr std::uint32_t kMasked = 4;    // the body is the masked form
   static constexpr std::size_t kBytes = 32;
-  static constexpr std::size_t kStepBytes = 12;  // a masked step: mask (8 bytes), then pos (4)
   const Event* me;          // the arriving event (its copy in its window)
   const Event* ring;        // the other window's ring; null for a one-stream match (me alone, count 1, no seq read)
   std::uint32_t mask;       // the ring's mask
-  std::uint32_t count;      // seqs (or masked steps) in the run, at least 1
+  std::uint32_t count;      // seqs in the run, at least 1
   std::uint32_t flags;
   std::uint32_t reserved;
-  static std::size_t bytes(std::uint32_t count, std::uint32_t flags) noexcept {
-    if (flags & kMasked) return kBytes + ((8 + kStepBytes * static_cast<std::size_t>(count) + 7) & ~std::size_t{7});
-    return kBytes + 4 * ((static_cast<std::size_t>(count) + 1) & ~std::size_t{1});
-  }
+  static std::size_t bytes(std::uint32_t count) noexcept { return kBytes + 4 * ((static_cast<std::size_t>(count) + 1) & ~std::size_t{1}); }
 };
 static_assert(sizeof(MatchRun) == MatchRun::kBytes);
 }  // namespace detail
@@ -242,17 +227,8 @@ class MatchView {
         return *this;
       }
       second_ = false;
-      if (run_.flags & detail::MatchRun::kMasked) {
-        bits_ &= bits_ - 1;
-        if (bits_ != 0) return *this;
-        if (++i_ < run_.count) {
-          load_step();
-          return *this;
-        }
-      } else if (++i_ < run_.count) {
-        return *this;
-      }
-      at_ += detail::MatchRun::bytes(run_.count, run_.flags);
+      if (++i_ < run_.count) return *this;
+      at_ += detail::MatchRun::bytes(run_.count);
       i_ = 0;
       load();
       return *this;
@@ -262,43 +238,23 @@ class MatchView {
       ++*this;
       return before;
     }
-    bool operator==(const iterator& o) const noexcept {
-      return at_ == o.at_ && i_ == o.i_ && bits_ == o.bits_ && second_ == o.second_;
-    }
+    bool operator==(const iterator& o) const noexcept { return at_ == o.at_ && i_ == o.i_ && second_ == o.second_; }
 
    private:
     friend class MatchView;
     iterator(const unsigned char* at, const unsigned char* end) noexcept : at_(at), end_(end) { load(); }
     void load() noexcept {
-      bits_ = 0;
-      if (at_ == end_) return;
-      std::memcpy(&run_, at_, sizeof run_);
-      if (run_.flags & detail::MatchRun::kMasked) {
-        std::memcpy(&seqs_, at_ + detail::MatchRun::kBytes, sizeof seqs_);
-        load_step();
-      }
-    }
-    void load_step() noexcept {
-      const unsigned char* const step = at_ + detail::MatchRun::kBytes + 8 + detail::MatchRun::kStepBytes * static_cast<std::size_t>(i_);
-      std::memcpy(&bits_, step, sizeof bits_);
-      std::memcpy(&pos_, step + 8, sizeof pos_);
+      if (at_ != end_) std::memcpy(&run_, at_, sizeof run_);
     }
     const Event* found() const noexcept {
       std::uint32_t seq;
-      if (run_.flags & detail::MatchRun::kMasked) {
-        seq = seqs_[pos_ + static_cast<std::uint32_t>(std::countr_zero(bits_))];
-      } else {
-        std::memcpy(&seq, at_ + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(i_), sizeof seq);
-      }
+      std::memcpy(&seq, at_ + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(i_), sizeof seq);
       return run_.ring + (seq & run_.mask);
     }
     const unsigned char* at_ = nullptr;
     const unsigned char* end_ = nullptr;
     detail::MatchRun run_{};
-    const std::uint32_t* seqs_ = nullptr;  // a masked run's seq column
-    std::uint64_t bits_ = 0;               // a masked run: the step's lanes not yet read (the lowest is the current)
-    std::uint32_t pos_ = 0;                // a masked run: the step's lane 0
-    std::uint32_t i_ = 0;                  // the seq (or the masked step) in the run
+    std::uint32_t i_ = 0;
     bool second_ = false;
   };
 
