@@ -20,6 +20,9 @@
 //   Stage/PaperQueriesOneBand/N   the same with the arrivals ordered in one band, plane by plane over the whole
 //                          zone (StageConfig::band_rows = SIZE_MAX) instead of the stage's choice, bands of 16
 //                          rows of blocks at 10^6 drones (band_rows_of), for the comparison in the same run
+//   Stage/PaperQueriesReadingSink/N   the same with sinks that read every match (both events' names and x,
+//                          summed) instead of counting them (MatchBatch::size()): what a sink that uses its
+//                          matches, such as the prediction sinks, adds, for the comparison in the same run
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
 //                          ticks of history; a measured tick carries 200 drones' reports (its cost per
@@ -54,9 +57,10 @@ using swarmgrid::bench::kWarmTicks;
 // sink_batch: StageConfig::sink_batch (0: the tick's matches in one call per query).
 // rebuild_chunk: StageConfig::rebuild_chunk (0: each index rebuilt whole before the tick's matching).
 // band_rows: StageConfig::band_rows (0: the stage's choice for the zone, band_rows_of).
+// read: the sinks read every match (both events), else they count them.
 void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = ScanKernel::best,
                std::size_t sink_batch = StageConfig{}.sink_batch, std::size_t rebuild_chunk = StageConfig{}.rebuild_chunk,
-               std::size_t band_rows = StageConfig{}.band_rows) {
+               std::size_t band_rows = StageConfig{}.band_rows, bool read = false) {
   if (!scan_kernel_supported(kernel)) {
     state.SkipWithError(("this CPU cannot run the " + std::string(to_string(kernel)) + " scan kernel").c_str());
     return;
@@ -71,8 +75,21 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
   CepStage stage(config);
   state.SetLabel(std::string(to_string(stage.scan_kernel())));
   std::uint64_t matches = 0;
+  std::int64_t checksum = 0;
   auto count = [&](const MatchBatch& b) { matches += b.size(); };
-  for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) stage.add_query(parse_epl(paper_query_text(listing)), count);
+  auto read_all = [&](const MatchBatch& b) {
+    for (const Match& m : b.matches()) {
+      checksum += static_cast<std::int64_t>(m.a->name) + m.a->x + static_cast<std::int64_t>(m.b->name) + m.b->x;
+      ++matches;
+    }
+  };
+  for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) {
+    if (read) {
+      stage.add_query(parse_epl(paper_query_text(listing)), read_all);
+    } else {
+      stage.add_query(parse_epl(paper_query_text(listing)), count);
+    }
+  }
   auto producer = stage.queue().make_producer();
   Tick t = 0;
   for (; t < kWarmTicks; ++t) {
@@ -104,10 +121,14 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
   state.counters["ns_sink"] = (after.sink_ns - before.sink_ns) * per;
   state.counters["matches_per_event"] = static_cast<double>(matches) / static_cast<double>(std::max<std::int64_t>(events_done, 1));
   state.counters["window_events"] = static_cast<double>(stage.window_events());
+  benchmark::DoNotOptimize(checksum);
 }
 
 void BM_StagePaperQueries(benchmark::State& state) { run_stage(state, true); }
 void BM_StageListing1(benchmark::State& state) { run_stage(state, false); }
+void BM_StagePaperQueriesReadingSink(benchmark::State& state) {
+  run_stage(state, true, ScanKernel::best, StageConfig{}.sink_batch, StageConfig{}.rebuild_chunk, StageConfig{}.band_rows, true);
+}
 void BM_StagePaperQueriesAvx2(benchmark::State& state) { run_stage(state, true, ScanKernel::avx2); }
 void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, true, ScanKernel::portable); }
 void BM_StagePaperQueriesWholeTick(benchmark::State& state) { run_stage(state, true, ScanKernel::best, 0); }
@@ -176,6 +197,7 @@ BENCHMARK(BM_StagePaperQueriesPortable)->Name("Stage/PaperQueriesPortableScan")-
 BENCHMARK(BM_StagePaperQueriesWholeTick)->Name("Stage/PaperQueriesWholeTickSink")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesWholeRebuild)->Name("Stage/PaperQueriesWholeRebuild")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesOneBand)->Name("Stage/PaperQueriesOneBand")->Arg(1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePaperQueriesReadingSink)->Name("Stage/PaperQueriesReadingSink")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ingest)->Name("Ingest")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);

@@ -206,7 +206,11 @@ struct MatchRun {
 static_assert(sizeof(MatchRun) == MatchRun::kBytes);
 }  // namespace detail
 
-// A batch's matches as a forward range of Match (values, decoded from the runs as they are read).
+// A batch's matches as a forward range of Match (values, decoded from the runs as they are read). A match's
+// other event is a random read of its window's ring (64 MB of drone events at 10^5 drones, beyond the
+// core's caches), so the iterator asks for the event of the seq kAhead places ahead in the run as it
+// advances (and for the first kAhead when it enters a run): a sink that reads both events of every match
+// ran 1.3x faster so at 10^5 drones (Stage/PaperQueriesReadingSink, docs/cep-speed.md, session 18).
 class MatchView {
  public:
   class iterator {
@@ -227,7 +231,10 @@ class MatchView {
         return *this;
       }
       second_ = false;
-      if (++i_ < run_.count) return *this;
+      if (++i_ < run_.count) {
+        if (i_ + kAhead < run_.count) prefetch(i_ + kAhead);
+        return *this;
+      }
       at_ += detail::MatchRun::bytes(run_.count);
       i_ = 0;
       load();
@@ -243,8 +250,20 @@ class MatchView {
    private:
     friend class MatchView;
     iterator(const unsigned char* at, const unsigned char* end) noexcept : at_(at), end_(end) { load(); }
+    // 12 measured 1.04x faster than 6 (the paper's runs hold ~8-15 seqs), 24 as fast as 12.
+    static constexpr std::uint32_t kAhead = 12;
     void load() noexcept {
-      if (at_ != end_) std::memcpy(&run_, at_, sizeof run_);
+      if (at_ == end_) return;
+      std::memcpy(&run_, at_, sizeof run_);
+      if (run_.ring) {
+        for (std::uint32_t k = 0; k < kAhead && k < run_.count; ++k) prefetch(k);
+      }
+    }
+    // A hint only (no fault, no effect on what is read): the event of the run's k-th seq.
+    void prefetch(std::uint32_t k) const noexcept {
+      std::uint32_t seq;
+      std::memcpy(&seq, at_ + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
+      __builtin_prefetch(run_.ring + (seq & run_.mask));
     }
     const Event* found() const noexcept {
       std::uint32_t seq;
