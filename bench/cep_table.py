@@ -72,6 +72,12 @@ def main(path):
         if banded and one:
             print(f"\nStage/PaperQueries at {n:,}: arrivals in the stage's bands {banded / 1e6:.2f} M/s;"
                   f" in one band {one / 1e6:.2f} M/s (bands {banded / one:.2f}x)")
+    # Sinks that read every match (both events) against sinks that count them.
+    for n in sizes:
+        counting, reading = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesReadingSink", n))
+        if counting and reading:
+            print(f"\nStage/PaperQueries at {n:,}: sinks counting the matches {counting / 1e6:.2f} M/s;"
+                  f" sinks reading both events of every match {reading / 1e6:.2f} M/s")
     # Flatness: the most expensive size's cost per event over the cheapest's, across all sizes.
     for case in ("Stage/PaperQueries", "Stage/Listing1"):
         rates = {n: rate[(case, n)] for n in sizes if (case, n) in rate}
