@@ -209,8 +209,10 @@ static_assert(sizeof(MatchRun) == MatchRun::kBytes);
 // A batch's matches as a forward range of Match (values, decoded from the runs as they are read). A match's
 // other event is a random read of its window's ring (64 MB of drone events at 10^5 drones, beyond the
 // core's caches), so the iterator asks for the event of the seq kAhead places ahead in the run as it
-// advances (and for the first kAhead when it enters a run): a sink that reads both events of every match
-// ran 1.3x faster so at 10^5 drones (Stage/PaperQueriesReadingSink, docs/cep-speed.md, session 18).
+// advances, and when it enters a run for its first kAhead and the next run's first kAhead / 2 (a run holds
+// ~8-15 seqs at the paper's density, so a run's first events would otherwise be asked for only as they are
+// read): a sink that reads both events of every match ran 1.3x faster so at 10^5 drones, and 1.06-1.07x
+// more with the next run's (Stage/PaperQueriesReadingSink, docs/cep-speed.md, session 18).
 class MatchView {
  public:
   class iterator {
@@ -250,20 +252,27 @@ class MatchView {
    private:
     friend class MatchView;
     iterator(const unsigned char* at, const unsigned char* end) noexcept : at_(at), end_(end) { load(); }
-    // 12 measured 1.04x faster than 6 (the paper's runs hold ~8-15 seqs), 24 as fast as 12.
+    // 12 measured 1.04x faster than 6, 24 as fast as 12; the next run's first 6 1.06-1.07x faster than
+    // none, its first 12 no faster than 6.
     static constexpr std::uint32_t kAhead = 12;
     void load() noexcept {
       if (at_ == end_) return;
       std::memcpy(&run_, at_, sizeof run_);
-      if (run_.ring) {
-        for (std::uint32_t k = 0; k < kAhead && k < run_.count; ++k) prefetch(k);
-      }
+      if (!run_.ring) return;
+      for (std::uint32_t k = 0; k < kAhead && k < run_.count; ++k) prefetch(at_, run_, k);
+      const unsigned char* const next = at_ + detail::MatchRun::bytes(run_.count);
+      if (next == end_) return;
+      detail::MatchRun r;
+      std::memcpy(&r, next, sizeof r);
+      if (!r.ring) return;
+      for (std::uint32_t k = 0; k < kAhead / 2 && k < r.count; ++k) prefetch(next, r, k);
     }
-    // A hint only (no fault, no effect on what is read): the event of the run's k-th seq.
-    void prefetch(std::uint32_t k) const noexcept {
+    void prefetch(std::uint32_t k) const noexcept { prefetch(at_, run_, k); }
+    // A hint only (no fault, no effect on what is read): the event of the k-th seq of the run r at `at`.
+    static void prefetch(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) noexcept {
       std::uint32_t seq;
-      std::memcpy(&seq, at_ + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
-      __builtin_prefetch(run_.ring + (seq & run_.mask));
+      std::memcpy(&seq, at + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
+      __builtin_prefetch(r.ring + (seq & r.mask));
     }
     const Event* found() const noexcept {
       std::uint32_t seq;
