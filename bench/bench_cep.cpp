@@ -83,13 +83,8 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
       ++matches;
     }
   };
-  for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) {
-    if (read) {
-      stage.add_query(parse_epl(paper_query_text(listing)), read_all);
-    } else {
-      stage.add_query(parse_epl(paper_query_text(listing)), count);
-    }
-  }
+  const Sink sink = read ? Sink(read_all) : Sink(count);
+  for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) stage.add_query(parse_epl(paper_query_text(listing)), sink);
   auto producer = stage.queue().make_producer();
   Tick t = 0;
   for (; t < kWarmTicks; ++t) {

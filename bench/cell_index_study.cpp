@@ -196,12 +196,12 @@ STUDY_AVX2 inline __m256i kept_lanes(unsigned m) {
   return _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kPositions[m])));
 }
 
-// The candidates of a probe: every entry of its segments, seqs and keys, 8 copied a step (a segment of more
-// than 8 entries takes more steps). Returns their number.
 // How a probe reads the index: chunk starts and 8-bit counts, and the seq and key columns (blocks, rows);
 // one 32-bit count a cell (rows32); seq and key in one 8-byte word (rows-pairs).
 enum class Reads { counts, prefix, pairs };
 
+// The candidates of a probe: every entry of its segments, seqs and keys, 8 copied a step (a segment of more
+// than 8 entries takes more steps). Returns their number.
 template <Reads kReads>
 STUDY_AVX2 inline std::size_t gather(const Index& ix, const std::vector<Segment>& segments, std::int64_t base, std::uint32_t* seqs,
                                      std::uint32_t* keys) {

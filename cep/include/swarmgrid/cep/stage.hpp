@@ -259,26 +259,23 @@ class MatchView {
       if (at_ == end_) return;
       std::memcpy(&run_, at_, sizeof run_);
       if (!run_.ring) return;
-      for (std::uint32_t k = 0; k < kAhead && k < run_.count; ++k) prefetch(at_, run_, k);
+      for (std::uint32_t k = 0; k < kAhead && k < run_.count; ++k) __builtin_prefetch(event_of(at_, run_, k));
       const unsigned char* const next = at_ + detail::MatchRun::bytes(run_.count);
       if (next == end_) return;
       detail::MatchRun r;
       std::memcpy(&r, next, sizeof r);
       if (!r.ring) return;
-      for (std::uint32_t k = 0; k < kAhead / 2 && k < r.count; ++k) prefetch(next, r, k);
+      for (std::uint32_t k = 0; k < kAhead / 2 && k < r.count; ++k) __builtin_prefetch(event_of(next, r, k));
     }
-    void prefetch(std::uint32_t k) const noexcept { prefetch(at_, run_, k); }
-    // A hint only (no fault, no effect on what is read): the event of the k-th seq of the run r at `at`.
-    static void prefetch(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) noexcept {
+    // A hint only (no fault, no effect on what is read): the event of the run's k-th seq.
+    void prefetch(std::uint32_t k) const noexcept { __builtin_prefetch(event_of(at_, run_, k)); }
+    // The event of the k-th seq of the run r whose header is at `at`.
+    static const Event* event_of(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) noexcept {
       std::uint32_t seq;
       std::memcpy(&seq, at + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
-      __builtin_prefetch(r.ring + (seq & r.mask));
+      return r.ring + (seq & r.mask);
     }
-    const Event* found() const noexcept {
-      std::uint32_t seq;
-      std::memcpy(&seq, at_ + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(i_), sizeof seq);
-      return run_.ring + (seq & run_.mask);
-    }
+    const Event* found() const noexcept { return event_of(at_, run_, i_); }
     const unsigned char* at_ = nullptr;
     const unsigned char* end_ = nullptr;
     detail::MatchRun run_{};
