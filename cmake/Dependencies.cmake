@@ -13,6 +13,13 @@ add_library(concurrentqueue INTERFACE)
 add_library(moodycamel::concurrentqueue ALIAS concurrentqueue)
 target_include_directories(concurrentqueue SYSTEM INTERFACE ${CONCURRENTQUEUE_INCLUDE_DIR})
 
+# SIMDe (libsimde-dev, header-only, no CMake config): the AVX-512 intrinsics of the test build that runs the
+# CEP stage's avx512 kernels on CPUs without AVX-512 (cep/src/avx512_emulation.hpp). Nothing users link uses it.
+find_path(SIMDE_INCLUDE_DIR simde/x86/avx512.h REQUIRED)
+add_library(simde INTERFACE)
+add_library(simde::simde ALIAS simde)
+target_include_directories(simde SYSTEM INTERFACE ${SIMDE_INCLUDE_DIR})
+
 # OMPL (libompl-dev) has a CMake config with variables only, and its OMPL_LIBRARIES names Boost libraries
 # Debian does not install unversioned: wrap the headers and libompl.so itself (which pulls Boost in) in a
 # target (NOTES-toolchain.md).

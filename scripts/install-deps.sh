@@ -8,6 +8,7 @@ packages=(
   libtbb-dev libeigen3-dev libconcurrentqueue-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
+  libsimde-dev
   libompl-dev
   spin relacy-dev
   python3-matplotlib

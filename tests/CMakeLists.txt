@@ -11,6 +11,12 @@ swarmgrid_add_gtest(cep_test LABEL unit
   SOURCES cep_epl_test.cpp cep_ingest_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp
   LIBS swarmgrid::cep swarmgrid::testsupport)
 
+# The same stage suites against the stage whose avx512 kernels run on emulated intrinsics (cep/CMakeLists.txt):
+# the avx512 kernels checked on the AVX2 machines CI runs on.
+swarmgrid_add_gtest(cep_avx512_emulated_test LABEL unit
+  SOURCES cep_avx512_emulated_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp
+  LIBS swarmgrid::cep_avx512_emulated swarmgrid::testsupport)
+
 swarmgrid_add_gtest(agents_test LABEL unit
   SOURCES agents_test.cpp
   LIBS swarmgrid::agents swarmgrid::testsupport)

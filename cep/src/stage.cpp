@@ -17,8 +17,15 @@
 #if !defined(SWARMGRID_CEP_NO_SIMD) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define SWARMGRID_CEP_X86_SIMD 1
 #include <immintrin.h>
+#if defined(SWARMGRID_CEP_EMULATE_AVX512)
+// A test build whose avx512 kernels run on AVX2 through emulated intrinsics (avx512_emulation.hpp): the
+// kernels' code is compiled for what the whole file is compiled for.
+#include "avx512_emulation.hpp"
+#define SWARMGRID_AVX512 "avx2,bmi,bmi2,popcnt"
+#else
 // What the AVX-512 kernels need (scan_kernel_supported checks the same at run time).
 #define SWARMGRID_AVX512 "avx512f,avx512bw,avx512vl,avx512vbmi,avx512vbmi2,bmi,bmi2,popcnt"
+#endif
 // What the AVX2 kernels need (the same).
 #define SWARMGRID_AVX2 "avx2,bmi,bmi2,popcnt"
 #else
@@ -2394,6 +2401,9 @@ bool scan_kernel_supported(ScanKernel k) noexcept {
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
              __builtin_cpu_supports("popcnt");
     case ScanKernel::avx512:
+#if defined(SWARMGRID_CEP_EMULATE_AVX512)
+      return scan_kernel_supported(ScanKernel::avx2);  // emulated: what the AVX2 kernels need
+#endif
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
              __builtin_cpu_supports("avx512vbmi") && __builtin_cpu_supports("avx512vbmi2") && __builtin_cpu_supports("bmi2") &&
              __builtin_cpu_supports("popcnt");
@@ -2404,9 +2414,6 @@ bool scan_kernel_supported(ScanKernel k) noexcept {
   }
   return false;
 }
-
-namespace {
-}  // namespace
 
 // Adds the time since the last lap (or construction) to a phase's total.
 class Stopwatch {
