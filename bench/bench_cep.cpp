@@ -23,6 +23,9 @@
 //   Stage/PaperQueriesReadingSink/N   the same with sinks that read every match (both events' names and x,
 //                          summed) instead of counting them (MatchBatch::size()): what a sink that uses its
 //                          matches, such as the prediction sinks, adds, for the comparison in the same run
+//   Stage/PaperQueriesPredictionSinks/N   the same with the prediction sinks (PredictionSinks: Algorithm 1's
+//                          rules, the queries' matches turned into each drone's hazards) and their publish()
+//                          after each tick, as the runtime runs them: the stage in real use
 //   Stage/Listing1/N       the same, with Listing 1 only (the drone-drone self-join)
 //   Reference/Listing1/N   the brute-force reference on Listing 1, its windows primed with the same 19
 //                          ticks of history; a measured tick carries 200 drones' reports (its cost per
@@ -45,6 +48,7 @@
 #include <vector>
 
 #include "bench_swarm.hpp"
+#include "swarmgrid/cep/prediction.hpp"
 #include "swarmgrid/cep/reference.hpp"
 #include "swarmgrid/cep/stage.hpp"
 
@@ -57,10 +61,11 @@ using swarmgrid::bench::kWarmTicks;
 // sink_batch: StageConfig::sink_batch (0: the tick's matches in one call per query).
 // rebuild_chunk: StageConfig::rebuild_chunk (0: each index rebuilt whole before the tick's matching).
 // band_rows: StageConfig::band_rows (0: the stage's choice for the zone, band_rows_of).
-// read: the sinks read every match (both events), else they count them.
+// sinks: count the matches, read every match (both events), or the prediction sinks (all_queries only).
+enum class Sinks { count, read, predict };
 void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = ScanKernel::best,
                std::size_t sink_batch = StageConfig{}.sink_batch, std::size_t rebuild_chunk = StageConfig{}.rebuild_chunk,
-               std::size_t band_rows = StageConfig{}.band_rows, bool read = false) {
+               std::size_t band_rows = StageConfig{}.band_rows, Sinks sinks = Sinks::count) {
   if (!scan_kernel_supported(kernel)) {
     state.SkipWithError(("this CPU cannot run the " + std::string(to_string(kernel)) + " scan kernel").c_str());
     return;
@@ -83,17 +88,25 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
       ++matches;
     }
   };
-  const Sink sink = read ? Sink(read_all) : Sink(count);
-  for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) stage.add_query(parse_epl(paper_query_text(listing)), sink);
+  const Sink sink = sinks == Sinks::read ? Sink(read_all) : Sink(count);
+  std::unique_ptr<PredictionSinks> predict;
+  if (sinks == Sinks::predict) {
+    predict = std::make_unique<PredictionSinks>(stage, nullptr);  // its own three queries
+  } else {
+    for (int listing = 1; listing <= (all_queries ? 3 : 1); ++listing) stage.add_query(parse_epl(paper_query_text(listing)), sink);
+  }
   auto producer = stage.queue().make_producer();
   Tick t = 0;
   for (; t < kWarmTicks; ++t) {
     const auto events = swarm.tick(t, !all_queries);
     producer.push_bulk(events.data(), events.size());
     stage.process_tick(t);
+    if (predict) predict->publish();
   }
   std::int64_t events_done = 0;
   matches = 0;
+  const std::uint64_t matches_before = stage.counters().matches;
+  std::uint64_t hazards = 0;
   const StagePhaseTimes before = stage.phase_times();
   for (auto _ : state) {
     state.PauseTiming();
@@ -101,8 +114,13 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
     state.ResumeTiming();
     producer.push_bulk(events.data(), events.size());
     stage.process_tick(t++);
+    if (predict) {
+      predict->publish();
+      hazards += predict->current()->size();
+    }
     events_done += static_cast<std::int64_t>(events.size());
   }
+  if (predict) matches = stage.counters().matches - matches_before;
   state.SetItemsProcessed(events_done);
   // Where an event's time went (ns per event, the measured ticks only).
   const StagePhaseTimes& after = stage.phase_times();
@@ -116,13 +134,17 @@ void run_stage(benchmark::State& state, bool all_queries, ScanKernel kernel = Sc
   state.counters["ns_sink"] = (after.sink_ns - before.sink_ns) * per;
   state.counters["matches_per_event"] = static_cast<double>(matches) / static_cast<double>(std::max<std::int64_t>(events_done, 1));
   state.counters["window_events"] = static_cast<double>(stage.window_events());
+  if (predict) state.counters["hazards_per_event"] = static_cast<double>(hazards) / static_cast<double>(std::max<std::int64_t>(events_done, 1));
   benchmark::DoNotOptimize(checksum);
 }
 
 void BM_StagePaperQueries(benchmark::State& state) { run_stage(state, true); }
 void BM_StageListing1(benchmark::State& state) { run_stage(state, false); }
 void BM_StagePaperQueriesReadingSink(benchmark::State& state) {
-  run_stage(state, true, ScanKernel::best, StageConfig{}.sink_batch, StageConfig{}.rebuild_chunk, StageConfig{}.band_rows, true);
+  run_stage(state, true, ScanKernel::best, StageConfig{}.sink_batch, StageConfig{}.rebuild_chunk, StageConfig{}.band_rows, Sinks::read);
+}
+void BM_StagePaperQueriesPredictionSinks(benchmark::State& state) {
+  run_stage(state, true, ScanKernel::best, StageConfig{}.sink_batch, StageConfig{}.rebuild_chunk, StageConfig{}.band_rows, Sinks::predict);
 }
 void BM_StagePaperQueriesAvx2(benchmark::State& state) { run_stage(state, true, ScanKernel::avx2); }
 void BM_StagePaperQueriesPortable(benchmark::State& state) { run_stage(state, true, ScanKernel::portable); }
@@ -193,6 +215,7 @@ BENCHMARK(BM_StagePaperQueriesWholeTick)->Name("Stage/PaperQueriesWholeTickSink"
 BENCHMARK(BM_StagePaperQueriesWholeRebuild)->Name("Stage/PaperQueriesWholeRebuild")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesOneBand)->Name("Stage/PaperQueriesOneBand")->Arg(1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StagePaperQueriesReadingSink)->Name("Stage/PaperQueriesReadingSink")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePaperQueriesPredictionSinks)->Name("Stage/PaperQueriesPredictionSinks")->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StageListing1)->Name("Stage/Listing1")->RangeMultiplier(10)->Range(1000, 1000000)->MinTime(2.0)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceListing1)->Name("Reference/Listing1")->Arg(1000)->Arg(10000)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ingest)->Name("Ingest")->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond);

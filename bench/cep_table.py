@@ -78,6 +78,12 @@ def main(path):
         if counting and reading:
             print(f"\nStage/PaperQueries at {n:,}: sinks counting the matches {counting / 1e6:.2f} M/s;"
                   f" sinks reading both events of every match {reading / 1e6:.2f} M/s")
+    # The prediction sinks and their publish() (the stage in real use) against sinks that count.
+    for n in sizes:
+        counting, predicting = rate.get(("Stage/PaperQueries", n)), rate.get(("Stage/PaperQueriesPredictionSinks", n))
+        if counting and predicting:
+            print(f"\nStage/PaperQueries at {n:,}: sinks counting the matches {counting / 1e6:.2f} M/s;"
+                  f" the prediction sinks, publish() included {predicting / 1e6:.2f} M/s")
     # Flatness: the most expensive size's cost per event over the cheapest's, across all sizes.
     for case in ("Stage/PaperQueries", "Stage/Listing1"):
         rates = {n: rate[(case, n)] for n in sizes if (case, n) in rate}

@@ -147,11 +147,35 @@ World make_world(const Setup& setup, std::mt19937_64& rng) {
   return w;
 }
 
-// A sink that keeps the tick's matches as keys in `into` (gathered over the tick's calls).
-Sink collect_into(std::vector<MatchKey>& into) {
-  return [&into](const MatchBatch& b) {
+// Every batch's arrived_matches(need), for each need: exactly its matches whose events named by need have
+// the batch's tick (read from the events), in the same order. A one-stream match (no b) counts its b as
+// arrived. `filtered` counts the matches some need left out, so that a run can show the check was not empty.
+void expect_arrived_matches_filter_by_tick(const MatchBatch& b, std::size_t& filtered) {
+  for (Arrived need : {Arrived::a, Arrived::b, Arrived::both}) {
+    std::vector<std::pair<const Event*, const Event*>> want, got;
+    for (const Match& m : b.matches()) {
+      const bool a_now = m.a->tick == b.tick(), b_now = !m.b || m.b->tick == b.tick();
+      const bool keep = need == Arrived::a ? a_now : need == Arrived::b ? b_now : a_now && b_now;
+      if (keep) {
+        want.emplace_back(m.a, m.b);
+      } else {
+        ++filtered;
+      }
+    }
+    for (const Match& m : b.arrived_matches(need)) got.emplace_back(m.a, m.b);
+    EXPECT_EQ(got, want) << "tick " << b.tick() << ", need " << static_cast<int>(need);
+  }
+}
+
+// A sink that keeps the tick's matches as keys in `into` (gathered over the tick's calls), and checks each
+// batch's arrived_matches (above).
+Sink collect_into(std::vector<MatchKey>& into, std::size_t* filtered = nullptr) {
+  return [&into, filtered](const MatchBatch& b) {
     if (b.first_of_tick()) into.clear();
     for (const Match& m : b.matches()) into.emplace_back(key_of(*m.a), m.b ? key_of(*m.b) : Key{});
+    std::size_t left_out = 0;
+    expect_arrived_matches_filter_by_tick(b, left_out);
+    if (filtered) *filtered += left_out;
   };
 }
 
@@ -249,8 +273,10 @@ void run_together(const std::vector<std::string>& epls, std::uint64_t seed, cons
     }
     std::vector<ReferenceEvaluator> references;
     std::vector<std::vector<MatchKey>> fast(epls.size());
+    std::vector<std::size_t> filtered(epls.size(), 0);
+    std::vector<QueryId> ids;
     for (std::size_t q = 0; q < epls.size(); ++q) {
-      stage.add_query(parse_epl(epls[q]), collect_into(fast[q]));
+      ids.push_back(stage.add_query(parse_epl(epls[q]), collect_into(fast[q], &filtered[q])));
       references.emplace_back(config, parse_epl(epls[q]));
     }
     std::vector<std::size_t> total(epls.size(), 0);
@@ -269,6 +295,12 @@ void run_together(const std::vector<std::string>& epls, std::uint64_t seed, cons
     }
     // A query that never matched on this stream: the stream proves nothing for it, draw another.
     if (!std::all_of(total.begin(), total.end(), [](std::size_t n) { return n > 0; })) continue;
+    // Every spatial query (windows of several ticks) had matches arrived_matches left out.
+    for (std::size_t q = 0; q < epls.size(); ++q) {
+      if (stage.plan(ids[q]).kind == PlanKind::spatial) {
+        EXPECT_GT(filtered[q], 0u) << "query " << q;
+      }
+    }
     EXPECT_GT(stage.counters().duplicates, 0u);
     EXPECT_GT(stage.counters().late, 0u);
     EXPECT_GT(stage.counters().out_of_range, 0u);

@@ -41,7 +41,19 @@ class Golden {
         ++read;
       }
       EXPECT_EQ(read, b.size()) << "the batch's size is the number of matches its range yields";
+      for (Arrived need : {Arrived::a, Arrived::b, Arrived::both}) {
+        auto& into = arrived_[static_cast<std::size_t>(need)];
+        if (b.first_of_tick()) into.clear();
+        for (const Match& m : b.arrived_matches(need)) into.emplace_back(m.a->name, m.a->tick, m.b ? m.b->name : 0, m.b ? m.b->tick : 0);
+      }
     });
+  }
+
+  // The last tick's arrived_matches(need), sorted.
+  std::vector<Pair> arrived(Arrived need) {
+    auto got = arrived_[static_cast<std::size_t>(need)];
+    std::sort(got.begin(), got.end());
+    return got;
   }
 
   void tick(Tick t, std::vector<Event> events, std::vector<Pair> expected) {
@@ -73,6 +85,7 @@ class Golden {
   ReferenceEvaluator reference_;
   QueryId id_ = 0;
   std::vector<Pair> got_;
+  std::vector<Pair> arrived_[3];  // by Arrived
   std::optional<EventQueue::Producer> producer_;
 };
 
@@ -104,6 +117,39 @@ TEST(CepGolden, AnEventNeverPairsWithItselfOrItsOwnHistoryWhenNamesMustDiffer) {
   Golden g(kNeighboursAlongX);
   g.tick(0, {drone(0, 0, 3, 3, 3)}, {});
   g.tick(1, {drone(0, 1, 4, 3, 3)}, {});  // next to its own previous position: same name, no match
+}
+
+// MatchBatch::arrived_matches keeps the matches whose events named by `need` arrived in the batch's tick,
+// in both orientations of a self-join and with the arriving event as a or as b.
+TEST(CepGolden, ArrivedMatchesKeepTheMatchesWhoseNamedEventsArrivedThisTick) {
+  using V = std::vector<Pair>;
+  auto sorted = [](V v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  Golden g(kNeighboursAlongX);  // a two-tick window
+  g.tick(0, {drone(0, 0, 1, 0, 0), drone(1, 0, 2, 0, 0)}, {{0, 0, 1, 0}, {1, 0, 0, 0}});
+  for (Arrived need : {Arrived::a, Arrived::b, Arrived::both}) EXPECT_EQ(g.arrived(need), sorted({{0, 0, 1, 0}, {1, 0, 0, 0}}));
+  // Both again at tick 1: drone 0 (first, by cell) meets drone 1's tick-0 report; drone 1 meets both of
+  // drone 0's.
+  g.tick(1, {drone(0, 1, 1, 0, 0), drone(1, 1, 2, 0, 0)},
+         {{0, 1, 1, 0}, {1, 0, 0, 1}, {1, 1, 0, 0}, {0, 0, 1, 1}, {1, 1, 0, 1}, {0, 1, 1, 1}});
+  EXPECT_EQ(g.arrived(Arrived::a), sorted({{0, 1, 1, 0}, {1, 1, 0, 0}, {1, 1, 0, 1}, {0, 1, 1, 1}}));
+  EXPECT_EQ(g.arrived(Arrived::b), sorted({{1, 0, 0, 1}, {0, 0, 1, 1}, {1, 1, 0, 1}, {0, 1, 1, 1}}));
+  EXPECT_EQ(g.arrived(Arrived::both), sorted({{1, 1, 0, 1}, {0, 1, 1, 1}}));
+
+  Golden birds(paper_query_text(3).data());  // drones (A) and birds (O), one second
+  birds.tick(0, {mobs(3, 0, 5, 5, 5)}, {});
+  // The bird (a stream before the drones') sees none of the tick's drones; the drone sees both its reports.
+  birds.tick(1, {mobs(3, 1, 5, 5, 5), drone(0, 1, 5, 5, 7)}, {{0, 1, 3, 0}, {0, 1, 3, 1}});
+  EXPECT_EQ(birds.arrived(Arrived::a), sorted({{0, 1, 3, 0}, {0, 1, 3, 1}}));
+  EXPECT_EQ(birds.arrived(Arrived::b), (V{{0, 1, 3, 1}}));
+  EXPECT_EQ(birds.arrived(Arrived::both), (V{{0, 1, 3, 1}}));
+  // The bird alone: its report meets the drone's older ones, the arriving event as b.
+  birds.tick(2, {mobs(3, 2, 5, 5, 6)}, {{0, 1, 3, 2}});
+  EXPECT_EQ(birds.arrived(Arrived::a), V{});
+  EXPECT_EQ(birds.arrived(Arrived::b), (V{{0, 1, 3, 2}}));
+  EXPECT_EQ(birds.arrived(Arrived::both), V{});
 }
 
 TEST(CepGolden, SelfJoinWithoutANameConditionPairsAnEventWithItselfOnce) {

@@ -31,17 +31,22 @@ void PredictionSinks::on_drones(const MatchBatch& b) {
   tick_ = b.tick();
   // Rule 1: the other drone's current location (and below, in publish, its desired next one). Drones and
   // birds in range are reported every tick, so a report older than this tick is a cell the entity has left
-  // (or a bird that has left the zone): only this tick's reports become hazards.
-  for (const Match& m : b.matches()) {
-    if (m.b->tick != b.tick()) continue;
+  // (or a bird that has left the zone): only pairs of this tick's reports become hazards, and the others
+  // are skipped without being read (ArrivedMatches). A drone's older report near an entity is no loss:
+  // every cell a drone's hazards are tested at (its own and its six neighbours') is within the queries'
+  // range of where it is now, so its report of this tick meets the same entity's report of this tick (the
+  // later of the two in the stage's order sees the earlier).
+  for (const Match& m : b.arrived_matches(Arrived::both)) {
     pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::drone_current, m.b->name}});
   }
 }
 
 void PredictionSinks::on_static(const MatchBatch& b) {
   tick_ = b.tick();
-  // Rule 2: the static obstacle's location.
-  for (const Match& m : b.matches()) {
+  // Rule 2: the static obstacle's location, for the drones' reports of this tick (a static obstacle is
+  // reported once, ever, so its report may be of any tick its window holds; a drone's older reports are
+  // skipped as for rule 1).
+  for (const Match& m : b.arrived_matches(Arrived::a)) {
     pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::static_obstacle, m.b->name}});
   }
 }
@@ -49,8 +54,7 @@ void PredictionSinks::on_static(const MatchBatch& b) {
 void PredictionSinks::on_moving(const MatchBatch& b) {
   tick_ = b.tick();
   // Rule 3: the moving obstacle's current location (and below, every cell it can reach in one move).
-  for (const Match& m : b.matches()) {
-    if (m.b->tick != b.tick()) continue;  // only this tick's reports, as for rule 1
+  for (const Match& m : b.arrived_matches(Arrived::both)) {  // only this tick's reports, as for rule 1
     pending_.push_back({m.a->name, {cell_of(*m.b), HazardKind::moving_obstacle, m.b->name}});
   }
 }

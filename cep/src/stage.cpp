@@ -1165,12 +1165,15 @@ class MatchBuffer {
     if (need > capacity_) grow(need);
     return reinterpret_cast<std::uint32_t*>(data_ + used_ + Run::kBytes);
   }
-  // Ends the open run with its first `count` seqs (none: nothing is kept), holding `matches` matches.
-  void close(const Event* me, const Event* ring, std::uint64_t mask, std::uint32_t flags, std::size_t count, std::size_t matches) noexcept {
+  // Ends the open run with its first `count` seqs (none: nothing is kept), holding `matches` matches;
+  // fresh_from: the other window's first seq of this tick (Run::fresh_from).
+  void close(const Event* me, const Event* ring, std::uint64_t mask, std::uint32_t flags, std::size_t count, std::size_t matches,
+             std::uint64_t fresh_from) noexcept {
     if (count == 0) return;
     // The header built in place, field by field (a copy of one built beside it was read back as one
     // 32-byte load of four smaller stores, which the CPU cannot forward: a stall per run).
-    new (data_ + used_) Run{me, ring, static_cast<std::uint32_t>(mask), static_cast<std::uint32_t>(count), flags, 0};
+    new (data_ + used_) Run{me, ring, static_cast<std::uint32_t>(mask), static_cast<std::uint32_t>(count), flags,
+                            static_cast<std::uint32_t>(fresh_from)};
     used_ += Run::bytes(static_cast<std::uint32_t>(count));
     matches_ += matches;
   }
@@ -2193,7 +2196,7 @@ template <bool kMirrored, Kernel K>
 #else
   kept = filter_portable(f, list, n);
 #endif
-  a.batch->close(a.me, other.events_data(), other.mask(), a.o->run_flags(), kept.seqs, kept.matches);
+  a.batch->close(a.me, other.events_data(), other.mask(), a.o->run_flags(), kept.seqs, kept.matches, other.tick_first());
 }
 
 // kTagged: the other window shares its index (share_index; the vector kernels only), and only its tag's
@@ -3202,7 +3205,7 @@ struct CepStage::Impl {
           const Event* tuple[2] = {&me, nullptr};
           if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
             c.batch.open(1);
-            c.batch.close(&me, nullptr, 0, MatchBuffer::Run::kFirst, 1, 1);
+            c.batch.close(&me, nullptr, 0, MatchBuffer::Run::kFirst, 1, 1, 0);
           }
           break;
         }
@@ -3233,7 +3236,7 @@ struct CepStage::Impl {
   void close_found(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other) {
     std::uint32_t* const out = c.batch.open(found_seqs.size());
     std::copy(found_seqs.begin(), found_seqs.end(), out);
-    c.batch.close(&me, other.events_data(), other.mask(), o.run_flags(), found_seqs.size(), found_matches);
+    c.batch.close(&me, other.events_data(), other.mask(), o.run_flags(), found_seqs.size(), found_matches, other.tick_first());
     found_seqs.clear();
     found_matches = 0;
   }

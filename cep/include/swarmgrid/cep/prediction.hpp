@@ -14,9 +14,15 @@
 //   Rule 3 (drone-moving, Listing 3): the moving obstacle's current cell l_j and, safety first, every cell
 //          it can reach in one move (its six face neighbours), since it may step before the drone does.
 // Where an entity is now is what matters: the windows also hold older reports, which Esper matches too, but
-// every drone and every bird in range is reported every tick, so for them only this tick's reports become
-// hazards (an older one is a cell the entity has left, or a bird that has left the zone); a static
-// obstacle's single report stays a hazard for as long as its window holds it.
+// every drone and every bird in range is reported every tick, so only pairs of this tick's reports become
+// hazards (an older report is a cell the entity has left, or a bird that has left the zone); a static
+// obstacle's single report stays a hazard, for the drones' reports of this tick, for as long as its window
+// holds it. The sinks read only those matches (MatchBatch::arrived_matches: the others are skipped from
+// their seqs, unread, ~19 in 20 at the paper's density). Nothing a drone acts on is lost: the cells its
+// hazards are tested at (its own and its six neighbours') are within the queries' range of where it is now,
+// so its report of this tick meets the report of this tick of every entity that makes one of them a hazard.
+// (Until session 19 the older reports' matches were kept on one side, as hazards of drones' earlier
+// positions: 9.6 hazards an event at 10^5 drones against 2.3 since, and the same trajectories.)
 //
 // PUBLICATION: the sinks fill a new HazardSnapshot during the stage's tick; publish() swaps it in as the
 // current one, and current() hands out a shared pointer to the current one. Both hold a mutex for the

@@ -200,11 +200,130 @@ struct MatchRun {
   std::uint32_t mask;       // the ring's mask
   std::uint32_t count;      // seqs in the run, at least 1
   std::uint32_t flags;
-  std::uint32_t reserved;
+  // The low 32 bits of the first seq the other window gave this tick's arrivals: seq s arrived this tick
+  // iff (int32)(s - fresh_from) >= 0 (a window holds fewer than 2^31 events, WindowStore::reserve).
+  std::uint32_t fresh_from;
   static std::size_t bytes(std::uint32_t count) noexcept { return kBytes + 4 * ((static_cast<std::size_t>(count) + 1) & ~std::size_t{1}); }
 };
 static_assert(sizeof(MatchRun) == MatchRun::kBytes);
 }  // namespace detail
+
+// Which events of a match must have arrived in the batch's tick (MatchBatch::arrived_matches): a, b, both.
+// The arriving event always has; the other one is any event its window holds.
+enum class Arrived : std::uint8_t { a, b, both };
+
+// The matches of a batch whose events named by `need` arrived in the batch's tick, as a forward range of
+// Match, decided from each match's seq without reading its other event: a sink that only wants what is
+// there now (the prediction sinks: every drone and bird reports every tick, so its older reports are cells
+// it has left) skips the rest (at the paper's density ~19 in 20 of a drone's matches) without their random
+// reads. Only the events it yields are fetched ahead: when the iterator enters a run, every wanted event
+// of the run and of the next run.
+class ArrivedMatches {
+ public:
+  class iterator {
+   public:
+    using value_type = Match;
+    using difference_type = std::ptrdiff_t;
+    using iterator_concept = std::forward_iterator_tag;
+    iterator() = default;
+    Match operator*() const noexcept {
+      if (!run_.ring) return {run_.me, nullptr};
+      const Event* f = found();
+      if (run_.flags & detail::MatchRun::kMirrored) return second_ ? Match{f, run_.me} : Match{run_.me, f};
+      return run_.flags & detail::MatchRun::kFirst ? Match{run_.me, f} : Match{f, run_.me};
+    }
+    iterator& operator++() noexcept {
+      step();
+      skip();
+      return *this;
+    }
+    iterator operator++(int) noexcept {
+      iterator before = *this;
+      ++*this;
+      return before;
+    }
+    bool operator==(const iterator& o) const noexcept { return at_ == o.at_ && i_ == o.i_ && second_ == o.second_; }
+
+   private:
+    friend class ArrivedMatches;
+    iterator(const unsigned char* at, const unsigned char* end, Arrived need) noexcept : at_(at), end_(end), need_(need) {
+      load();
+      skip();
+    }
+    // The k-th seq of the run whose header is at `at`.
+    static std::uint32_t seq_at(const unsigned char* at, std::uint32_t k) noexcept {
+      std::uint32_t seq;
+      std::memcpy(&seq, at + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
+      return seq;
+    }
+    static bool fresh(const detail::MatchRun& r, std::uint32_t seq) noexcept {
+      return static_cast<std::int32_t>(seq - r.fresh_from) >= 0;  // MatchRun::fresh_from
+    }
+    // Whether the orientation in which the arriving event is the match's a (me_a) may yield a stale other event.
+    bool stale_ok(bool me_a) const noexcept { return need_ == (me_a ? Arrived::a : Arrived::b); }
+    // Whether the run r (header at `at`) yields its k-th seq in some orientation.
+    bool wanted(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) const noexcept {
+      if (fresh(r, seq_at(at, k))) return true;
+      if (r.flags & detail::MatchRun::kMirrored) return need_ != Arrived::both;
+      return stale_ok((r.flags & detail::MatchRun::kFirst) != 0);
+    }
+    // Whether the current position is yielded.
+    bool accept() const noexcept {
+      if (!run_.ring) return true;
+      if (fresh(run_, seq_at(at_, i_))) return true;
+      const bool me_a = (run_.flags & detail::MatchRun::kMirrored) ? !second_ : (run_.flags & detail::MatchRun::kFirst) != 0;
+      return stale_ok(me_a);
+    }
+    // Every wanted event of the run at `at` asked for (a hint only: no fault, no effect on what is read).
+    void prefetch_run(const unsigned char* at, const detail::MatchRun& r) const noexcept {
+      for (std::uint32_t k = 0; k < r.count; ++k) {
+        if (wanted(at, r, k)) __builtin_prefetch(r.ring + (seq_at(at, k) & r.mask));
+      }
+    }
+    void load() noexcept {
+      if (at_ == end_) return;
+      std::memcpy(&run_, at_, sizeof run_);
+      if (!run_.ring) return;
+      prefetch_run(at_, run_);
+      const unsigned char* const next = at_ + detail::MatchRun::bytes(run_.count);
+      if (next == end_) return;
+      detail::MatchRun r;
+      std::memcpy(&r, next, sizeof r);
+      if (r.ring) prefetch_run(next, r);
+    }
+    // The next position, yielded or not (as MatchView's iterator advances).
+    void step() noexcept {
+      if ((run_.flags & detail::MatchRun::kMirrored) && !second_ && found() != run_.me) {
+        second_ = true;
+        return;
+      }
+      second_ = false;
+      if (++i_ < run_.count) return;
+      at_ += detail::MatchRun::bytes(run_.count);
+      i_ = 0;
+      load();
+    }
+    void skip() noexcept {
+      while (at_ != end_ && !accept()) step();
+    }
+    const Event* found() const noexcept { return run_.ring + (seq_at(at_, i_) & run_.mask); }
+    const unsigned char* at_ = nullptr;
+    const unsigned char* end_ = nullptr;
+    detail::MatchRun run_{};
+    std::uint32_t i_ = 0;
+    bool second_ = false;
+    Arrived need_ = Arrived::both;
+  };
+
+  ArrivedMatches(const unsigned char* begin, const unsigned char* end, Arrived need) noexcept : begin_(begin), end_(end), need_(need) {}
+  iterator begin() const noexcept { return {begin_, end_, need_}; }
+  iterator end() const noexcept { return {end_, end_, need_}; }
+
+ private:
+  const unsigned char* begin_;
+  const unsigned char* end_;
+  Arrived need_;
+};
 
 // A batch's matches as a forward range of Match (values, decoded from the runs as they are read). A match's
 // other event is a random read of its window's ring (64 MB of drone events at 10^5 drones, beyond the
@@ -290,6 +409,8 @@ class MatchView {
   iterator end() const noexcept { return {end_, end_}; }
   std::size_t size() const noexcept { return size_; }
   bool empty() const noexcept { return size_ == 0; }
+  // The same matches filtered by when their events arrived (ArrivedMatches).
+  ArrivedMatches arrived(Arrived need) const noexcept { return {begin_, end_, need}; }
 
  private:
   const unsigned char* begin_ = nullptr;
@@ -308,6 +429,9 @@ class MatchBatch {
   bool last_of_tick() const noexcept { return last_; }
   // The matches, in emission order: `for (const Match& m : batch.matches())`.
   const MatchView& matches() const noexcept { return matches_; }
+  // The matches whose events named by `need` arrived in this tick, in emission order (ArrivedMatches):
+  // `for (const Match& m : batch.arrived_matches(Arrived::both))`.
+  ArrivedMatches arrived_matches(Arrived need) const noexcept { return matches_.arrived(need); }
   std::size_t size() const noexcept { return matches_.size(); }
   const Query& query() const noexcept { return *query_; }
   // The value of select item `column` (in select-list order) for match m.
