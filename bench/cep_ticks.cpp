@@ -6,17 +6,21 @@
 //
 //   valgrind --tool=callgrind --toggle-collect='*measured_ticks*' build/release/bench/cep_ticks --drones 10000 --ticks 10
 //
-// (docs/cep-speed.md). Prints the scan kernel, the events and the matches of the measured ticks.
+// (docs/cep-speed.md). Prints the scan kernel, the events and the matches of the measured ticks. With
+// --sinks predict the queries are PredictionSinks' and publish() runs after each tick (as in the runtime), and
+// it prints the hazards' drone-entity pairs instead of the matches.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bench_swarm.hpp"
+#include "swarmgrid/cep/prediction.hpp"
 #include "swarmgrid/cep/stage.hpp"
 
 namespace {
@@ -28,15 +32,17 @@ struct Totals {
 };
 
 // The measured ticks (a function of its own, not inlined, for callgrind's --toggle-collect).
-template <class Producer>
+// after_tick runs after each tick's process_tick (PredictionSinks::publish with --sinks predict).
+template <class Producer, class AfterTick>
 [[gnu::noinline]] Totals measured_ticks(CepStage& stage, Producer& producer, const std::vector<std::vector<Event>>& ticks, Tick first,
-                                        const std::uint64_t& matches) {
+                                        const std::uint64_t& matches, AfterTick after_tick) {
   Totals out;
   const std::uint64_t before = matches;
   Tick t = first;
   for (const auto& events : ticks) {
     producer.push_bulk(events.data(), events.size());
     stage.process_tick(t++);
+    after_tick();
     out.events += events.size();
   }
   out.matches = matches - before;
@@ -57,6 +63,10 @@ int main(int argc, char** argv) {
   app.add_option("--scan", scan, "scan kernel (StageConfig::scan)")->check(CLI::IsMember(kernels))->capture_default_str();
   std::size_t band_rows = 0;
   app.add_option("--band-rows", band_rows, "StageConfig::band_rows (0: the stage's choice for the zone)")->capture_default_str();
+  std::string sinks = "count";
+  app.add_option("--sinks", sinks, "count: sinks that count the matches; predict: PredictionSinks, publish() after each tick")
+      ->check(CLI::IsMember({"count", "predict"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const ScanKernel kernel = kernels.at(scan);
   if (!scan_kernel_supported(kernel)) {
@@ -68,27 +78,39 @@ int main(int argc, char** argv) {
   config.scan = kernel;
   config.band_rows = band_rows;
   CepStage stage(config);
-  std::uint64_t matches = 0;
-  for (int listing = 1; listing <= 3; ++listing) {
-    stage.add_query(parse_epl(paper_query_text(listing)), [&](const MatchBatch& b) { matches += b.size(); });
+  std::uint64_t matches = 0;  // with --sinks predict: the hazards' drone-entity pairs (PredictionSinks::Counts)
+  std::unique_ptr<PredictionSinks> predict;
+  if (sinks == "predict") {
+    predict = std::make_unique<PredictionSinks>(stage, nullptr);
+  } else {
+    for (int listing = 1; listing <= 3; ++listing) {
+      stage.add_query(parse_epl(paper_query_text(listing)), [&](const MatchBatch& b) { matches += b.size(); });
+    }
   }
+  auto after_tick = [&] {
+    if (!predict) return;
+    predict->publish();
+    const auto c = predict->last_counts();
+    matches += c.drone_pairs + c.static_pairs + c.moving_pairs;
+  };
   auto producer = stage.queue().make_producer();
   Tick t = 0;
   for (; t < swarmgrid::bench::kWarmTicks; ++t) {
     const auto events = swarm.tick(t);
     producer.push_bulk(events.data(), events.size());
     stage.process_tick(t);
+    after_tick();
   }
   // The measured ticks' events made first, so that making them is not counted.
   std::vector<std::vector<Event>> measured;
   for (int i = 0; i < ticks; ++i) measured.push_back(swarm.tick(t + static_cast<Tick>(i)));
   const auto begin = std::chrono::steady_clock::now();
-  const Totals done = measured_ticks(stage, producer, measured, t, matches);
+  const Totals done = measured_ticks(stage, producer, measured, t, matches, after_tick);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   // The rate is the measured ticks' wall time (push, drain and process, as bench_cep's stage cases), for a
   // quick look; bench_cep is the measurement (repetitions, phase times).
-  std::printf("cep_ticks: %lld drones, %d ticks, scan kernel %s: %llu events, %llu matches, %.3f M events/s\n", static_cast<long long>(drones),
+  std::printf("cep_ticks: %lld drones, %d ticks, scan kernel %s: %llu events, %llu %s, %.3f M events/s\n", static_cast<long long>(drones),
               ticks, std::string(to_string(stage.scan_kernel())).c_str(), static_cast<unsigned long long>(done.events),
-              static_cast<unsigned long long>(done.matches), static_cast<double>(done.events) / seconds / 1e6);
+              static_cast<unsigned long long>(done.matches), predict ? "hazard pairs" : "matches", static_cast<double>(done.events) / seconds / 1e6);
   return 0;
 }

@@ -3,9 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
+#include <random>
+#include <tuple>
 
 #include "swarmgrid/cep/prediction.hpp"
+#include "swarmgrid/testing/seed.hpp"
 
 namespace swarmgrid::cep {
 namespace {
@@ -89,6 +93,84 @@ TEST(Prediction, ASnapshotNeverChangesOncePublished) {
   EXPECT_EQ(first->size(), before);
   EXPECT_TRUE(first->avoid(0, {1, 0, 0}));
   EXPECT_NE(f.sinks.current().get(), first.get());
+}
+
+
+// publish() lists each drone's hazards in (kind, entity) order, one per entity and kind, each drone's current
+// cell followed by its desired next one and each moving obstacle's by the six cells it can reach. The
+// stage admits one report per entity a tick (a second one is counted as a duplicate and dropped), so the
+// sinks never see a pair twice: here every drone and bird moves at random and some drones report twice.
+TEST(Prediction, EachDronesHazardsAreOnePerEntityAndKindInKindAndEntityOrder) {
+  const auto seed = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  std::mt19937_64 rng(seed);
+  Fixture f;
+  constexpr NameId kDrones = 150, kBirds = 40;
+  struct Pos {
+    int x, y, z;
+  };
+  auto random_pos = [&] { return Pos{static_cast<int>(rng() % 10), static_cast<int>(rng() % 10), static_cast<int>(rng() % 10)}; };
+  auto step = [&](Pos& p) {
+    int* axis[3] = {&p.x, &p.y, &p.z};
+    int& c = *axis[rng() % 3];
+    c = std::clamp(c + (rng() % 2 ? 1 : -1), 0, 9);
+  };
+  std::vector<Pos> drones(kDrones), birds(kBirds);
+  for (auto& p : drones) p = random_pos();
+  for (auto& p : birds) p = random_pos();
+  std::size_t busiest = 0;  // the most drone_current, static and moving hazards one drone had
+  for (Tick t = 0; t < 25; ++t) {
+    std::vector<Event> events;
+    if (t == 0) {
+      for (NameId o = 0; o < 20; ++o) {
+        const Pos p = random_pos();
+        events.push_back(Event::of(SObsEvent{o, p.x, p.y, p.z}, t));
+      }
+    }
+    for (NameId d = 0; d < kDrones; ++d) {
+      step(drones[d]);
+      f.intents.next[d] = {drones[d].x, drones[d].y, std::min(drones[d].z + 1, 9)};
+      events.push_back(drone(d, t, drones[d].x, drones[d].y, drones[d].z));
+      if (d % 17 == 0) events.push_back(drone(d, t, drones[d].x, drones[d].y, drones[d].z));  // a duplicate report
+    }
+    for (NameId b = 0; b < kBirds; ++b) {
+      step(birds[b]);
+      events.push_back(Event::of(MObsEvent{b, birds[b].x, birds[b].y, birds[b].z, 50 * t}, t));
+    }
+    f.tick(t, events);
+    const auto s = f.sinks.current();
+    for (NameId d = 0; d < kDrones; ++d) {
+      const auto hazards = s->for_drone(d);
+      std::size_t primary = 0;
+      std::tuple<int, NameId> last{-1, 0};
+      for (std::size_t i = 0; i < hazards.size(); ++i) {
+        const Hazard& h = hazards[i];
+        ASSERT_TRUE(h.kind == HazardKind::drone_current || h.kind == HazardKind::static_obstacle || h.kind == HazardKind::moving_obstacle)
+            << "tick " << t << ", drone " << d << ", hazard " << i << ": a follower without its entity";
+        const std::tuple<int, NameId> key{static_cast<int>(h.kind), h.entity};
+        ASSERT_LT(last, key) << "tick " << t << ", drone " << d << ", hazard " << i << ": out of order or twice";
+        last = key;
+        ++primary;
+        if (h.kind == HazardKind::drone_current) {
+          ASSERT_LT(i + 1, hazards.size());
+          const Hazard& next = hazards[++i];
+          EXPECT_EQ(next.kind, HazardKind::drone_next);
+          EXPECT_EQ(next.entity, h.entity);
+          EXPECT_EQ(next.cell, f.intents.next[h.entity]);
+          EXPECT_EQ(h.cell, (CellXYZ{drones[h.entity].x, drones[h.entity].y, drones[h.entity].z}));  // where it is now
+        } else if (h.kind == HazardKind::moving_obstacle) {
+          ASSERT_LE(i + 6, hazards.size() - 1);
+          for (int k = 0; k < 6; ++k) {
+            const Hazard& reach = hazards[++i];
+            EXPECT_EQ(reach.kind, HazardKind::moving_reach);
+            EXPECT_EQ(reach.entity, h.entity);
+          }
+        }
+      }
+      busiest = std::max(busiest, primary);
+    }
+  }
+  EXPECT_GE(busiest, 4u);  // the runs were long enough for their order to mean something
 }
 
 }  // namespace

@@ -60,39 +60,44 @@ void PredictionSinks::on_moving(const MatchBatch& b) {
 }
 
 void PredictionSinks::publish() {
-  // One hazard per (drone, kind, entity): pending holds this tick's reports (one per entity) and static
-  // obstacles (one cell each), so duplicates are equal and any one of them will do. Sorting by a packed
-  // key also groups the hazards by drone, in drone order.
-  // The order is (drone, kind, entity): a counting sort by drone (there are as many drones as names,
-  // and most have a few hazards), then each drone's short run sorted by (kind, entity) and deduplicated.
+  // One hazard per (drone, kind, entity), in (kind, entity) order: pending holds the pairs of this tick's
+  // reports and the static obstacles' single reports, and the stage admits one report per entity a tick
+  // (and one ever per static obstacle), so no pair is there twice. The hazards are grouped by drone with a
+  // counting sort (there are as many drones as names, and most have a few hazards), and each drone's short
+  // run is sorted by (kind, entity) in place and written to the snapshot in one pass (an insertion sort: the
+  // runs hold ~2-3 hazards at the paper's density; std::sort above 16).
   auto key = [](const Pending& p) { return (static_cast<std::uint64_t>(p.hazard.kind) << 32) | p.hazard.entity; };
   NameId most = 0;
   for (const Pending& p : pending_) most = std::max(most, p.drone);
-  const std::size_t runs = pending_.empty() ? 0 : static_cast<std::size_t>(most) + 1;
-  run_start_.assign(runs + 1, 0);
+  const std::size_t drones = pending_.empty() ? 0 : static_cast<std::size_t>(most) + 1;
+  run_start_.assign(drones + 1, 0);
   for (const Pending& p : pending_) ++run_start_[static_cast<std::size_t>(p.drone) + 1];
-  for (std::size_t d = 0; d < runs; ++d) run_start_[d + 1] += run_start_[d];
+  for (std::size_t d = 0; d < drones; ++d) run_start_[d + 1] += run_start_[d];
   sorted_.resize(pending_.size());
   run_fill_.assign(run_start_.begin(), run_start_.end());
   for (const Pending& p : pending_) sorted_[run_fill_[p.drone]++] = p;
-  pending_.clear();
-  for (std::size_t d = 0; d < runs; ++d) {
-    const auto first = sorted_.begin() + run_start_[d], last = sorted_.begin() + run_start_[d + 1];
-    std::sort(first, last, [&](const Pending& l, const Pending& r) { return key(l) < key(r); });
-    pending_.insert(pending_.end(), first,
-                    std::unique(first, last, [&](const Pending& l, const Pending& r) { return key(l) == key(r); }));
-  }
   auto snapshot = std::make_shared<HazardSnapshot>();
   snapshot->tick_ = tick_;
   counts_ = {};
-  const NameId drones = pending_.empty() ? 0 : pending_.back().drone + 1;
-  snapshot->begin_.assign(static_cast<std::size_t>(drones) + 1, 0);
+  snapshot->begin_.assign(drones + 1, 0);
   snapshot->hazards_.reserve(pending_.size() * 2);
-  std::size_t at = 0;
-  for (NameId d = 0; d < drones; ++d) {
+  pending_.clear();
+  for (std::size_t d = 0; d < drones; ++d) {
     snapshot->begin_[d] = static_cast<std::uint32_t>(snapshot->hazards_.size());
-    for (; at < pending_.size() && pending_[at].drone == d; ++at) {
-      const Pending& p = pending_[at];
+    Pending* const first = sorted_.data() + run_start_[d];
+    Pending* const last = sorted_.data() + run_start_[d + 1];
+    if (last - first > 16) {
+      std::sort(first, last, [&](const Pending& l, const Pending& r) { return key(l) < key(r); });
+    } else {
+      for (Pending* i = first + 1; i < last; ++i) {
+        const Pending p = *i;
+        Pending* j = i;
+        for (; j > first && key(p) < key(j[-1]); --j) *j = j[-1];
+        *j = p;
+      }
+    }
+    for (const Pending* at = first; at < last; ++at) {
+      const Pending& p = *at;
       snapshot->hazards_.push_back(p.hazard);
       switch (p.hazard.kind) {
         case HazardKind::drone_current:
@@ -118,7 +123,6 @@ void PredictionSinks::publish() {
     }
   }
   snapshot->begin_[drones] = static_cast<std::uint32_t>(snapshot->hazards_.size());
-  pending_.clear();
   std::shared_ptr<const HazardSnapshot> published = std::move(snapshot);
   {
     std::lock_guard lock(mutex_);  // the unlock publishes the snapshot's contents to current()'s lock

@@ -261,11 +261,24 @@ class ArrivedMatches {
     }
     // Whether the orientation in which the arriving event is the match's a (me_a) may yield a stale other event.
     bool stale_ok(bool me_a) const noexcept { return need_ == (me_a ? Arrived::a : Arrived::b); }
-    // Whether the run r (header at `at`) yields its k-th seq in some orientation.
-    bool wanted(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) const noexcept {
-      if (fresh(r, seq_at(at, k))) return true;
+    // Whether the run r yields its stale seqs in some orientation. If it does, it yields every seq in some
+    // orientation; if not, it yields exactly its fresh seqs (in both orientations, if mirrored).
+    bool stale_wanted(const detail::MatchRun& r) const noexcept {
       if (r.flags & detail::MatchRun::kMirrored) return need_ != Arrived::both;
       return stale_ok((r.flags & detail::MatchRun::kFirst) != 0);
+    }
+    // The first k' >= k of the run r (header at `at`) whose seq is fresh, or r.count. A run's fresh seqs are
+    // ~1 in 20 at the paper's density, so it tests 4 seqs a step: all four are stale iff the AND of their
+    // differences from fresh_from has the sign bit set (each is negative as an int32), one branch per step
+    // where a test per seq cost about a branch and a dozen instructions each (docs/cep-speed.md, session 20).
+    static std::uint32_t next_fresh(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) noexcept {
+      for (; k + 4 <= r.count; k += 4) {
+        const std::uint32_t all = (seq_at(at, k) - r.fresh_from) & (seq_at(at, k + 1) - r.fresh_from) &
+                                  (seq_at(at, k + 2) - r.fresh_from) & (seq_at(at, k + 3) - r.fresh_from);
+        if ((all >> 31) == 0) break;  // one of the four is fresh
+      }
+      while (k < r.count && !fresh(r, seq_at(at, k))) ++k;
+      return k;
     }
     // Whether the current position is yielded.
     bool accept() const noexcept {
@@ -276,20 +289,31 @@ class ArrivedMatches {
     }
     // Every wanted event of the run at `at` asked for (a hint only: no fault, no effect on what is read).
     void prefetch_run(const unsigned char* at, const detail::MatchRun& r) const noexcept {
-      for (std::uint32_t k = 0; k < r.count; ++k) {
-        if (wanted(at, r, k)) __builtin_prefetch(r.ring + (seq_at(at, k) & r.mask));
+      if (stale_wanted(r)) {
+        for (std::uint32_t k = 0; k < r.count; ++k) __builtin_prefetch(r.ring + (seq_at(at, k) & r.mask));
+        return;
+      }
+      for (std::uint32_t k = next_fresh(at, r, 0); k < r.count; k = next_fresh(at, r, k + 1)) {
+        __builtin_prefetch(r.ring + (seq_at(at, k) & r.mask));
       }
     }
     void load() noexcept {
       if (at_ == end_) return;
       std::memcpy(&run_, at_, sizeof run_);
       if (!run_.ring) return;
+      skip_stale_ = !stale_wanted(run_);
       prefetch_run(at_, run_);
       const unsigned char* const next = at_ + detail::MatchRun::bytes(run_.count);
       if (next == end_) return;
       detail::MatchRun r;
       std::memcpy(&r, next, sizeof r);
       if (r.ring) prefetch_run(next, r);
+    }
+    // The next run (at_ at the current run's end).
+    void next_run() noexcept {
+      at_ += detail::MatchRun::bytes(run_.count);
+      i_ = 0;
+      load();
     }
     // The next position, yielded or not (as MatchView's iterator advances).
     void step() noexcept {
@@ -299,12 +323,21 @@ class ArrivedMatches {
       }
       second_ = false;
       if (++i_ < run_.count) return;
-      at_ += detail::MatchRun::bytes(run_.count);
-      i_ = 0;
-      load();
+      next_run();
     }
+    // On to the first yielded position from here. In a run that yields only its fresh seqs, at a seq's first
+    // orientation, it goes straight to the next fresh seq (next_fresh); otherwise one position at a time.
     void skip() noexcept {
-      while (at_ != end_ && !accept()) step();
+      while (at_ != end_) {
+        if (run_.ring && skip_stale_ && !second_) {
+          i_ = next_fresh(at_, run_, i_);
+          if (i_ < run_.count) return;  // fresh: yielded in every orientation
+          next_run();
+          continue;
+        }
+        if (accept()) return;
+        step();
+      }
     }
     const Event* found() const noexcept { return run_.ring + (seq_at(at_, i_) & run_.mask); }
     const unsigned char* at_ = nullptr;
@@ -312,6 +345,7 @@ class ArrivedMatches {
     detail::MatchRun run_{};
     std::uint32_t i_ = 0;
     bool second_ = false;
+    bool skip_stale_ = false;  // the current run yields only its fresh seqs (!stale_wanted(run_))
     Arrived need_ = Arrived::both;
   };
 
