@@ -216,8 +216,7 @@ enum class Arrived : std::uint8_t { a, b, both };
 // Match, decided from each match's seq without reading its other event: a sink that only wants what is
 // there now (the prediction sinks: every drone and bird reports every tick, so its older reports are cells
 // it has left) skips the rest (at the paper's density ~19 in 20 of a drone's matches) without their random
-// reads. Only the events it yields are fetched ahead: when the iterator enters a run, every wanted event
-// of the run and of the next run.
+// reads.
 class ArrivedMatches {
  public:
   class iterator {
@@ -287,27 +286,17 @@ class ArrivedMatches {
       const bool me_a = (run_.flags & detail::MatchRun::kMirrored) ? !second_ : (run_.flags & detail::MatchRun::kFirst) != 0;
       return stale_ok(me_a);
     }
-    // Every wanted event of the run at `at` asked for (a hint only: no fault, no effect on what is read).
-    void prefetch_run(const unsigned char* at, const detail::MatchRun& r) const noexcept {
-      if (stale_wanted(r)) {
-        for (std::uint32_t k = 0; k < r.count; ++k) __builtin_prefetch(r.ring + (seq_at(at, k) & r.mask));
-        return;
-      }
-      for (std::uint32_t k = next_fresh(at, r, 0); k < r.count; k = next_fresh(at, r, k + 1)) {
-        __builtin_prefetch(r.ring + (seq_at(at, k) & r.mask));
-      }
-    }
+    // Enters the run at at_. It asks for none of the run's events ahead (MatchView does): the events it
+    // yields are this tick's reports, written to the rings during this tick and mostly still in the caches,
+    // and a pass over each run's fresh seqs to prefetch them made the prediction sinks 2x slower (ns_sink
+    // 38 -> 77 at 10^5 drones, session 20; until then GCC had deleted that pass: see the NOTE).
+    //
+    // NOTE: GCC 12 at -O2 and above (-ffinite-loops) deletes a loop whose trip count it does not know and
+    // whose only statement is __builtin_prefetch: session 19's prefetch loops here were never compiled.
     void load() noexcept {
       if (at_ == end_) return;
       std::memcpy(&run_, at_, sizeof run_);
-      if (!run_.ring) return;
-      skip_stale_ = !stale_wanted(run_);
-      prefetch_run(at_, run_);
-      const unsigned char* const next = at_ + detail::MatchRun::bytes(run_.count);
-      if (next == end_) return;
-      detail::MatchRun r;
-      std::memcpy(&r, next, sizeof r);
-      if (r.ring) prefetch_run(next, r);
+      if (run_.ring) skip_stale_ = !stale_wanted(run_);
     }
     // The next run (at_ at the current run's end).
     void next_run() noexcept {
