@@ -7,13 +7,14 @@ foreach(listing 1 2 3)
 endforeach()
 configure_file(src/paper_queries.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_queries.hpp @ONLY)
 
-add_library(swarmgrid_cep
+set(SWARMGRID_CEP_SOURCES
   src/epl.cpp
   src/event_queue.cpp
   src/events.cpp
   src/prediction.cpp
   src/reference.cpp
   src/stage.cpp)
+add_library(swarmgrid_cep ${SWARMGRID_CEP_SOURCES})
 add_library(swarmgrid::cep ALIAS swarmgrid_cep)
 target_include_directories(swarmgrid_cep
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -31,13 +32,7 @@ target_link_libraries(swarmgrid_cep_no_simd_check PRIVATE moodycamel::concurrent
 # The stage with its avx512 kernels on emulated intrinsics (src/avx512_emulation.hpp: SIMDe and a few written
 # from Intel's pseudo-code), compiled for AVX2: the library cep_avx512_emulated_test links, so that the
 # differential and golden suites check the avx512 kernels on the AVX2 machines CI runs on. Users never link it.
-add_library(swarmgrid_cep_avx512_emulated STATIC
-  src/epl.cpp
-  src/event_queue.cpp
-  src/events.cpp
-  src/prediction.cpp
-  src/reference.cpp
-  src/stage.cpp)
+add_library(swarmgrid_cep_avx512_emulated STATIC ${SWARMGRID_CEP_SOURCES})
 add_library(swarmgrid::cep_avx512_emulated ALIAS swarmgrid_cep_avx512_emulated)
 target_compile_definitions(swarmgrid_cep_avx512_emulated PRIVATE SWARMGRID_CEP_EMULATE_AVX512)
 target_compile_options(swarmgrid_cep_avx512_emulated PRIVATE -mavx2 -mbmi -mbmi2 -mpopcnt)

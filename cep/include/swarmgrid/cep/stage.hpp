@@ -206,6 +206,54 @@ struct MatchRun {
   static std::size_t bytes(std::uint32_t count) noexcept { return kBytes + 4 * ((static_cast<std::size_t>(count) + 1) & ~std::size_t{1}); }
 };
 static_assert(sizeof(MatchRun) == MatchRun::kBytes);
+
+// A position in a batch's runs, shared by MatchView's and ArrivedMatches' iterators: the run whose header
+// is at `at` (a copy of it in `run`), its i-th seq, and in a mirrored run which orientation (second).
+struct RunCursor {
+  const unsigned char* at = nullptr;
+  const unsigned char* end = nullptr;
+  MatchRun run{};
+  std::uint32_t i = 0;
+  bool second = false;
+
+  // The k-th seq of the run whose header is at `h`, and its event in the run r's ring.
+  static std::uint32_t seq_at(const unsigned char* h, std::uint32_t k) noexcept {
+    std::uint32_t seq;
+    std::memcpy(&seq, h + MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
+    return seq;
+  }
+  static const Event* event_of(const unsigned char* h, const MatchRun& r, std::uint32_t k) noexcept {
+    return r.ring + (seq_at(h, k) & r.mask);
+  }
+  const Event* found() const noexcept { return event_of(at, run, i); }
+  Match match() const noexcept {
+    if (!run.ring) return {run.me, nullptr};
+    const Event* f = found();
+    if (run.flags & MatchRun::kMirrored) return second ? Match{f, run.me} : Match{run.me, f};
+    return run.flags & MatchRun::kFirst ? Match{run.me, f} : Match{f, run.me};
+  }
+  // Copies the header at `at` into run (at != end); false if the run has no ring.
+  bool read_header() noexcept {
+    std::memcpy(&run, at, sizeof run);
+    return run.ring != nullptr;
+  }
+  // The next position within the run: the second orientation of a mirrored seq (not of (me, me)), else
+  // the next seq. False at the run's end, with i == run.count.
+  bool advance() noexcept {
+    if ((run.flags & MatchRun::kMirrored) && !second && found() != run.me) {
+      second = true;
+      return true;
+    }
+    second = false;
+    return ++i < run.count;
+  }
+  // At the run's end: on to the next run's header (not read).
+  void to_next_run() noexcept {
+    at += MatchRun::bytes(run.count);
+    i = 0;
+  }
+  bool operator==(const RunCursor& o) const noexcept { return at == o.at && i == o.i && second == o.second; }
+};
 }  // namespace detail
 
 // Which events of a match must have arrived in the batch's tick (MatchBatch::arrived_matches): a, b, both.
@@ -225,12 +273,7 @@ class ArrivedMatches {
     using difference_type = std::ptrdiff_t;
     using iterator_concept = std::forward_iterator_tag;
     iterator() = default;
-    Match operator*() const noexcept {
-      if (!run_.ring) return {run_.me, nullptr};
-      const Event* f = found();
-      if (run_.flags & detail::MatchRun::kMirrored) return second_ ? Match{f, run_.me} : Match{run_.me, f};
-      return run_.flags & detail::MatchRun::kFirst ? Match{run_.me, f} : Match{f, run_.me};
-    }
+    Match operator*() const noexcept { return c_.match(); }
     iterator& operator++() noexcept {
       step();
       skip();
@@ -241,19 +284,13 @@ class ArrivedMatches {
       ++*this;
       return before;
     }
-    bool operator==(const iterator& o) const noexcept { return at_ == o.at_ && i_ == o.i_ && second_ == o.second_; }
+    bool operator==(const iterator& o) const noexcept { return c_ == o.c_; }
 
    private:
     friend class ArrivedMatches;
-    iterator(const unsigned char* at, const unsigned char* end, Arrived need) noexcept : at_(at), end_(end), need_(need) {
+    iterator(const unsigned char* at, const unsigned char* end, Arrived need) noexcept : c_{at, end}, need_(need) {
       load();
       skip();
-    }
-    // The k-th seq of the run whose header is at `at`.
-    static std::uint32_t seq_at(const unsigned char* at, std::uint32_t k) noexcept {
-      std::uint32_t seq;
-      std::memcpy(&seq, at + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
-      return seq;
     }
     static bool fresh(const detail::MatchRun& r, std::uint32_t seq) noexcept {
       return static_cast<std::int32_t>(seq - r.fresh_from) >= 0;  // MatchRun::fresh_from
@@ -271,22 +308,23 @@ class ArrivedMatches {
     // differences from fresh_from has the sign bit set (each is negative as an int32), one branch per step
     // where a test per seq cost about a branch and a dozen instructions each (docs/cep-speed.md, session 20).
     static std::uint32_t next_fresh(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) noexcept {
+      using detail::RunCursor;
       for (; k + 4 <= r.count; k += 4) {
-        const std::uint32_t all = (seq_at(at, k) - r.fresh_from) & (seq_at(at, k + 1) - r.fresh_from) &
-                                  (seq_at(at, k + 2) - r.fresh_from) & (seq_at(at, k + 3) - r.fresh_from);
+        const std::uint32_t all = (RunCursor::seq_at(at, k) - r.fresh_from) & (RunCursor::seq_at(at, k + 1) - r.fresh_from) &
+                                  (RunCursor::seq_at(at, k + 2) - r.fresh_from) & (RunCursor::seq_at(at, k + 3) - r.fresh_from);
         if ((all >> 31) == 0) break;  // one of the four is fresh
       }
-      while (k < r.count && !fresh(r, seq_at(at, k))) ++k;
+      while (k < r.count && !fresh(r, RunCursor::seq_at(at, k))) ++k;
       return k;
     }
     // Whether the current position is yielded.
     bool accept() const noexcept {
-      if (!run_.ring) return true;
-      if (fresh(run_, seq_at(at_, i_))) return true;
-      const bool me_a = (run_.flags & detail::MatchRun::kMirrored) ? !second_ : (run_.flags & detail::MatchRun::kFirst) != 0;
+      if (!c_.run.ring) return true;
+      if (fresh(c_.run, detail::RunCursor::seq_at(c_.at, c_.i))) return true;
+      const bool me_a = (c_.run.flags & detail::MatchRun::kMirrored) ? !c_.second : (c_.run.flags & detail::MatchRun::kFirst) != 0;
       return stale_ok(me_a);
     }
-    // Enters the run at at_. It asks for none of the run's events ahead (MatchView does): the events it
+    // Enters the run at c_.at. It asks for none of the run's events ahead (MatchView does): the events it
     // yields are this tick's reports, written to the rings during this tick and mostly still in the caches,
     // and a pass over each run's fresh seqs to prefetch them made the prediction sinks 2x slower (ns_sink
     // 38 -> 77 at 10^5 drones, session 20; until then GCC had deleted that pass: see the NOTE).
@@ -294,33 +332,24 @@ class ArrivedMatches {
     // NOTE: GCC 12 at -O2 and above (-ffinite-loops) deletes a loop whose trip count it does not know and
     // whose only statement is __builtin_prefetch: session 19's prefetch loops here were never compiled.
     void load() noexcept {
-      if (at_ == end_) return;
-      std::memcpy(&run_, at_, sizeof run_);
-      if (run_.ring) skip_stale_ = !stale_wanted(run_);
+      if (c_.at == c_.end) return;
+      if (c_.read_header()) skip_stale_ = !stale_wanted(c_.run);
     }
-    // The next run (at_ at the current run's end).
     void next_run() noexcept {
-      at_ += detail::MatchRun::bytes(run_.count);
-      i_ = 0;
+      c_.to_next_run();
       load();
     }
     // The next position, yielded or not (as MatchView's iterator advances).
     void step() noexcept {
-      if ((run_.flags & detail::MatchRun::kMirrored) && !second_ && found() != run_.me) {
-        second_ = true;
-        return;
-      }
-      second_ = false;
-      if (++i_ < run_.count) return;
-      next_run();
+      if (!c_.advance()) next_run();
     }
     // On to the first yielded position from here. In a run that yields only its fresh seqs, at a seq's first
     // orientation, it goes straight to the next fresh seq (next_fresh); otherwise one position at a time.
     void skip() noexcept {
-      while (at_ != end_) {
-        if (run_.ring && skip_stale_ && !second_) {
-          i_ = next_fresh(at_, run_, i_);
-          if (i_ < run_.count) return;  // fresh: yielded in every orientation
+      while (c_.at != c_.end) {
+        if (c_.run.ring && skip_stale_ && !c_.second) {
+          c_.i = next_fresh(c_.at, c_.run, c_.i);
+          if (c_.i < c_.run.count) return;  // fresh: yielded in every orientation
           next_run();
           continue;
         }
@@ -328,13 +357,8 @@ class ArrivedMatches {
         step();
       }
     }
-    const Event* found() const noexcept { return run_.ring + (seq_at(at_, i_) & run_.mask); }
-    const unsigned char* at_ = nullptr;
-    const unsigned char* end_ = nullptr;
-    detail::MatchRun run_{};
-    std::uint32_t i_ = 0;
-    bool second_ = false;
-    bool skip_stale_ = false;  // the current run yields only its fresh seqs (!stale_wanted(run_))
+    detail::RunCursor c_;
+    bool skip_stale_ = false;  // the current run yields only its fresh seqs (!stale_wanted(c_.run))
     Arrived need_ = Arrived::both;
   };
 
@@ -363,24 +387,13 @@ class MatchView {
     using difference_type = std::ptrdiff_t;
     using iterator_concept = std::forward_iterator_tag;
     iterator() = default;
-    Match operator*() const noexcept {
-      if (!run_.ring) return {run_.me, nullptr};
-      const Event* f = found();
-      if (run_.flags & detail::MatchRun::kMirrored) return second_ ? Match{f, run_.me} : Match{run_.me, f};
-      return run_.flags & detail::MatchRun::kFirst ? Match{run_.me, f} : Match{f, run_.me};
-    }
+    Match operator*() const noexcept { return c_.match(); }
     iterator& operator++() noexcept {
-      if ((run_.flags & detail::MatchRun::kMirrored) && !second_ && found() != run_.me) {
-        second_ = true;
+      if (c_.advance()) {
+        if (!c_.second && c_.i + kAhead < c_.run.count) prefetch(c_.i + kAhead);
         return *this;
       }
-      second_ = false;
-      if (++i_ < run_.count) {
-        if (i_ + kAhead < run_.count) prefetch(i_ + kAhead);
-        return *this;
-      }
-      at_ += detail::MatchRun::bytes(run_.count);
-      i_ = 0;
+      c_.to_next_run();
       load();
       return *this;
     }
@@ -389,40 +402,28 @@ class MatchView {
       ++*this;
       return before;
     }
-    bool operator==(const iterator& o) const noexcept { return at_ == o.at_ && i_ == o.i_ && second_ == o.second_; }
+    bool operator==(const iterator& o) const noexcept { return c_ == o.c_; }
 
    private:
     friend class MatchView;
-    iterator(const unsigned char* at, const unsigned char* end) noexcept : at_(at), end_(end) { load(); }
+    iterator(const unsigned char* at, const unsigned char* end) noexcept : c_{at, end} { load(); }
     // 12 measured 1.04x faster than 6, 24 as fast as 12; the next run's first 6 1.06-1.07x faster than
     // none, its first 12 no faster than 6.
     static constexpr std::uint32_t kAhead = 12;
     void load() noexcept {
-      if (at_ == end_) return;
-      std::memcpy(&run_, at_, sizeof run_);
-      if (!run_.ring) return;
-      for (std::uint32_t k = 0; k < kAhead && k < run_.count; ++k) __builtin_prefetch(event_of(at_, run_, k));
-      const unsigned char* const next = at_ + detail::MatchRun::bytes(run_.count);
-      if (next == end_) return;
+      using detail::RunCursor;
+      if (c_.at == c_.end || !c_.read_header()) return;
+      for (std::uint32_t k = 0; k < kAhead && k < c_.run.count; ++k) __builtin_prefetch(RunCursor::event_of(c_.at, c_.run, k));
+      const unsigned char* const next = c_.at + detail::MatchRun::bytes(c_.run.count);
+      if (next == c_.end) return;
       detail::MatchRun r;
       std::memcpy(&r, next, sizeof r);
       if (!r.ring) return;
-      for (std::uint32_t k = 0; k < kAhead / 2 && k < r.count; ++k) __builtin_prefetch(event_of(next, r, k));
+      for (std::uint32_t k = 0; k < kAhead / 2 && k < r.count; ++k) __builtin_prefetch(RunCursor::event_of(next, r, k));
     }
     // A hint only (no fault, no effect on what is read): the event of the run's k-th seq.
-    void prefetch(std::uint32_t k) const noexcept { __builtin_prefetch(event_of(at_, run_, k)); }
-    // The event of the k-th seq of the run r whose header is at `at`.
-    static const Event* event_of(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) noexcept {
-      std::uint32_t seq;
-      std::memcpy(&seq, at + detail::MatchRun::kBytes + 4 * static_cast<std::size_t>(k), sizeof seq);
-      return r.ring + (seq & r.mask);
-    }
-    const Event* found() const noexcept { return event_of(at_, run_, i_); }
-    const unsigned char* at_ = nullptr;
-    const unsigned char* end_ = nullptr;
-    detail::MatchRun run_{};
-    std::uint32_t i_ = 0;
-    bool second_ = false;
+    void prefetch(std::uint32_t k) const noexcept { __builtin_prefetch(detail::RunCursor::event_of(c_.at, c_.run, k)); }
+    detail::RunCursor c_;
   };
 
   MatchView() = default;
