@@ -10,9 +10,11 @@
 # Prints per round and case: A's items_per_second and COUNTER (default ns_match) | B's; at the end, per case,
 # B's rate / A's in each round and the median of those ratios. Needs taskset (util-linux), /usr/bin/python3
 # and at least two cores. MIN_TIME (seconds, default 0.5) is passed as --benchmark_min_time.
+# SERIAL=1 runs them one after the other on core 0 instead, for a machine whose two cores differ when both
+# are busy (session 20's Zen 5 VM: core 1 ran ~0.7x core 0 so, and the rounds' ratios alternated 3.5x/6.6x).
 set -euo pipefail
 if [[ $# -lt 4 ]]; then
-  sed -n '2,12p' "$0" >&2
+  sed -n '2,14p' "$0" >&2
   exit 2
 fi
 filter=$1 rounds=$2 a=$3 b=$4 counter=${5:-ns_match}
@@ -30,11 +32,18 @@ run() {  # bin core out
       sub("/min_time:[0-9.]*", "", $1); print $1, ips, m }' > "$3"
 }
 for ((i = 1; i <= rounds; i++)); do
-  if ((i % 2)); then ca=0 cb=1; else ca=1 cb=0; fi
-  run "$a" "$ca" "$work/a" &
-  run "$b" "$cb" "$work/b" &
-  wait
-  echo "round $i (A on core $ca, B on core $cb)"
+  if [[ ${SERIAL:-0} == 1 ]]; then
+    # One after the other on core 0, A first in odd rounds and B first in even ones (a drift of the
+    # machine then favours each in turn).
+    if ((i % 2)); then run "$a" 0 "$work/a"; run "$b" 0 "$work/b"; else run "$b" 0 "$work/b"; run "$a" 0 "$work/a"; fi
+    echo "round $i (A and B one after the other on core 0, $( ((i % 2)) && echo A || echo B) first)"
+  else
+    if ((i % 2)); then ca=0 cb=1; else ca=1 cb=0; fi
+    run "$a" "$ca" "$work/a" &
+    run "$b" "$cb" "$work/b" &
+    wait
+    echo "round $i (A on core $ca, B on core $cb)"
+  fi
   paste -d' ' "$work/a" "$work/b" | awk '{print "  " $1, "A:", $2, $3, "| B:", $5, $6}'
   paste -d' ' "$work/a" "$work/b" | awk '{print $1, $2, $5}' >> "$work/rates"
 done
