@@ -333,7 +333,7 @@ class ArrivedMatches {
     // whose only statement is __builtin_prefetch: session 19's prefetch loops here were never compiled.
     void load() noexcept {
       if (c_.at == c_.end) return;
-      if (c_.read_header()) skip_stale_ = !stale_wanted(c_.run);
+      skip_stale_ = c_.read_header() && !stale_wanted(c_.run);
     }
     void next_run() noexcept {
       c_.to_next_run();
@@ -347,7 +347,7 @@ class ArrivedMatches {
     // orientation, it goes straight to the next fresh seq (next_fresh); otherwise one position at a time.
     void skip() noexcept {
       while (c_.at != c_.end) {
-        if (c_.run.ring && skip_stale_ && !c_.second) {
+        if (skip_stale_ && !c_.second) {
           c_.i = next_fresh(c_.at, c_.run, c_.i);
           if (c_.i < c_.run.count) return;  // fresh: yielded in every orientation
           next_run();
@@ -358,7 +358,7 @@ class ArrivedMatches {
       }
     }
     detail::RunCursor c_;
-    bool skip_stale_ = false;  // the current run yields only its fresh seqs (!stale_wanted(c_.run))
+    bool skip_stale_ = false;  // the current run has a ring and yields only its fresh seqs (!stale_wanted(c_.run))
     Arrived need_ = Arrived::both;
   };
 
@@ -413,7 +413,7 @@ class MatchView {
     void load() noexcept {
       using detail::RunCursor;
       if (c_.at == c_.end || !c_.read_header()) return;
-      for (std::uint32_t k = 0; k < kAhead && k < c_.run.count; ++k) __builtin_prefetch(RunCursor::event_of(c_.at, c_.run, k));
+      for (std::uint32_t k = 0; k < kAhead && k < c_.run.count; ++k) prefetch(k);
       const unsigned char* const next = c_.at + detail::MatchRun::bytes(c_.run.count);
       if (next == c_.end) return;
       detail::MatchRun r;
