@@ -7,26 +7,32 @@ foreach(listing 1 2 3)
 endforeach()
 configure_file(src/paper_queries.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_queries.hpp @ONLY)
 
+# The stage's sources (src/stage.cpp's top comment maps each of its concepts to its file under src/stage/).
+set(SWARMGRID_CEP_STAGE_SOURCES
+  src/stage.cpp
+  src/stage/processing_order.cpp
+  src/stage/query_plan.cpp
+  src/stage/scan_dispatch.cpp)
 set(SWARMGRID_CEP_SOURCES
   src/epl.cpp
   src/event_queue.cpp
   src/events.cpp
   src/prediction.cpp
   src/reference.cpp
-  src/stage.cpp)
+  ${SWARMGRID_CEP_STAGE_SOURCES})
 add_library(swarmgrid_cep ${SWARMGRID_CEP_SOURCES})
 add_library(swarmgrid::cep ALIAS swarmgrid_cep)
 target_include_directories(swarmgrid_cep
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(swarmgrid_cep PUBLIC moodycamel::concurrentqueue Threads::Threads PRIVATE swarmgrid::warnings)
 
 # The stage compiled without its x86 vector kernels (the portable kernel alone, as on another CPU): an
 # object library nothing links, so that every build checks that this configuration still compiles.
-add_library(swarmgrid_cep_no_simd_check OBJECT src/stage.cpp)
+add_library(swarmgrid_cep_no_simd_check OBJECT ${SWARMGRID_CEP_STAGE_SOURCES})
 target_compile_definitions(swarmgrid_cep_no_simd_check PRIVATE SWARMGRID_CEP_NO_SIMD)
 target_include_directories(swarmgrid_cep_no_simd_check
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(swarmgrid_cep_no_simd_check PRIVATE moodycamel::concurrentqueue swarmgrid::warnings)
 
 # The stage with its avx512 kernels on emulated intrinsics (src/avx512_emulation.hpp: SIMDe and a few written
@@ -38,6 +44,6 @@ target_compile_definitions(swarmgrid_cep_avx512_emulated PRIVATE SWARMGRID_CEP_E
 target_compile_options(swarmgrid_cep_avx512_emulated PRIVATE -mavx2 -mbmi -mbmi2 -mpopcnt)
 target_include_directories(swarmgrid_cep_avx512_emulated
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(swarmgrid_cep_avx512_emulated
   PUBLIC moodycamel::concurrentqueue Threads::Threads PRIVATE simde::simde swarmgrid::warnings)

@@ -197,7 +197,7 @@ std::string describe(const Setup& setup, ScanKernel kernel, std::size_t sink_bat
 // default's 256: 1 (a step before almost every arrival) makes the arrivals read indexes merged only just
 // past their probes' reach, every tick; 0 rebuilds them whole first. band_rows: StageConfig::band_rows; these
 // zones have 5 to 7 rows of blocks, fewer than the default's 8: 2 makes the arrivals run in several bands,
-// whose edges the rebuild's halo rows must serve (Slabs, stage.cpp); 0, the stage's choice, is one band here.
+// whose edges the rebuild's halo rows must serve (Slabs, stage/processing_order.hpp); 0, the stage's choice, is one band here.
 StageConfig config_for(const World& w, ScanKernel kernel, std::size_t sink_batch, std::size_t rebuild_chunk, std::size_t band_rows) {
   StageConfig config{w.zone, 50, 4096};
   config.scan = kernel;
