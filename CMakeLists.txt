@@ -18,12 +18,13 @@ include(Dependencies)   # oneTBB, Eigen3, concurrentqueue, GoogleTest, Google Be
 enable_testing()
 include(SwarmgridTesting)  # swarmgrid_add_gtest(): labels, sanitizer launcher, workload knob
 
-# The parts, in dependency order (each depends only on those above it).
+# The parts, in dependency order (each depends only on those above it; runtime does not use baselines).
 add_subdirectory(lockgrid)   # the location lock table: one atomic word per cell, CAS acquire / release
 add_subdirectory(cep)        # complex event processing: MPSC ingest, windows, EPL queries, prediction sinks
 add_subdirectory(agents)     # UAV actors: stochastic greedy step, redirect, hover, backtrack (uses cep, lockgrid)
-add_subdirectory(baselines)  # the approaches measured against the paper's: PIBT so far (uses lockgrid geometry)
-add_subdirectory(runtime)    # the World, sensing, the auditor, the simulation loop and metrics (uses agents, baselines)
+add_subdirectory(baselines)  # the planners measured against the paper's: PSO, greedy+GA, RRT, RRT* (OMPL), PIBT (uses lockgrid)
+add_subdirectory(runtime)    # the World, sensing, the auditor, the tick loop and metrics, Swarm (uses agents)
+add_subdirectory(approaches) # every approach behind the runtime's Pilot interface, and their registry (uses runtime, baselines)
 add_subdirectory(app)        # the `swarmgrid` command line
 add_subdirectory(examples)   # programs that embed the runtime, run as tests (docs/embedding.md)
 

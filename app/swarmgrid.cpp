@@ -3,9 +3,10 @@
 //   swarmgrid experiment paper [--approaches LIST|all] [--seed S] [--seeds N] [--mode M] [--threads T] [--out DIR]
 //   swarmgrid run (--scenario FILE | --experiment N) [--approach A] [--seed S] [--seeds N] [--mode M]
 //                 [--threads T] [--out DIR] [--trajectories FILE] [--no-sensing] [--no-hazards] [--no-locks]
-//   (both: [--fail-on-collision proposed|any|none] and the baselines' --pso-iterations, --ga-generations,
-//    --rrt-iterations, --rrtstar-iterations)
+//   (both: [--fail-on-collision proposed|any|none] and the approaches' own parameters, such as
+//    --pso-iterations: `swarmgrid approaches` lists them)
 //   swarmgrid validate FILE
+//   swarmgrid approaches                  the approaches of the registry, their summaries and parameters
 //
 // Outputs are written to temporary files and renamed into place only when the whole command succeeded,
 // so that a failed run leaves no partial output behind.
@@ -24,8 +25,11 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "swarmgrid/approaches/registry.hpp"
+#include "swarmgrid/runtime/metrics.hpp"
+#include "swarmgrid/runtime/recording.hpp"
+#include "swarmgrid/runtime/run_config.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
-#include "swarmgrid/runtime/simulation.hpp"
 #include "swarmgrid/runtime/validate.hpp"
 
 #ifndef SWARMGRID_VERSION
@@ -35,6 +39,8 @@
 namespace {
 
 using namespace swarmgrid::runtime;
+using swarmgrid::approaches::Parameter;
+using swarmgrid::approaches::Registry;
 namespace fs = std::filesystem;
 
 struct Common {
@@ -45,10 +51,9 @@ struct Common {
   std::string out;
   bool real_time = false;
   std::string fail_on = "proposed";
-  RunConfig baselines;  // only the baselines' parameters are taken from it
 };
 
-void add_common(CLI::App* cmd, Common& c, unsigned default_seeds) {
+void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& registry) {
   c.seeds = default_seeds;
   cmd->add_option("--seed", c.seed, "first seed; the runs use seeds S .. S+N-1")->capture_default_str();
   cmd->add_option("--seeds", c.seeds, "number of seeds N")->check(CLI::Range(1u, 100000u))->capture_default_str();
@@ -66,22 +71,18 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds) {
                   "collisions are what the comparison measures")
       ->check(CLI::IsMember({"proposed", "any", "none"}))
       ->capture_default_str();
-  cmd->add_option("--pso-iterations", c.baselines.pso.iterations, "PSO: iterations per plan")
-      ->check(CLI::Range(1u, 100000u))
-      ->capture_default_str();
-  cmd->add_option("--ga-generations", c.baselines.ga.generations, "greedy+GA: GA generations per plan")
-      ->check(CLI::Range(1u, 100000u))
-      ->capture_default_str();
-  cmd->add_option("--rrt-iterations", c.baselines.rrt.iterations, "RRT: at most this many iterations per plan")
-      ->check(CLI::Range(1u, 10000000u))
-      ->capture_default_str();
-  cmd->add_option("--rrtstar-iterations", c.baselines.rrt_star.iterations, "RRT*: exactly this many iterations per plan")
-      ->check(CLI::Range(1u, 10000000u))
-      ->capture_default_str();
+  // Each approach's own parameters, bound to the registry's objects (both subcommands bind the same ones;
+  // only one runs).
+  for (const auto& approach : registry.all()) {
+    for (const Parameter& p : approach->parameters()) {
+      if (p.flag.empty()) continue;
+      cmd->add_option("--" + p.flag, *p.value, p.help)->check(CLI::Range(p.min, p.max))->capture_default_str();
+    }
+  }
 }
 
 RunConfig config_of(const Common& c) {
-  RunConfig r = c.baselines;
+  RunConfig r;
   r.mode = c.mode == "concurrent" ? RunMode::concurrent : RunMode::deterministic;
   r.threads = c.threads;
   r.real_time = c.real_time;
@@ -110,7 +111,9 @@ std::string csv_row(const Row& r) {
   return s.str();
 }
 
-nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c) {
+nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, const Registry& registry) {
+  nlohmann::json own = nlohmann::json::object();  // the approach's own parameters
+  for (const Parameter& p : registry.find(r.m.approach).parameters()) own[p.key] = *p.value;
   const RunMetrics& m = r.m;
   return {{"approach", m.approach},
           {"experiment", r.experiment},
@@ -135,10 +138,7 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c) {
             {"sensing", c.sensing},
             {"hazards", c.hazards},
             {"locks", c.locks},
-            {"pso", {{"particles", c.pso.particles}, {"iterations", c.pso.iterations}, {"waypoints", c.pso.waypoints}}},
-            {"ga", {{"population", c.ga.population}, {"generations", c.ga.generations}}},
-            {"rrt_iterations", c.rrt.iterations},
-            {"rrtstar_iterations", c.rrt_star.iterations}}},
+            {r.m.approach, own}}},
           {"metrics",
            {{"arl", m.arl}, {"llr", m.llr}, {"nc", m.nc}, {"t_ms", m.t_ms}, {"completion", m.completion},
             {"lb_arl", m.lb_arl}, {"lb_llr", m.lb_llr}, {"u2uc", m.u2uc}, {"soc", m.soc}, {"moc", m.moc},
@@ -188,6 +188,17 @@ void print_table(const std::vector<Row>& rows) {
   std::printf("(NC is the total over the seeds; the other columns are means ± standard deviations over the seeds.)\n");
 }
 
+// `swarmgrid approaches`: each approach's name, summary, and parameters with their defaults.
+void print_approaches(const Registry& registry) {
+  for (const auto& a : registry.all()) {
+    std::printf("%-10s %s\n", std::string(a->name()).c_str(), std::string(a->summary()).c_str());
+    for (const Parameter& p : a->parameters()) {
+      if (p.flag.empty()) continue;
+      std::printf("%-10s   --%s %u  (%s)\n", "", p.flag.c_str(), *p.value, p.help.c_str());
+    }
+  }
+}
+
 // Writes the outputs to temporary names, then renames them into place together.
 class Outputs {
  public:
@@ -217,7 +228,7 @@ class Outputs {
 };
 
 int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>>& experiments, const Common& c,
-            RunConfig config, const std::string& trajectories, const std::vector<std::string>& approaches) {
+            RunConfig config, const std::string& trajectories, const std::vector<std::string>& approaches, const Registry& registry) {
   std::vector<Row> rows;
   nlohmann::json runs = nlohmann::json::array();
   Outputs outputs(c.out);
@@ -248,8 +259,8 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
         write_recording_header(traj, s, name);
         config.trajectories = &traj;
       }
-      Row row{name, run_approach(approach, s, config)};
-      runs.push_back(json_of(row, s, config));
+      Row row{name, swarmgrid::approaches::run(registry.find(approach), s, config)};
+      runs.push_back(json_of(row, s, config, registry));
       rows.push_back(std::move(row));
       ++done;
       std::fprintf(stderr, tty ? "\r[%zu/%zu] %s, experiment %s, seed %llu: NC %llu, completion %.2f   "
@@ -289,6 +300,10 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
 int main(int argc, char** argv) {
   CLI::App app{"swarmgrid: online, collision-free path generation and navigation for swarms of UAVs"};
   app.require_subcommand(1);
+  Registry registry;  // every approach and its parameters (approaches/registry.hpp)
+  const std::vector<std::string> names = registry.names();
+  std::string listed;
+  for (const std::string& n : names) listed += (listed.empty() ? "" : ", ") + n;
 
   auto* experiment = app.add_subcommand("experiment", "run a set of experiments and print a table shaped like the paper's Table 4");
   std::string which;
@@ -296,17 +311,18 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"paper"}));
   Common exp_common;
-  add_common(experiment, exp_common, 10);
+  add_common(experiment, exp_common, 10, registry);
   exp_common.out = "out/paper";
   experiment->add_option("--out", exp_common.out, "directory for runs.csv and runs.json")->capture_default_str();
   std::vector<std::string> approaches{"proposed"};
+  std::vector<std::string> names_or_all = names;
+  names_or_all.emplace_back("all");
   experiment
       ->add_option("--approaches", approaches,
-                   "comma list of approaches, as named in runs.csv: proposed (the paper's), pso (Sujit & Beard), "
-                   "ga (greedy + GA, Silva Arantes et al.), rrt, rrtstar (OMPL), pibt (PIBT, Okumura et al.); "
+                   "comma list of approaches, as named in runs.csv (" + listed + "; `swarmgrid approaches` says what each is); "
                    "`all` for every one")
       ->delimiter(',')
-      ->check(CLI::IsMember({"proposed", "pso", "ga", "rrt", "rrtstar", "pibt", "all"}))
+      ->check(CLI::IsMember(names_or_all))
       ->capture_default_str();
 
   auto* run = app.add_subcommand("run", "run one scenario file or one of the paper's experiments");
@@ -316,13 +332,13 @@ int main(int argc, char** argv) {
   auto* exp_opt = run->add_option("--experiment", experiment_no, "one of the paper's experiments, 1 to 4")->check(CLI::Range(1, 4));
   scen_opt->excludes(exp_opt);
   Common run_common;
-  add_common(run, run_common, 1);
+  add_common(run, run_common, 1, registry);
   run->add_option("--out", run_common.out, "directory for runs.csv and runs.json (none: print only)");
   std::string trajectories;
   run->add_option("--trajectories", trajectories, "record every entity's position per tick (JSON lines) to FILE");
   std::string run_approach_name = "proposed";
-  run->add_option("--approach", run_approach_name, "one of proposed (the paper's), pso, ga, rrt, rrtstar, pibt")
-      ->check(CLI::IsMember({"proposed", "pso", "ga", "rrt", "rrtstar", "pibt"}))
+  run->add_option("--approach", run_approach_name, "one of " + listed + " (`swarmgrid approaches`)")
+      ->check(CLI::IsMember(names))
       ->capture_default_str();
   bool no_sensing = false, no_hazards = false, no_locks = false;
   run->add_flag("--no-sensing", no_sensing, "ablation: no obstacle is ever reported to the CEP stage");
@@ -332,6 +348,8 @@ int main(int argc, char** argv) {
   auto* validate_cmd = app.add_subcommand("validate", "re-check a recorded trajectory for collisions and illegal moves");
   std::string recording;
   validate_cmd->add_option("file", recording, "a file written by --trajectories")->required()->check(CLI::ExistingFile);
+
+  auto* approaches_cmd = app.add_subcommand("approaches", "list the approaches: name (as in runs.csv), what each is, its parameters");
 
   try {
     app.parse(argc, argv);
@@ -345,8 +363,8 @@ int main(int argc, char** argv) {
     if (*experiment) {
       std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
       for (int e = 1; e <= 4; ++e) set.emplace_back(std::to_string(e), [e](std::uint64_t seed) { return paper_experiment(e, seed); });
-      if (std::find(approaches.begin(), approaches.end(), "all") != approaches.end()) approaches.assign(std::begin(kApproaches), std::end(kApproaches));
-      return run_all(set, exp_common, config_of(exp_common), "", approaches);
+      if (std::find(approaches.begin(), approaches.end(), "all") != approaches.end()) approaches = names;
+      return run_all(set, exp_common, config_of(exp_common), "", approaches, registry);
     }
     if (*run) {
       if (scenario_file.empty() && experiment_no == 0) throw CLI::RequiredError("--scenario or --experiment");
@@ -366,7 +384,11 @@ int main(int argc, char** argv) {
       } else {
         set.emplace_back(std::to_string(experiment_no), [experiment_no](std::uint64_t seed) { return paper_experiment(experiment_no, seed); });
       }
-      return run_all(set, run_common, config, trajectories, {run_approach_name});
+      return run_all(set, run_common, config, trajectories, {run_approach_name}, registry);
+    }
+    if (*approaches_cmd) {
+      print_approaches(registry);
+      return 0;
     }
     std::ifstream in(recording);
     if (!in) throw std::runtime_error(recording + ": cannot read the recording");

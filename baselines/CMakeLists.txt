@@ -1,4 +1,4 @@
-# swarmgrid::baselines: the approaches the paper's system is measured against (issue 5): PIBT, and the
+# swarmgrid::baselines: the planners the paper's system is measured against: PIBT, and the
 # offline planners PSO, greedy+GA, RRT and RRT* (through OMPL) with their grid map and voxel traversal.
 add_library(swarmgrid_baselines src/pibt.cpp src/grid_map.cpp src/greedy_ga.cpp src/pso.cpp src/sampling.cpp)
 add_library(swarmgrid::baselines ALIAS swarmgrid_baselines)

@@ -6,7 +6,7 @@ add_executable(bench_cep bench_cep.cpp)
 target_link_libraries(bench_cep PRIVATE swarmgrid::cep benchmark::benchmark swarmgrid::warnings)
 
 add_executable(bench_runtime bench_runtime.cpp)
-target_link_libraries(bench_runtime PRIVATE swarmgrid::runtime benchmark::benchmark swarmgrid::warnings)
+target_link_libraries(bench_runtime PRIVATE swarmgrid::approaches benchmark::benchmark swarmgrid::warnings)
 
 # A fixed number of bench_cep's ticks through the stage, for instruction counts under callgrind (docs/cep-speed.md).
 add_executable(cep_ticks cep_ticks.cpp)

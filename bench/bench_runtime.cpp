@@ -9,7 +9,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "swarmgrid/runtime/simulation.hpp"
+#include "swarmgrid/approaches/registry.hpp"
+#include "swarmgrid/runtime/run_config.hpp"
 
 namespace {
 
@@ -22,12 +23,14 @@ void BM_Experiment(benchmark::State& state) {
   config.threads = static_cast<unsigned>(state.range(2));
   std::uint64_t seed = 1;
   std::uint64_t collisions = 0, ticks = 0;
+  const swarmgrid::approaches::Registry registry;
+  const swarmgrid::approaches::Approach& proposed = registry.find("proposed");
   for (auto _ : state) {
     state.PauseTiming();
     const Scenario s = paper_experiment(experiment, seed);  // generation is not part of T
     seed = seed % 10 + 1;
     state.ResumeTiming();
-    const RunMetrics m = run_proposed(s, config);
+    const RunMetrics m = swarmgrid::approaches::run(proposed, s, config);
     state.SetIterationTime(m.t_ms / 1000.0);  // T as the run measures it: the flight, not the metrics after it
     collisions += m.nc;
     ticks += m.ticks;

@@ -1,7 +1,10 @@
-# swarmgrid::runtime: the World, the clock, sensing, the auditor, the simulation loop and its metrics.
-add_library(swarmgrid_runtime src/scenario.cpp src/world.cpp src/auditor.cpp src/simulation.cpp src/swarm.cpp src/validate.cpp)
+# swarmgrid::runtime: the World, the clock, sensing, the auditor, the tick loop and its metrics, the
+# recording and its offline judge, scenarios, and the embedding API (Swarm). It depends on nothing above
+# agents/: the approaches plug in through runtime/pilot.hpp (approaches/).
+add_library(swarmgrid_runtime
+  src/scenario.cpp src/world.cpp src/auditor.cpp src/tick_loop.cpp src/metrics.cpp src/recording.cpp src/swarm.cpp src/validate.cpp)
 add_library(swarmgrid::runtime ALIAS swarmgrid_runtime)
 target_include_directories(swarmgrid_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(swarmgrid_runtime
-  PUBLIC swarmgrid::agents swarmgrid::baselines
+  PUBLIC swarmgrid::agents
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json swarmgrid::warnings)

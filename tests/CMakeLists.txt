@@ -23,7 +23,7 @@ swarmgrid_add_gtest(agents_test LABEL unit
 
 swarmgrid_add_gtest(runtime_test LABEL unit
   SOURCES runtime_test.cpp
-  LIBS swarmgrid::runtime swarmgrid::testsupport)
+  LIBS swarmgrid::approaches swarmgrid::testsupport)
 
 swarmgrid_add_gtest(epl_fuzz_test LABEL fuzz
   SOURCES epl_fuzz_test.cpp
@@ -31,7 +31,11 @@ swarmgrid_add_gtest(epl_fuzz_test LABEL fuzz
 
 swarmgrid_add_gtest(baselines_test LABEL unit
   SOURCES baselines_test.cpp offline_planners_test.cpp
-  LIBS swarmgrid::baselines swarmgrid::runtime swarmgrid::testsupport)
+  LIBS swarmgrid::baselines swarmgrid::testsupport)
+
+swarmgrid_add_gtest(approaches_test LABEL unit
+  SOURCES approaches_test.cpp
+  LIBS swarmgrid::approaches swarmgrid::testsupport)
 
 # The command line's exit codes and messages (tests/cli_test.sh).
 add_test(NAME unit.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${SWARMGRID_TEST_LAUNCHER} $<TARGET_FILE:swarmgrid>)

@@ -1,17 +1,14 @@
 // PIBT (baselines/pibt.hpp): every step is a set of face moves or waits with no shared cell and no swap,
-// it never enters a known obstacle or a blocked cell, agents reach their goals, and a whole seeded run in
-// the World repeats and passes the offline judge.
+// it never enters a known obstacle or a blocked cell, and agents reach their goals. Its runs in the World:
+// approaches_test.cpp.
 
 #include <gtest/gtest.h>
 
 #include <map>
 #include <random>
 #include <set>
-#include <sstream>
 
 #include "swarmgrid/baselines/pibt.hpp"
-#include "swarmgrid/runtime/simulation.hpp"
-#include "swarmgrid/runtime/validate.hpp"
 #include "swarmgrid/testing/seed.hpp"
 
 namespace swarmgrid::baselines {
@@ -73,26 +70,6 @@ TEST(Pibt, NeverEntersAKnownObstacleOrABlockedCell) {
   EXPECT_EQ(open.step()[0], (Cell{0, 0, 0}));
   open.set_blocked_this_tick({});
   EXPECT_EQ(open.step()[0], (Cell{1, 0, 0}));
-}
-
-TEST(Pibt, ASeededRunInTheWorldRepeatsAndPassesTheOfflineJudge) {
-  const runtime::Scenario s = runtime::paper_experiment(3, 4);
-  std::ostringstream a, b;
-  runtime::RunConfig ca, cb;
-  ca.trajectories = &a;
-  cb.trajectories = &b;
-  const runtime::RunMetrics ma = runtime::run_approach("pibt", s, ca);
-  const runtime::RunMetrics mb = runtime::run_approach("pibt", s, cb);
-  EXPECT_EQ(a.str(), b.str());
-  EXPECT_EQ(ma.arl, mb.arl);
-  EXPECT_EQ(ma.approach, "pibt");
-  std::ostringstream header;
-  runtime::write_recording_header(header, s, "test");
-  std::istringstream recording(header.str() + a.str());
-  std::ostringstream report;
-  EXPECT_EQ(ma.nc, 0u);
-  EXPECT_EQ(runtime::validate_recording(recording, "pibt", report).problems, 0u) << report.str();
-  EXPECT_THROW((void)runtime::run_approach("astar", s, ca), std::invalid_argument);
 }
 
 }  // namespace

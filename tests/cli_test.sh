@@ -26,6 +26,12 @@ expect bad_flag_value 2 "--rrtstar-iterations" -- "${swarmgrid[@]}" run --experi
 expect unknown_approach 2 "bogus" -- "${swarmgrid[@]}" experiment paper --approaches pso,bogus --out "$work/none"
 [[ -e $work/none ]] && { echo "FAIL unknown_approach: left $work/none behind"; failures=$((failures + 1)); }
 
+# `swarmgrid approaches` lists the registry: every name the command line accepts, with its own flags.
+expect approaches_listed 0 "rrtstar-iterations" -- "${swarmgrid[@]}" approaches
+for name in proposed pso ga rrt rrtstar pibt; do
+  grep -q "^$name " "$work/out" || { echo "FAIL approaches_listed: $name missing"; failures=$((failures + 1)); }
+done
+
 cat > "$work/bad.json" <<'JSON'
 {"zone": [6, 6, 3], "drones": [{"start": [0, 0, 0], "destination": [9, 0, 0]}]}
 JSON

@@ -2,21 +2,18 @@
 // traversal is exact for unit cubes (no corner cut, no cell missed), every planner's plan is a valid
 // face-connected path from start to goal that avoids the obstacles it knew, the OMPL path-to-grid
 // conversion never enters a blocked cell, an unreachable goal is a failure (never an approximate plan),
-// PSO and the GA improve their fitness over the iterations, and a whole seeded run in the World repeats
-// and is judged by the same auditor as every other approach.
+// and PSO and the GA improve their fitness over the iterations. Their runs in the World:
+// approaches_test.cpp.
 
 #include <gtest/gtest.h>
 
 #include <random>
 #include <set>
-#include <sstream>
 
 #include "swarmgrid/baselines/greedy_ga.hpp"
 #include "swarmgrid/baselines/grid_map.hpp"
 #include "swarmgrid/baselines/pso.hpp"
 #include "swarmgrid/baselines/sampling.hpp"
-#include "swarmgrid/runtime/simulation.hpp"
-#include "swarmgrid/runtime/validate.hpp"
 #include "swarmgrid/testing/seed.hpp"
 
 namespace swarmgrid::baselines {
@@ -239,38 +236,6 @@ TEST_P(Sampling, PlansAroundAWallAndFailsOnAnUnreachableGoal) {
 
 INSTANTIATE_TEST_SUITE_P(Ompl, Sampling, ::testing::Values(SamplingPlanner::rrt, SamplingPlanner::rrt_star),
                          [](const auto& p) { return p.param == SamplingPlanner::rrt ? "Rrt" : "RrtStar"; });
-
-class OfflineRun : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(OfflineRun, ASeededRunRepeatsAndTheJudgeSeesTheCollisionsTheAuditorCounts) {
-  const runtime::Scenario s = runtime::paper_experiment(1, 2);
-  runtime::RunConfig ca;
-  ca.rrt_star.iterations = 300;  // reduced for CI; the full table is the main job's
-  ca.pso.iterations = 30;
-  runtime::RunConfig cb = ca;
-  std::ostringstream a, b;
-  ca.trajectories = &a;
-  cb.trajectories = &b;
-  const runtime::RunMetrics ma = runtime::run_approach(GetParam(), s, ca);
-  const runtime::RunMetrics mb = runtime::run_approach(GetParam(), s, cb);
-  EXPECT_EQ(ma.approach, GetParam());
-  EXPECT_EQ(a.str(), b.str());
-  EXPECT_EQ(ma.arl, mb.arl);
-  EXPECT_EQ(ma.nc, mb.nc);
-  EXPECT_EQ(ma.lock_violations, 0u);
-  EXPECT_EQ(ma.soc, 0u) << "every static obstacle was known at takeoff";
-  EXPECT_GT(ma.arrived, 0u);
-  EXPECT_GE(ma.arl, ma.lb_arl);
-  std::ostringstream header;
-  runtime::write_recording_header(header, s, "test");
-  std::istringstream recording(header.str() + a.str());
-  std::ostringstream report;
-  // No illegal move: every problem the judge finds is one of the collisions the auditor counted.
-  EXPECT_EQ(runtime::validate_recording(recording, GetParam(), report).problems, ma.nc) << report.str();
-}
-
-INSTANTIATE_TEST_SUITE_P(Baselines, OfflineRun, ::testing::Values("pso", "ga", "rrt", "rrtstar"),
-                         [](const auto& p) { return std::string(p.param); });
 
 }  // namespace
 }  // namespace swarmgrid::baselines

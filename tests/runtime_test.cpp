@@ -5,20 +5,25 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <tuple>
 
+#include "swarmgrid/approaches/registry.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
-#include "swarmgrid/runtime/simulation.hpp"
+#include "swarmgrid/runtime/recording.hpp"
+#include "swarmgrid/runtime/run_config.hpp"
 #include "swarmgrid/runtime/validate.hpp"
 #include "swarmgrid/runtime/world.hpp"
 #include "swarmgrid/testing/seed.hpp"
 
 namespace swarmgrid::runtime {
 namespace {
+
+RunMetrics run_proposed(const Scenario& s, const RunConfig& c) { return approaches::run_approach("proposed", s, c); }
 
 std::uint64_t seeds_to_run() { return swarmgrid::testing::scaled(10, 2); }
 
@@ -51,17 +56,16 @@ std::string recording(const Scenario& s, RunConfig c, RunMetrics* m = nullptr) {
   return out.str();
 }
 
-TEST(DeterministicMode, SameSeedSameRunWhateverTheThreads) {
+// Deterministic mode is a replay: the same seed flies the same run, tick by tick. (It runs every actor on
+// the calling thread, so RunConfig::threads does not enter it.)
+TEST(DeterministicMode, SameSeedSameRecording) {
   for (int e : {1, 4}) {
     const Scenario s = paper_experiment(e, 7);
-    RunConfig one;
-    one.threads = 1;
-    RunConfig four;
-    four.threads = 4;
     RunMetrics a, b;
-    const std::string ra = recording(s, one, &a);
-    const std::string rb = recording(s, four, &b);
+    const std::string ra = recording(s, RunConfig{}, &a);
+    const std::string rb = recording(s, RunConfig{}, &b);
     EXPECT_EQ(ra, rb) << "experiment " << e;
+    EXPECT_GT(std::count(ra.begin(), ra.end(), '\n'), 10) << "experiment " << e;
     EXPECT_EQ(a.arl, b.arl);
     EXPECT_EQ(a.llr, b.llr);
     EXPECT_EQ(a.ahc, b.ahc);
@@ -149,6 +153,19 @@ TEST(Validate, ARecordedRunPassesTheOfflineJudgeAndADoctoredOneFails) {
   const RecordingCheck caught = validate_recording(bad, "bad", bad_report);
   EXPECT_GT(caught.problems, 0u);
   EXPECT_NE(bad_report.str().find("share a cell"), std::string::npos) << bad_report.str();
+}
+
+// The judge counts collisions per pair, as the auditor does: two drones and a bird in one cell are three
+// collisions (the two drones', and each drone's with the bird), three drones in a cell three more.
+TEST(Validate, TheJudgeCountsCollisionsPerPair) {
+  const std::string recording =
+      R"({"experiment":"pairs","seed":1,"zone":[4,4,4],"static_obstacles":[],"destinations":[[3,3,3],[3,3,2],[3,2,3]]})" "\n"
+      R"({"tick":0,"drones":[[1,1,1],[1,1,2],[1,2,1]],"birds":[{"id":9,"at":[1,1,0]}]})" "\n"
+      R"({"tick":1,"drones":[[1,1,1],[1,1,1],[1,2,1]],"birds":[{"id":9,"at":[1,1,1]}]})" "\n"
+      R"({"tick":2,"drones":[[1,1,1],[1,1,1],[1,1,1]],"birds":[{"id":9,"at":[1,1,0]}]})" "\n";
+  std::istringstream in(recording);
+  std::ostringstream report;
+  EXPECT_EQ(validate_recording(in, "pairs", report).problems, 6u) << report.str();
 }
 
 TEST(Scenario, ImpossibleScenariosAreRefusedNamingTheField) {

@@ -40,15 +40,16 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
       ++check.ticks;
       const auto& drones = j.at("drones");
       std::vector<std::optional<Pos>> now(drones.size());
-      std::map<Pos, std::size_t> cells;
+      std::map<Pos, std::vector<std::size_t>> cells;  // the drones in each occupied cell
       for (std::size_t d = 0; d < drones.size(); ++d) {
         if (drones[d].is_null()) continue;
         now[d] = pos_of(drones[d]);
         const Pos& c = *now[d];
         if (statics.count(c)) problem("drone " + std::to_string(d) + " is inside a static obstacle");
-        if (auto [it, fresh] = cells.emplace(c, d); !fresh) {
-          problem("drones " + std::to_string(it->second) + " and " + std::to_string(d) + " share a cell");
-        }
+        // Collisions are per pair (as the auditor counts them): three drones in a cell are three.
+        std::vector<std::size_t>& here = cells[c];
+        for (std::size_t other : here) problem("drones " + std::to_string(other) + " and " + std::to_string(d) + " share a cell");
+        here.push_back(d);
         if (d < previous.size() && previous[d]) {
           const Pos& p = *previous[d];
           if (steps(p, c) > 1) problem("drone " + std::to_string(d) + " moved " + std::to_string(steps(p, c)) + " cells in one tick");
@@ -64,7 +65,9 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
         const std::int64_t id = b.at("id").get<std::int64_t>();
         const Pos at = pos_of(b.at("at"));
         birds[id] = at;
-        if (cells.count(at)) problem("a drone and bird " + std::to_string(id) + " share a cell");
+        if (auto it = cells.find(at); it != cells.end()) {
+          for (std::size_t d : it->second) problem("drone " + std::to_string(d) + " and bird " + std::to_string(id) + " share a cell");
+        }
         if (auto it = previous_birds.find(id); it != previous_birds.end() && steps(it->second, at) > 1) {
           problem("bird " + std::to_string(id) + " moved " + std::to_string(steps(it->second, at)) + " cells in one tick");
         }

@@ -1,6 +1,6 @@
 #pragma once
 // Swarm: the embedding API. The paper's system (CEP stage, prediction sinks, lock table, UAV actors) for a
-// program that flies drones, real or simulated: the simulator (simulation.hpp) is one client of it.
+// program that flies drones, real or simulated: the simulator (approaches/: `proposed`) is one client of it.
 //
 // USE, per tick t:
 //   1. the program's sensors push the tick's DroneLocEvent / SObsEvent / MObsEvent (stamped with t) through
@@ -27,7 +27,7 @@
 #include "swarmgrid/cep/event_queue.hpp"
 #include "swarmgrid/cep/stage.hpp"
 #include "swarmgrid/lockgrid/lock_grid.hpp"
-#include "swarmgrid/runtime/simulation.hpp"
+#include "swarmgrid/runtime/run_config.hpp"
 
 namespace swarmgrid::runtime {
 

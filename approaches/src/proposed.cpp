@@ -1,0 +1,91 @@
+// `proposed`: the paper's system (CEP stage, prediction sinks, lock table, UAV actors) through the embedding
+// API, runtime::Swarm: the simulator is one client of it.
+#include <algorithm>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "swarmgrid/approaches/approach.hpp"
+#include "swarmgrid/runtime/swarm.hpp"
+
+namespace swarmgrid::approaches {
+
+namespace {
+
+using runtime::Cell;
+
+class ProposedPilot final : public runtime::Pilot {
+ public:
+  ProposedPilot(const runtime::Scenario& s, const runtime::RunConfig& config) : config_(config), swarm_(swarm_config(s, config)) {
+    for (std::size_t i = 0; i < s.starts.size(); ++i) {
+      try {
+        swarm_.add_drone(s.starts[i], s.destinations[i]);
+      } catch (const lockgrid::ProtocolError&) {
+        throw runtime::ScenarioError(s.name + ": drones[" + std::to_string(i) + "].start is held at takeoff");
+      }
+    }
+    producer_.emplace(swarm_.events().make_producer());
+  }
+  void sensed(std::uint32_t, const std::vector<cep::Event>& events, const std::vector<Cell>&, const std::vector<bool>&) override {
+    producer_->push_bulk(events.data(), events.size());
+  }
+  void decide(std::uint32_t tick, std::vector<Cell>& next) override {
+    const std::span<const runtime::Decision> decisions = swarm_.decide(tick);
+    for (std::size_t i = 0; i < next.size(); ++i) {
+      if (decisions[i].kind == runtime::Decision::Kind::move) next[i] = decisions[i].next;
+    }
+  }
+  void moved() override { swarm_.moved(); }
+  void crashed(std::size_t d) override { swarm_.remove_drone(static_cast<lockgrid::DroneId>(d)); }
+  void audit(runtime::Auditor& auditor, const std::vector<Cell>& positions, const std::vector<bool>& flying) override {
+    if (config_.locks) auditor.check_locks(swarm_.locks(), positions, flying);
+  }
+  // The navigator's backtrack episodes and avoidance ticks (redirecting, hovering, evading, backtracking).
+  std::optional<runtime::OwnCounts> own_counts(std::size_t d) const override {
+    const agents::DroneState& state = swarm_.drone(static_cast<lockgrid::DroneId>(d));
+    return runtime::OwnCounts{state.backtrack_episodes, state.avoidance_ticks};
+  }
+  void finish(runtime::RunMetrics& m) override {
+    m.mode = config_.mode;
+    m.threads = std::max(1u, config_.threads);
+    m.events = swarm_.stage().counters().drained;
+    m.matches = swarm_.stage().counters().matches;
+  }
+
+ private:
+  static runtime::SwarmConfig swarm_config(const runtime::Scenario& s, const runtime::RunConfig& config) {
+    runtime::SwarmConfig sc;
+    sc.x = s.x;
+    sc.y = s.y;
+    sc.z = s.z;
+    sc.margin = s.sensing_range;  // arriving birds wait outside the zone, within sensing range
+    sc.tick_ms = s.tick_ms;
+    sc.navigation = s.navigation;
+    sc.navigation.use_hazards = config.hazards;
+    sc.navigation.use_locks = config.locks;
+    sc.mode = config.mode;
+    sc.threads = std::max(1u, config.threads);
+    sc.seed = s.seed;
+    return sc;
+  }
+  const runtime::RunConfig& config_;
+  runtime::Swarm swarm_;
+  std::optional<cep::EventQueue::Producer> producer_;
+};
+
+class Proposed final : public Approach {
+ public:
+  std::string_view name() const noexcept override { return "proposed"; }
+  std::string_view summary() const noexcept override {
+    return "the paper's system (Ashraf, Majd and Troubitsyna): CEP hazards, CAS lock table, stochastic greedy actors";
+  }
+  std::unique_ptr<runtime::Pilot> pilot(const runtime::Scenario& s, const runtime::RunConfig& config) const override {
+    return std::make_unique<ProposedPilot>(s, config);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Approach> make_proposed() { return std::make_unique<Proposed>(); }
+
+}  // namespace swarmgrid::approaches

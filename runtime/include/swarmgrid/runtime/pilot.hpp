@@ -1,0 +1,51 @@
+#pragma once
+// Pilot: one approach's side of the tick loop (tick_loop.hpp), the one interface every approach flies
+// through (approaches/: proposed, PIBT, the offline planners). The loop owns the World, the auditor, the
+// drones' true positions, crashes, arrivals, pacing, the recording and the metrics it can observe, so that
+// every approach is judged by the same code; the pilot sees what the loop shows it and answers with the
+// drones' next cells.
+//
+// Internal: documented for the approaches in this tree, not part of the installed API yet (the tick's
+// phases may still change).
+//
+// Per tick t, in DESIGN.md's phases: (1) the birds step; (2) sensed(t, ...) with what sensing published;
+// (3)-(4) decide(t, next), then the World moves the drones and moved(); crashed(d) for each drone that
+// collided, at (1) or (5); (5) audit(...). Before tick 0, takes_off(d) for each drone; after the last tick,
+// own_counts(d) and finish(m).
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "swarmgrid/cep/events.hpp"
+#include "swarmgrid/runtime/auditor.hpp"
+#include "swarmgrid/runtime/metrics.hpp"
+#include "swarmgrid/runtime/scenario.hpp"
+
+namespace swarmgrid::runtime {
+
+class Pilot {
+ public:
+  virtual ~Pilot() = default;
+  // Before tick 0: false keeps drone d on the ground (it found no plan).
+  virtual bool takes_off(std::size_t /*d*/) { return true; }
+  // Phase 2: what was sensed this tick, given where the flying drones truly are.
+  virtual void sensed(std::uint32_t tick, const std::vector<cep::Event>& events, const std::vector<Cell>& positions,
+                      const std::vector<bool>& flying) = 0;
+  // Phases 3-4: `next` holds the positions on entry; the pilot sets the flying drones' next cells (the loop
+  // moves only the flying ones).
+  virtual void decide(std::uint32_t tick, std::vector<Cell>& next) = 0;
+  // The World moved the drones to the cells decide() gave.
+  virtual void moved() {}
+  // Drone d collided and left the mission.
+  virtual void crashed(std::size_t /*d*/) {}
+  // Phase 5: the approach's own invariants (the proposed system's locks), reported to the auditor.
+  virtual void audit(Auditor& /*auditor*/, const std::vector<Cell>& /*positions*/, const std::vector<bool>& /*flying*/) {}
+  // After the last tick: what only the approach knows of drone d (ABC, CAT), or nothing (metrics.hpp).
+  virtual std::optional<OwnCounts> own_counts(std::size_t /*d*/) const { return std::nullopt; }
+  // After the last tick: the approach's counters and how it ran (mode, threads, events, plans).
+  virtual void finish(RunMetrics& /*m*/) {}
+};
+
+}  // namespace swarmgrid::runtime

@@ -1,0 +1,36 @@
+#pragma once
+// How a run is flown, whatever the approach: the mode, the threads, the ablations, the recording and the
+// clock. What an approach tunes (a planner's budget, say) is the approach's own (approaches/).
+//
+// Modes:
+//   concurrent     the actors of a tick run on a oneTBB task_arena of `threads` workers and really race on
+//                  the lock table. Spatial affinity: the zone is cut into `threads` slabs along x, re-bucketed
+//                  every tick as drones move, and each slab's actors run as one task, so they share a worker
+//                  (and its cache) within the tick and CAS traffic between workers stays at the slab
+//                  borders. (oneTBB cannot pin a slab to the same worker from tick to tick.)
+//   deterministic  the same actor code, run one actor at a time in an order drawn from the seed: the same
+//                  seed gives the same result, bit for bit, whatever `threads` is.
+// An approach that plans centrally or offline runs deterministically on one thread whatever the mode.
+
+#include <cstdint>
+#include <ostream>
+
+namespace swarmgrid::runtime {
+
+enum class RunMode : std::uint8_t { deterministic, concurrent };
+const char* to_string(RunMode m) noexcept;
+
+struct RunConfig {
+  RunMode mode = RunMode::deterministic;
+  unsigned threads = 1;
+  // Ablations: what each layer alone prevents.
+  bool sensing = true;   // false: no SObsEvent / MObsEvent reaches the CEP stage
+  bool hazards = true;   // false: the actors ignore the CEP predictions
+  bool locks = true;     // false: the actors move without the lock table
+  std::ostream* trajectories = nullptr;  // JSON lines, one per tick: every entity's position (recording.hpp)
+  // Clock: simulated time by default (ticks back to back); real_time paces each tick on the wall clock at
+  // the scenario's tick_ms (the paper's 50 ms). T counts compute only, never the waiting.
+  bool real_time = false;
+};
+
+}  // namespace swarmgrid::runtime
