@@ -1,0 +1,113 @@
+// A scenario file (JSON, docs/scenario.md), read and validated (scenario.hpp, load_scenario).
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <unordered_set>
+
+#include "swarmgrid/runtime/scenario.hpp"
+
+namespace swarmgrid::runtime {
+
+namespace {
+
+Cell cell_from_json(const nlohmann::json& j, const std::string& field) {
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number_integer() || !j[1].is_number_integer() || !j[2].is_number_integer()) {
+    throw ScenarioError(field + ": a cell is an array of three integers [x, y, z]");
+  }
+  return Cell{j[0].get<std::int32_t>(), j[1].get<std::int32_t>(), j[2].get<std::int32_t>()};
+}
+
+template <class T>
+void read(const nlohmann::json& j, const char* key, T& out, const std::string& where) {
+  if (!j.contains(key)) return;
+  try {
+    out = j.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw ScenarioError(where + key + ": has the wrong type");
+  }
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot read the scenario file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ScenarioError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  Scenario s;
+  try {
+    if (!j.is_object()) throw ScenarioError("the top level must be an object");
+    for (const auto& [key, value] : j.items()) {
+      static const std::unordered_set<std::string> known = {"name", "zone", "safety", "sensing_range", "drones",
+                                                            "static_obstacles", "moving_obstacles", "avoidance",
+                                                            "seed", "max_ticks", "tick_ms"};
+      if (!known.count(key)) throw ScenarioError(key + ": unknown field");
+      (void)value;
+    }
+    read(j, "name", s.name, "");
+    if (!j.contains("zone")) throw ScenarioError("zone: missing (an array [X, Y, Z])");
+    const auto& zone = j.at("zone");
+    if (!zone.is_array() || zone.size() != 3) throw ScenarioError("zone: an array of three positive integers [X, Y, Z]");
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!zone[i].is_number_integer() || zone[i].get<std::int64_t>() <= 0) {
+        throw ScenarioError("zone[" + std::to_string(i) + "]: must be a positive integer");
+      }
+    }
+    s.x = zone[0].get<std::uint32_t>();
+    s.y = zone[1].get<std::uint32_t>();
+    s.z = zone[2].get<std::uint32_t>();
+    if (j.contains("safety")) {
+      const auto& f = j.at("safety");
+      read(f, "spacing_m", s.safety.spacing_m, "safety.");
+      read(f, "max_speed_mps", s.safety.max_speed_mps, "safety.");
+      read(f, "comm_latency_s", s.safety.comm_latency_s, "safety.");
+      read(f, "processing_time_s", s.safety.processing_time_s, "safety.");
+      read(f, "sensing_range_m", s.safety.sensing_range_m, "safety.");
+    }
+    read(j, "sensing_range", s.sensing_range, "");
+    if (!j.contains("drones") || !j.at("drones").is_array()) throw ScenarioError("drones: missing (an array of {start, destination})");
+    const auto& drones = j.at("drones");
+    for (std::size_t i = 0; i < drones.size(); ++i) {
+      const std::string f = "drones[" + std::to_string(i) + "]";
+      if (!drones[i].contains("start") || !drones[i].contains("destination")) throw ScenarioError(f + ": needs start and destination");
+      s.starts.push_back(cell_from_json(drones[i].at("start"), f + ".start"));
+      s.destinations.push_back(cell_from_json(drones[i].at("destination"), f + ".destination"));
+    }
+    if (j.contains("static_obstacles")) {
+      const auto& so = j.at("static_obstacles");
+      if (!so.is_array()) throw ScenarioError("static_obstacles: an array of cells");
+      for (std::size_t i = 0; i < so.size(); ++i) s.static_obstacles.push_back(cell_from_json(so[i], "static_obstacles[" + std::to_string(i) + "]"));
+    }
+    if (j.contains("moving_obstacles")) {
+      const auto& mo = j.at("moving_obstacles");
+      read(mo, "count", s.birds.count, "moving_obstacles.");
+      read(mo, "move_every", s.birds.move_every, "moving_obstacles.");
+      if (mo.contains("initial")) {
+        for (std::size_t i = 0; i < mo.at("initial").size(); ++i) {
+          s.birds.initial.push_back(cell_from_json(mo.at("initial")[i], "moving_obstacles.initial[" + std::to_string(i) + "]"));
+        }
+        if (s.birds.count == 0) s.birds.count = static_cast<std::uint32_t>(s.birds.initial.size());
+      }
+    }
+    if (j.contains("avoidance")) {
+      const auto& a = j.at("avoidance");
+      read(a, "hover_patience", s.navigation.hover_patience, "avoidance.");
+      read(a, "wander_limit", s.navigation.wander_limit, "avoidance.");
+      read(a, "backtrack_steps", s.navigation.backtrack_steps, "avoidance.");
+      read(a, "backtrack_attempts", s.navigation.backtrack_attempts, "avoidance.");
+    }
+    read(j, "seed", s.seed, "");
+    read(j, "max_ticks", s.max_ticks, "");
+    read(j, "tick_ms", s.tick_ms, "");
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(path + ": " + e.what());
+  }
+  if (s.name.empty()) s.name = path;
+  validate(s, path);
+  return s;
+}
+
+}  // namespace swarmgrid::runtime
