@@ -10,9 +10,12 @@ configure_file(src/paper_queries.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pa
 # The stage's sources (src/stage.cpp's top comment maps each of its concepts to its file under src/stage/).
 set(SWARMGRID_CEP_STAGE_SOURCES
   src/stage.cpp
+  src/stage/admission.cpp
+  src/stage/general_probes.cpp
   src/stage/processing_order.cpp
   src/stage/query_plan.cpp
-  src/stage/scan_dispatch.cpp)
+  src/stage/scan_dispatch.cpp
+  src/stage/tasks.cpp)
 set(SWARMGRID_CEP_SOURCES
   src/epl.cpp
   src/event_queue.cpp
