@@ -95,8 +95,9 @@ struct Row {
 };
 
 std::string csv_header() {
-  return "approach,experiment,seed,mode,threads,arl,llr,nc,t_ms,completion,lb_arl,lb_llr,u2uc,soc,moc,ahc,abc,"
-         "cat_ticks,cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches,unplanned,replans";
+  // own_*: what only the approach knows of its drones (metrics.hpp: ABC and CAT); the rest the loop observes.
+  return "approach,experiment,seed,mode,threads,arl,llr,nc,t_ms,completion,lb_arl,lb_llr,u2uc,soc,moc,ahc,own_abc,"
+         "own_cat_ticks,own_cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches,unplanned,replans";
 }
 
 std::string csv_row(const Row& r) {
@@ -142,7 +143,7 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, cons
           {"metrics",
            {{"arl", m.arl}, {"llr", m.llr}, {"nc", m.nc}, {"t_ms", m.t_ms}, {"completion", m.completion},
             {"lb_arl", m.lb_arl}, {"lb_llr", m.lb_llr}, {"u2uc", m.u2uc}, {"soc", m.soc}, {"moc", m.moc},
-            {"ahc", m.ahc}, {"abc", m.abc}, {"cat_ticks", m.cat_ticks}, {"cat_ms", m.cat_ms}, {"u2ud", m.u2ud},
+            {"ahc", m.ahc}, {"own_abc", m.abc}, {"own_cat_ticks", m.cat_ticks}, {"own_cat_ms", m.cat_ms}, {"u2ud", m.u2ud},
             {"sod", m.sod}, {"mod", m.mod}, {"makespan", m.makespan}, {"ticks", m.ticks},
             {"lock_violations", m.lock_violations}, {"events", m.events}, {"matches", m.matches},
             {"unplanned", m.unplanned}, {"replans", m.replans}}}};
@@ -165,7 +166,7 @@ void print_table(const std::vector<Row>& rows) {
   std::map<std::pair<std::string, std::string>, std::vector<const Row*>> groups;
   for (const Row& r : rows) groups[{r.m.approach, r.experiment}].push_back(&r);
   std::printf("\n%-10s %-12s %5s  %-13s %-13s %-9s %-13s %-11s %-8s %-8s %-9s %-9s %-9s\n", "approach", "experiment", "seeds",
-              "ARL", "LLR", "NC", "T (ms)", "completion", "LB ARL", "LB LLR", "AHC", "ABC", "CAT (ms)");
+              "ARL", "LLR", "NC", "T (ms)", "completion", "LB ARL", "LB LLR", "AHC", "ABC*", "CAT* (ms)");
   for (const auto& [key, g] : groups) {
     auto pm = [](Stat s, int prec) {
       std::ostringstream o;
@@ -185,7 +186,8 @@ void print_table(const std::vector<Row>& rows) {
                 stat(g, [](const RunMetrics& m) { return m.ahc; }).mean, stat(g, [](const RunMetrics& m) { return m.abc; }).mean,
                 stat(g, [](const RunMetrics& m) { return m.cat_ms; }).mean);
   }
-  std::printf("(NC is the total over the seeds; the other columns are means ± standard deviations over the seeds.)\n");
+  std::printf("(NC is the total over the seeds; the other columns are means ± standard deviations over the seeds. ABC* and\n"
+              " CAT*: the approach's own count of its drones; the others are the tick loop's, the same for every approach.)\n");
 }
 
 // `swarmgrid approaches`: each approach's name, summary, and parameters with their defaults.

@@ -11,7 +11,3 @@ target_link_libraries(bench_runtime PRIVATE swarmgrid::approaches benchmark::ben
 # A fixed number of bench_cep's ticks through the stage, for instruction counts under callgrind (docs/cep-speed.md).
 add_executable(cep_ticks cep_ticks.cpp)
 target_link_libraries(cep_ticks PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)
-
-# A design study (docs/cep-speed.md, sessions 15 and 17): cell-sorted indexes' probes against the stage's.
-add_executable(cell_index_study cell_index_study.cpp)
-target_link_libraries(cell_index_study PRIVATE swarmgrid::cep CLI11::CLI11 swarmgrid::warnings)

@@ -10,8 +10,9 @@
 # Prints per round and case: A's items_per_second and COUNTER (default ns_match) | B's; at the end, per case,
 # B's rate / A's in each round and the median of those ratios. Needs taskset (util-linux), /usr/bin/python3
 # and at least two cores. MIN_TIME (seconds, default 0.5) is passed as --benchmark_min_time.
-# SERIAL=1 runs them one after the other on core 0 instead, for a machine whose two cores differ when both
-# are busy (session 20's Zen 5 VM: core 1 ran ~0.7x core 0 so, and the rounds' ratios alternated 3.5x/6.6x).
+# SERIAL=1 runs them one after the other on core 0 instead (alternating which runs first), for a machine
+# whose two cores differ when both are busy (a VM whose core 1 runs ~0.7x core 0 so: the rounds' ratios
+# then alternate), and to keep the other core idle.
 set -euo pipefail
 if [[ $# -lt 4 ]]; then
   sed -n '2,14p' "$0" >&2

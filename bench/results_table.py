@@ -26,7 +26,7 @@ def main(paths):
     for r in rows:
         groups.setdefault((r["approach"], r["mode"], r["experiment"]), []).append(r)
     print("| approach | mode | exp. | seeds | ARL (paper) | LLR (paper) | NC (paper) | T ms (paper) | completion |"
-          " LB ARL | LB LLR | U2UC/SOC/MOC | AHC | ABC | CAT ms | replans |")
+          " LB ARL | LB LLR | U2UC/SOC/MOC | AHC | ABC* | CAT* ms | replans |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     rank = {a: i for i, a in enumerate(ORDER)}
     for (approach, mode, exp), g in sorted(groups.items(), key=lambda kv: (rank.get(kv[0][0], 99), kv[0][1], kv[0][2])):
@@ -41,8 +41,8 @@ def main(paths):
         print(f"| {approach} | {mode} | {exp} | {len(g)} | {mean('arl'):.1f} ±{sd('arl'):.1f} ({paper[0]}) |"
               f" {mean('llr'):.1f} ±{sd('llr'):.1f} ({paper[1]}) | {nc} ({paper[2]}) |"
               f" {mean('t_ms'):.1f} ±{sd('t_ms'):.1f} ({paper[3]}) | {mean('completion'):.3f} |"
-              f" {mean('lb_arl'):.1f} | {mean('lb_llr'):.1f} | {kinds} | {mean('ahc'):.2f} | {mean('abc'):.2f} |"
-              f" {mean('cat_ms'):.0f} | {replans} |")
+              f" {mean('lb_arl'):.1f} | {mean('lb_llr'):.1f} | {kinds} | {mean('ahc'):.2f} | {mean('own_abc'):.2f} |"
+              f" {mean('own_cat_ms'):.0f} | {replans} |")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # TSan binaries can die at start with "unexpected memory mapping" on kernels with high mmap randomness;
 # running them with address randomisation off fixes that without touching system settings
-# (../shared/NOTES-toolchain.md).
+# (docs/toolchain.md).
 set(SWARMGRID_TEST_LAUNCHER "")
 if(SWARMGRID_SANITIZER STREQUAL "thread")
   find_program(SETARCH setarch REQUIRED)

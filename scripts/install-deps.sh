@@ -30,6 +30,6 @@ fi
 echo "install-deps: installing ${missing[*]}"
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-# Another process may hold the dpkg lock (see ../shared/NOTES-toolchain.md): wait for it rather than fail.
+# Another process (an unattended upgrade) may hold the dpkg lock: wait for it rather than fail (docs/toolchain.md).
 "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 update -qq
 DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"

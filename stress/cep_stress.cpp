@@ -3,10 +3,9 @@
 // is lost (pushed = drained, and every push was admitted or counted as refused), that the stage's admission
 // accounts for every drained event, and that readers always see a complete snapshot.
 //
-// Under ThreadSanitizer this also proves the stage's hand-offs are race-free. moodycamel's queue needs a
-// narrow suppression (stress/tsan.supp, see ../shared/NOTES-toolchain.md); the test
-// `DeliberatePayloadRaceIsStillReported` (run as a canary in the TSan build) shows that a race on an
-// event's payload around the queue is still reported with that suppression in place.
+// Under ThreadSanitizer this also proves the stage's hand-offs are race-free. The queue's own fences need
+// no suppression here (stress/tsan.supp, docs/toolchain.md); the canary stress.sanitizer_canary.queue_race
+// shows that a race on an event's payload handed through the queue is reported.
 
 #include <gtest/gtest.h>
 

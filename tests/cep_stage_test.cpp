@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <iterator>
 #include <limits>
 #include <random>
@@ -299,27 +301,38 @@ TEST(CepStage, UnsupportedQueriesAreRefusedWithAPosition) {
   EXPECT_THROW(stage.add_query(parse_epl("select A.x from DroneLocEvent.win:time(10 msec) A"), {}), EplError);
 }
 
-TEST(CepStage, PhaseTimesAccumulateAndDrainCountsOnlyWhenTheQueueIsDrained) {
+// The phase times are laps of one clock inside process_tick: a tick adds to each phase what it spent there,
+// so the tick's additions sum to no more than the call took (measured around it), none is negative (the
+// totals accumulate, never reset), and the drain's total moves only on a tick that drains the queue.
+TEST(CepStage, PhaseTimesPartitionEachTickAndDrainCountsOnlyWhenTheQueueIsDrained) {
   CepStage stage(StageConfig{Zone{20, 20, 20}, 50, 1024});
   std::size_t matches = 0;
   stage.add_query(parse_epl(paper_query_text(1)), [&](const MatchBatch& b) { matches += b.size(); });
+  auto phases = [](const StagePhaseTimes& p) {
+    return std::array<double, 7>{p.drain_ns, p.admit_ns, p.order_ns, p.insert_ns, p.index_ns, p.match_ns, p.sink_ns};
+  };
+  auto timed = [&](auto&& call) {
+    const auto before = phases(stage.phase_times());
+    const auto start = std::chrono::steady_clock::now();
+    call();
+    const double wall = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
+    const auto after = phases(stage.phase_times());
+    double added = 0;
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      EXPECT_GE(after[i], before[i]) << "phase " << i << " was reset";
+      added += after[i] - before[i];
+    }
+    EXPECT_LE(added, wall) << "the phases counted time outside the call";
+    return after[0] - before[0];  // what the drain added
+  };
   const std::vector<Event> events = {Event::of(DroneLocEvent{1, 5, 5, 5, 0}, 0), Event::of(DroneLocEvent{2, 6, 5, 5, 0}, 0)};
-  stage.process_tick(0, events);  // handed in: no drain
-  const StagePhaseTimes first = stage.phase_times();
-  EXPECT_EQ(first.drain_ns, 0.0);
+  EXPECT_EQ(timed([&] { stage.process_tick(0, events); }), 0.0);  // handed in: nothing drained
   EXPECT_GT(matches, 0u);
-  for (double v : {first.admit_ns, first.order_ns, first.insert_ns, first.index_ns, first.match_ns, first.sink_ns}) EXPECT_GE(v, 0.0);
   auto producer = stage.queue().make_producer();
   ASSERT_TRUE(producer.push(Event::of(DroneLocEvent{1, 5, 5, 6, 50}, 1)));
-  stage.process_tick(1);  // from the queue
-  const StagePhaseTimes second = stage.phase_times();
-  EXPECT_GT(second.drain_ns, 0.0);
-  EXPECT_GE(second.admit_ns, first.admit_ns);
-  EXPECT_GE(second.order_ns, first.order_ns);
-  EXPECT_GE(second.insert_ns, first.insert_ns);
-  EXPECT_GE(second.index_ns, first.index_ns);
-  EXPECT_GE(second.match_ns, first.match_ns);
-  EXPECT_GE(second.sink_ns, first.sink_ns);
+  EXPECT_GT(timed([&] { stage.process_tick(1); }), 0.0);  // from the queue
+  const std::vector<Event> later = {Event::of(DroneLocEvent{1, 5, 5, 7, 100}, 2)};
+  EXPECT_EQ(timed([&] { stage.process_tick(2, later); }), 0.0);  // handed in again: the drain's total stays
 }
 
 static_assert(std::forward_iterator<MatchView::iterator>);

@@ -1,9 +1,8 @@
 // The AVX-512 intrinsics the stage's avx512 kernels use, emulated, for a test build that runs those kernels on
 // a CPU without AVX-512 (SWARMGRID_CEP_EMULATE_AVX512: cep/CMakeLists.txt's swarmgrid_cep_avx512_emulated and
-// the cep_avx512_emulated_test that links it). The machines this project is developed and tested on since
-// session 10 have AVX2 only, so without this the avx512 kernels (the ones that meet issue 3's 5 M events/s)
-// would run nowhere the project's CI runs: this build lets the differential and golden suites check them on
-// every run. It is compiled with -mavx2 -mbmi -mbmi2 -mpopcnt for the whole file and has nothing to do with
+// the cep_avx512_emulated_test that links it). CI may run on a machine with AVX2 only, where the avx512
+// kernels (the fastest, docs/cep-speed.md) would otherwise not run: this build lets the differential and
+// golden suites check them on every run, whatever the machine. It is compiled with -mavx2 -mbmi -mbmi2 -mpopcnt for the whole file and has nothing to do with
 // the library users link, which keeps the real kernels.
 //
 // SIMDe (Debian's libsimde-dev, header-only) supplies the 512-bit type and most of the intrinsics; the ones

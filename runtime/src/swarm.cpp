@@ -23,7 +23,7 @@ namespace swarmgrid::runtime {
 namespace {
 
 // oneTBB is not instrumented, so ThreadSanitizer cannot see that a worker starts a task after the spawning
-// thread prepared it, nor that wait() returns after the task finished (../shared/NOTES-toolchain.md).
+// thread prepared it, nor that wait() returns after the task finished (docs/toolchain.md).
 // These annotations state exactly those two hand-offs, at the one place where the runtime spawns work;
 // everything else the actors share (the lock table, the hazard snapshot) is checked by TSan as usual.
 // The tokens are namespace-scope objects, not captures: a task must be able to name its token before it

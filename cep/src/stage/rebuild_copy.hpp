@@ -184,10 +184,8 @@ inline __attribute__((target(SWARMGRID_AVX2))) std::size_t keep_suffix_avx2(
   if (n <= kFixed && out + kFixed <= limit) [[likely]] {
     // Three steps whatever n is (up to 47 entries written past the survivors, which the block's arrivals and
     // the next blocks overwrite): the loop below exits after one, two or three steps depending on the
-    // block's size, a branch mispredicted about once in three blocks at 10^5 drones (callgrind's model:
-    // the merge's mispredictions 260 k -> 190 k a tick; ns_index 30.9 -> 29.1 in ab_pair's 8 rounds).
-    // A block holds at most 48 survivors 94% of the time there (131,513 of 140,608 blocks a tick); the others
-    // take the loop.
+    // block's size, a branch mispredicted about once in three blocks at the paper's density (docs/cep-speed.md).
+    // Almost every block holds at most 48 survivors there; the others take the loop.
     for (std::size_t j = 0; j < kFixed; j += 16) copy16_avx2<kNarrow>(in_seq, in_name, in_cell, in + j, out_seq, out_name, out_cell, out + j);
     in = end;
     return out + n;

@@ -76,7 +76,7 @@ __attribute__((target(SWARMGRID_AVX2))) std::size_t row_hits_avx2(const RowRun& 
 // a one-window probe, and a paired scan's first run) or one set bit at a time (append_hits_avx2: a paired
 // scan's second run): at the paper's density a row has ~3 hits, half of the rows none, so a loop's exit and
 // its test for none are mispredicted about once a step, which costs more than the 8 fixed steps where the
-// run is dense enough (docs/cep-speed.md, session 11).
+// run is dense enough (docs/cep-speed.md).
 
 // The hit bits of the 32 entries whose cells are c: table as above (in both halves), bit_of byte i =
 // 1 << (i % 8), second: 8 in the lanes past the row's split, 0 before it.
@@ -200,8 +200,8 @@ template <bool kWide>
 // step (tzcnt, then blsr clears it). Measured against writing 8 without a branch (bits past the last give
 // tzcnt 64) and a longer loop only past 8, with a test for none first, and 4 without a branch: at the
 // paper's density half the rows have no hit and a tenth more than 8 (the birds hover, so their rows hold
-// clusters of 5), so the fixed steps were mostly wasted (0.86x against this loop at 10^5, docs/cep-speed.md), and
-// the others were within the machine's noise of it.
+// clusters of 5), so the fixed steps were mostly wasted and slower than this loop, and the others no
+// faster (docs/cep-speed.md).
 [[gnu::always_inline]] inline __attribute__((target(SWARMGRID_AVX2))) std::size_t append_hits_avx2(std::uint64_t m, const std::uint32_t* seq,
                                                                                                  std::uint32_t* hits, std::size_t n) noexcept {
   for (; m != 0; m = _blsr_u64(m)) hits[n++] = seq[_tzcnt_u64(m)];
@@ -307,9 +307,8 @@ struct TwoWindowHitsAvx2 : TwoRuns {
     const Mask m1 = m & firsts & (kDistinct1 ? differ : ~Mask{0});
     const Mask m2 = m & ~firsts & (kDistinct2 ? differ : ~Mask{0});
     // The first run without a branch, the second with the loop: on the paper's pair (the first run
-    // Listing 1's drone window, ~3.6 hits a row; the second the birds', ~1.9) that was 1.06x and 1.10x
-    // faster than both loops at 10^5 drones (best of 10 alternating runs, two sets), and both without a
-    // branch slower than both loops (docs/cep-speed.md, session 11).
+    // Listing 1's drone window, ~3.6 hits a row; the second the birds', ~1.9) that is faster than both
+    // loops, and both without a branch slower than both loops (docs/cep-speed.md).
     n[0] = compress_hits_avx2<kGroups>(m1, seq + at, hits[0], n[0]);
     n[1] = append_hits_avx2(m2, seq + at, hits[1], n[1]);
   }

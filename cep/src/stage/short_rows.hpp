@@ -64,8 +64,8 @@ struct TwoRuns {
 
 // The runs (OneRun, TwoRuns) of the probe `a` (its run open at list), and of the paired scan of a and b (a's window the host or
 // the guest of the shared index both read; neither run holds a hit yet, and neither is opened before the
-// first reserve makes room for the rows' entries: an open(0) of each first cost two more capacity tests a
-// scan, 1.5 M instructions a tick at 10^5 drones).
+// first reserve makes room for the rows' entries: an open(0) of each first would cost two more capacity
+// tests a scan).
 inline OneRun one_run_of(const ScanArgs& a, std::uint32_t* list) {
   const IndexColumns& all = a.other->entries();
   return {a.batch, names_of(all), all.seq(), list, 0};

@@ -21,8 +21,8 @@
 // their seqs, unread, ~19 in 20 at the paper's density). Nothing a drone acts on is lost: the cells its
 // hazards are tested at (its own and its six neighbours') are within the queries' range of where it is now,
 // so its report of this tick meets the report of this tick of every entity that makes one of them a hazard.
-// (Until session 19 the older reports' matches were kept on one side, as hazards of drones' earlier
-// positions: 9.6 hazards an event at 10^5 drones against 2.3 since, and the same trajectories.)
+// (Keeping the older reports' matches too, as hazards of drones' earlier positions, gives the same
+// trajectories for four times the hazards: docs/cep.md, Sinks and prediction.)
 //
 // PUBLICATION: the sinks fill a new HazardSnapshot during the stage's tick; publish() swaps it in as the
 // current one, and current() hands out a shared pointer to the current one. Both hold a mutex for the

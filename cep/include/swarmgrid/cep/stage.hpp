@@ -229,7 +229,7 @@ class ArrivedMatches {
     // The first k' >= k of the run r (header at `at`) whose seq is fresh, or r.count. A run's fresh seqs are
     // ~1 in 20 at the paper's density, so it tests 4 seqs a step: all four are stale iff the AND of their
     // differences from fresh_from has the sign bit set (each is negative as an int32), one branch per step
-    // where a test per seq cost about a branch and a dozen instructions each (docs/cep-speed.md, session 20).
+    // where a test per seq costs about a branch and a dozen instructions each (docs/cep-speed.md).
     static std::uint32_t next_fresh(const unsigned char* at, const detail::MatchRun& r, std::uint32_t k) noexcept {
       using detail::RunCursor;
       for (; k + 4 <= r.count; k += 4) {
@@ -249,11 +249,11 @@ class ArrivedMatches {
     }
     // Enters the run at c_.at. It asks for none of the run's events ahead (MatchView does): the events it
     // yields are this tick's reports, written to the rings during this tick and mostly still in the caches,
-    // and a pass over each run's fresh seqs to prefetch them made the prediction sinks 2x slower (ns_sink
-    // 38 -> 77 at 10^5 drones, session 20; until then GCC had deleted that pass: see the NOTE).
+    // and a pass over each run's fresh seqs to prefetch them makes the prediction sinks about 2x slower
+    // (docs/cep-speed.md).
     //
     // NOTE: GCC 12 at -O2 and above (-ffinite-loops) deletes a loop whose trip count it does not know and
-    // whose only statement is __builtin_prefetch: session 19's prefetch loops here were never compiled.
+    // whose only statement is __builtin_prefetch: a prefetch pass must have a fixed count or other work.
     void load() noexcept {
       if (c_.at == c_.end) return;
       skip_stale_ = c_.read_header() && !stale_wanted(c_.run);
@@ -300,8 +300,8 @@ class ArrivedMatches {
 // core's caches), so the iterator asks for the event of the seq kAhead places ahead in the run as it
 // advances, and when it enters a run for its first kAhead and the next run's first kAhead / 2 (a run holds
 // ~8-15 seqs at the paper's density, so a run's first events would otherwise be asked for only as they are
-// read): a sink that reads both events of every match ran 1.3x faster so at 10^5 drones, and 1.06-1.07x
-// more with the next run's (Stage/PaperQueriesReadingSink, docs/cep-speed.md, session 18).
+// read): a sink that reads both events of every match runs faster so (Stage/PaperQueriesReadingSink,
+// docs/cep-speed.md).
 class MatchView {
  public:
   class iterator {
@@ -330,8 +330,7 @@ class MatchView {
    private:
     friend class MatchView;
     iterator(const unsigned char* at, const unsigned char* end) noexcept : c_{at, end} { load(); }
-    // 12 measured 1.04x faster than 6, 24 as fast as 12; the next run's first 6 1.06-1.07x faster than
-    // none, its first 12 no faster than 6.
+    // 12 ahead, and the next run's first 6: the fastest of the distances measured (docs/cep-speed.md).
     static constexpr std::uint32_t kAhead = 12;
     void load() noexcept {
       using detail::RunCursor;

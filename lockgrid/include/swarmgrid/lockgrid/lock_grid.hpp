@@ -29,7 +29,10 @@
 // threads, on any cells. reset() and clear_drones() need quiescence: no other call may run concurrently.
 //
 // MEMORY ORDERINGS: the CAS alone gives mutual exclusion, even if relaxed (a single word's modification
-// order is total). The orderings below are there for the data around the cell, named at each use:
+// order is total). The orderings below are there for the data around the cell, named at each use. The
+// product keeps no such data today: the per-cell payload named below exists only in the Relacy model
+// (models/relacy: each cell's last visitor, which it shows safe under these orderings and racy if one is
+// weakened), and the announced intent is the data a caller may publish with its CAS under the same rule:
 //   - acquire success (acq_rel): acquire half synchronizes-with the previous holder's release store, so
 //     what it wrote while it held the cell (a per-cell payload, its departure record) is visible to the new
 //     holder; release half publishes what the new holder wrote before acquiring (its announced intent) to
@@ -114,7 +117,8 @@ class BasicLockGrid {
 
   // Who holds the cell now (a snapshot: it may change right after unless the caller holds it).
   Owner owner(CellIndex cell) const {
-    // Acquire: pairs with the holder's CAS (release half) so the holder's announced state is visible.
+    // Acquire: pairs with the holder's CAS (release half) so the holder's announced state (if a caller
+    // keeps one: the ORDERINGS above) is visible.
     return Owner{at(cell).load(Orders::owner_load)};
   }
 
