@@ -23,3 +23,16 @@
 #else
 #define SWARMGRID_CEP_X86_SIMD 0
 #endif
+
+// GCC 12's AVX-512 headers build their "undefined" registers as `__m512i __Y = __Y;`, which -Wuninitialized
+// reports wherever they are inlined (a false positive of GCC 12): the files of vector kernels silence it
+// from SWARMGRID_CEP_SIMD_WARNINGS_OFF to SWARMGRID_CEP_SIMD_WARNINGS_ON (nothing without the kernels).
+#if SWARMGRID_CEP_X86_SIMD
+#define SWARMGRID_CEP_SIMD_WARNINGS_OFF                                 \
+  _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"") \
+      _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"")
+#define SWARMGRID_CEP_SIMD_WARNINGS_ON _Pragma("GCC diagnostic pop")
+#else
+#define SWARMGRID_CEP_SIMD_WARNINGS_OFF
+#define SWARMGRID_CEP_SIMD_WARNINGS_ON
+#endif

@@ -14,13 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#if SWARMGRID_CEP_X86_SIMD
-// GCC 12's AVX-512 headers build their "undefined" registers as `__m512i __Y = __Y;`, which -Wuninitialized
-// reports wherever they are inlined (a false positive of GCC 12); silenced to the end of this file.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+SWARMGRID_CEP_SIMD_WARNINGS_OFF  // to the end of this file (isa.hpp)
 
 namespace swarmgrid::cep::internal {
 
@@ -266,6 +260,4 @@ __attribute__((target(SWARMGRID_AVX512))) std::size_t short_scan_avx512(const Sc
 
 }  // namespace swarmgrid::cep::internal
 
-#if SWARMGRID_CEP_X86_SIMD
-#pragma GCC diagnostic pop
-#endif
+SWARMGRID_CEP_SIMD_WARNINGS_ON

@@ -1,7 +1,7 @@
 #pragma once
 // PIBT: Priority Inheritance with Backtracking (Okumura, Machida, Défago, Tamura, "Priority Inheritance with
 // Backtracking for Iterative Multi-agent Path Finding", IJCAI 2019 / AIJ 2022), on the same 3D grid, as the
-// modern one-step peer of the paper's approach (issue 5; the other baselines are still to come).
+// modern one-step peer of the paper's approach (the offline baselines: grid_map.hpp, pso.hpp, greedy_ga.hpp, sampling.hpp).
 //
 // Each tick every agent gets a next cell (or stays) such that no two agents share a cell and no two swap:
 //   - priorities: an agent's priority grows by one every tick it is not at its goal and drops to its
