@@ -137,6 +137,7 @@ struct CepStage::Impl {
   // flatten: the admitted events' push_back inlined in the loop (a call per event otherwise).
   [[gnu::flatten]] void admit(Tick t, std::span<const Event> incoming);
 
+  // Where the event being matched (the k-th arrival of its stream this tick) stands in store s: the store's
   // events with seq below this arrived before it or are it.
   std::uint64_t horizon(const WindowStore& s, StreamType mine, std::size_t k) const noexcept;
 
