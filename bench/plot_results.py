@@ -17,9 +17,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 def main(path, png):
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    order = ["proposed", "pso", "ga", "rrt", "rrtstar", "pibt"]
-    present = {r["approach"] for r in rows}
-    approaches = [a for a in order if a in present] + sorted(present - set(order))
+    # The approaches in the order the runs came (swarmgrid runs them in its registry's order).
+    approaches = list(dict.fromkeys(r["approach"] for r in rows))
     experiments = sorted({r["experiment"] for r in rows})
     panels = [("arl", "ARL (moves)"), ("llr", "LLR (moves)"), ("nc", "NC (collisions, total)"),
               ("completion", "completion"), ("t_ms", "T (ms, log scale)")]

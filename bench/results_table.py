@@ -14,7 +14,6 @@ PAPER = {  # Table 4: ARL, LLR, NC (total over 10 runs), T (ms), per approach an
     "rrt": {"1": (16, 36, 2, 481), "2": (29, 58, 4, 598), "3": (20, 44, 7, 610), "4": (34, 86, 5, 599)},
     "rrtstar": {"1": (15, 29, 3, 612), "2": (27, 58, 4, 721), "3": (18, 37, 9, 738), "4": (30, 89, 13, 688)},
 }
-ORDER = ["proposed", "pso", "ga", "rrt", "rrtstar", "pibt"]
 
 
 def main(paths):
@@ -28,7 +27,8 @@ def main(paths):
     print("| approach | mode | exp. | seeds | ARL (paper) | LLR (paper) | NC (paper) | T ms (paper) | completion |"
           " LB ARL | LB LLR | U2UC/SOC/MOC | AHC | ABC* | CAT* ms | replans |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    rank = {a: i for i, a in enumerate(ORDER)}
+    # The approaches in the order the runs came (swarmgrid runs them in its registry's order).
+    rank = {a: i for i, a in enumerate(dict.fromkeys(r["approach"] for r in rows))}
     for (approach, mode, exp), g in sorted(groups.items(), key=lambda kv: (rank.get(kv[0][0], 99), kv[0][1], kv[0][2])):
         def mean(k):
             return statistics.mean(float(r[k]) for r in g)
