@@ -13,6 +13,8 @@
 #include <tuple>
 
 #include "swarmgrid/approaches/registry.hpp"
+#include "swarmgrid/cep/events.hpp"
+#include "swarmgrid/runtime/auditor.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
 #include "swarmgrid/runtime/recording.hpp"
 #include "swarmgrid/runtime/run_config.hpp"
@@ -166,6 +168,62 @@ TEST(Validate, TheJudgeCountsCollisionsPerPair) {
   std::istringstream in(recording);
   std::ostringstream report;
   EXPECT_EQ(validate_recording(in, "pairs", report).problems, 6u) << report.str();
+}
+
+// The auditor from ground truth: collisions per pair (three drones in one cell are three, a swap one), each
+// crashed drone once; detections as distinct pairs, a pair seen on many ticks counted once.
+TEST(Auditor, CollisionsArePerPairAndDetectionsDistinctPairs) {
+  Scenario s;
+  s.x = s.y = s.z = 8;
+  s.sensing_range = 1;
+  s.starts = {{1, 1, 1}, {1, 1, 2}, {1, 2, 1}, {5, 5, 5}, {5, 5, 6}};
+  s.destinations = s.starts;
+  s.static_obstacles = {{6, 6, 6}};
+  const World world(s);
+  Auditor auditor(s, world);
+  const std::vector<bool> flying(5, true);
+  // Tick 1: drones 0, 1 and 2 meet in (1, 1, 1); drones 3 and 4 swap.
+  const std::vector<Cell> before = s.starts;
+  const std::vector<Cell> after = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {5, 5, 6}, {5, 5, 5}};
+  const std::vector<std::size_t> crashed = auditor.after_drones(before, after, flying);
+  EXPECT_EQ(crashed, (std::vector<std::size_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(auditor.collisions().u2uc, 3u + 1u);
+  // Detections over two ticks at the start cells: pairs (0,1), (0,2), (1,2) within range 1, (3,4), and
+  // drones 3 and 4 with the static obstacle at (6, 6, 6); each once.
+  auditor.detections(before, flying);
+  auditor.detections(before, flying);
+  EXPECT_EQ(auditor.u2ud(), 4u);
+  EXPECT_EQ(auditor.sod(), 2u);
+  EXPECT_EQ(auditor.mod(), 0u);
+}
+
+// Sensing: every flying drone's location each tick; a static obstacle once, on the first tick a drone has
+// it within range, whether the drone's box lies inside the zone or is cut by its edge; never again.
+TEST(Sensing, AStaticObstacleIsReportedOnceWhenFirstWithinRange) {
+  Scenario s;
+  s.x = s.y = s.z = 6;
+  s.sensing_range = 1;
+  s.starts = {{1, 1, 1}, {5, 5, 5}};
+  s.destinations = s.starts;
+  s.static_obstacles = {{0, 0, 0}, {3, 3, 3}, {4, 4, 5}};
+  World world(s);
+  const std::vector<bool> flying(2, true);
+  auto statics_sensed = [&](std::uint32_t tick, const std::vector<Cell>& drones) {
+    std::vector<cep::Event> events;
+    world.sense(tick, drones, flying, true, events);
+    std::vector<std::uint32_t> names;
+    for (const cep::Event& e : events) {
+      if (e.type == cep::StreamType::SObsEvent) names.push_back(e.name);
+    }
+    EXPECT_EQ(std::count_if(events.begin(), events.end(), [](const cep::Event& e) { return e.type == cep::StreamType::DroneLocEvent; }), 2);
+    return names;
+  };
+  // Drone 0's box (inside the zone) holds obstacle 0; drone 1's (cut by the zone's corner) obstacle 2.
+  EXPECT_EQ(statics_sensed(0, {{1, 1, 1}, {5, 5, 5}}), (std::vector<std::uint32_t>{0, 2}));
+  EXPECT_EQ(statics_sensed(1, {{1, 1, 1}, {5, 5, 5}}), (std::vector<std::uint32_t>{}));
+  // Drone 0 moves next to obstacle 1; drone 1 moves along the edge, where obstacle 2 is again in range.
+  EXPECT_EQ(statics_sensed(2, {{2, 2, 2}, {4, 5, 5}}), (std::vector<std::uint32_t>{1}));
+  EXPECT_EQ(statics_sensed(3, {{1, 1, 1}, {5, 5, 5}}), (std::vector<std::uint32_t>{}));
 }
 
 TEST(Scenario, ImpossibleScenariosAreRefusedNamingTheField) {

@@ -2,13 +2,10 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <unordered_map>
+#include <utility>
 
 namespace swarmgrid::runtime {
 
-namespace {
-std::uint64_t pair_key(std::uint64_t a, std::uint64_t b) { return a << 32 | b; }
-}  // namespace
 
 Auditor::Auditor(const Scenario& s, const World& world)
     : world_(world), range_(s.sensing_range), statics_(s.static_obstacles) {
@@ -36,22 +33,28 @@ std::vector<std::size_t> Auditor::after_birds(const std::vector<Cell>& drones, c
 std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, const std::vector<Cell>& after,
                                                const std::vector<bool>& flying) {
   std::vector<std::size_t> crashed;
-  std::unordered_map<lockgrid::CellIndex, std::vector<std::size_t>> by_cell;
+  // The flying drones by the cell they are in now, sorted (cell, drone): a cell's drones are one run.
+  by_cell_.clear();
   for (std::size_t d = 0; d < after.size(); ++d) {
-    if (flying[d]) by_cell[world_.shape().index_of(after[d])].push_back(d);
+    if (flying[d]) by_cell_.push_back({world_.shape().index_of(after[d]), static_cast<std::uint32_t>(d)});
   }
-  for (const auto& [cell, here] : by_cell) {
-    if (here.size() > 1) {
-      collisions_.u2uc += here.size() * (here.size() - 1) / 2;  // vertex collision, per pair
-      crashed.insert(crashed.end(), here.begin(), here.end());
+  std::sort(by_cell_.begin(), by_cell_.end());
+  for (std::size_t i = 0; i < by_cell_.size();) {
+    std::size_t j = i + 1;
+    while (j < by_cell_.size() && by_cell_[j].first == by_cell_[i].first) ++j;
+    if (const std::size_t here = j - i; here > 1) {
+      collisions_.u2uc += here * (here - 1) / 2;  // vertex collision, per pair
+      for (std::size_t k = i; k < j; ++k) crashed.push_back(by_cell_[k].second);
     }
+    i = j;
   }
   for (std::size_t a = 0; a < after.size(); ++a) {
     if (!flying[a] || before[a] == after[a]) continue;
-    // swap collision: a and b exchanged cells this tick
-    auto it = by_cell.find(world_.shape().index_of(before[a]));
-    if (it == by_cell.end()) continue;
-    for (std::size_t b : it->second) {
+    // swap collision: a and b exchanged cells this tick (b is now in the cell a left)
+    const lockgrid::CellIndex left = world_.shape().index_of(before[a]);
+    auto it = std::lower_bound(by_cell_.begin(), by_cell_.end(), std::pair<lockgrid::CellIndex, std::uint32_t>{left, 0});
+    for (; it != by_cell_.end() && it->first == left; ++it) {
+      const std::size_t b = it->second;
       if (b > a && before[b] == after[a]) {
         ++collisions_.u2uc;
         crashed.push_back(a);
@@ -153,14 +156,19 @@ void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool
   for (std::size_t a = 0; a < drones.size(); ++a) {
     if (!flying[a]) continue;
     drone_buckets_.near(drones[a], [&](std::uint32_t b) {
-      if (b > a && within(drones[a], drones[b])) drone_pairs_.insert(pair_key(a, b));
+      if (b > a && within(drones[a], drones[b])) drone_pairs_.insert(a, b);
     });
-    static_buckets_.near(drones[a], [&](std::uint32_t o) {
-      if (within(drones[a], statics_[o])) static_pairs_.insert(pair_key(a, o));
-    });
+    // Static obstacles never move: a drone still where its static pairs were last recorded has no new one.
+    if (a >= statics_seen_at_.size()) statics_seen_at_.resize(a + 1, kNowhere);
+    if (statics_seen_at_[a] != drones[a]) {
+      statics_seen_at_[a] = drones[a];
+      static_buckets_.near(drones[a], [&](std::uint32_t o) {
+        if (within(drones[a], statics_[o])) static_pairs_.insert(a, o);
+      });
+    }
     bird_buckets_.near(drones[a], [&](std::uint32_t i) {
       const Bird& b = world_.birds()[i];
-      if (within(drones[a], b.position)) bird_pairs_.insert(pair_key(a, b.name));
+      if (within(drones[a], b.position)) bird_pairs_.insert(a, b.name);
     });
   }
 }

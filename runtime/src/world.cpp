@@ -21,6 +21,15 @@ World::World(const Scenario& s)
     static_[c] = 1;
     static_name_[c] = static_cast<std::uint32_t>(i);
   }
+  for (std::int32_t dz = -range_; dz <= range_; ++dz) {
+    for (std::int32_t dy = -range_; dy <= range_; ++dy) {
+      for (std::int32_t dx = -range_; dx <= range_; ++dx) {
+        box_steps_.push_back({dx, dy, dz});
+        box_offsets_.push_back(dx + static_cast<std::int64_t>(shape_.x()) *
+                                        (dy + static_cast<std::int64_t>(shape_.y()) * static_cast<std::int64_t>(dz)));
+      }
+    }
+  }
   // Birds not placed by the scenario are drawn from the seed among the cells that are neither a static
   // obstacle, nor a drone's start or next to one (as paper_experiment places them: a bird that could step
   // onto a drone before it has sensed anything would make the takeoff itself a collision), nor taken by
@@ -104,27 +113,44 @@ void World::step_birds(std::uint32_t tick) {
   }
 }
 
+bool World::box_inside(const Cell& c) const noexcept {
+  return c.x >= range_ && c.y >= range_ && c.z >= range_ && static_cast<std::int64_t>(c.x) + range_ < shape_.x() &&
+         static_cast<std::int64_t>(c.y) + range_ < shape_.y() && static_cast<std::int64_t>(c.z) + range_ < shape_.z();
+}
+
 void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std::vector<bool>& flying,
                   bool sensing_enabled, std::vector<cep::Event>& out) {
   const std::int64_t time = static_cast<std::int64_t>(tick) * tick_ms_;  // the events' own time property, in ms
   std::vector<std::uint8_t> bird_seen(birds_.size(), 0);
+  if (scanned_.size() < drones.size()) {
+    scanned_.resize(drones.size(), false);
+    scanned_at_.resize(drones.size());
+  }
+  auto report_static = [&](lockgrid::CellIndex i, const Cell& c) {
+    if (static_[i] && !reported_[i]) {
+      reported_[i] = 1;
+      out.push_back(cep::Event::of(cep::SObsEvent{static_name_[i], c.x, c.y, c.z}, tick));
+    }
+  };
   for (std::size_t d = 0; d < drones.size(); ++d) {
     if (!flying[d]) continue;
     const Cell& p = drones[d];
     out.push_back(cep::Event::of(cep::DroneLocEvent{static_cast<cep::NameId>(d), p.x, p.y, p.z, time}, tick));
     if (!sensing_enabled) continue;
-    for (std::int32_t dz = -range_; dz <= range_; ++dz) {
-      for (std::int32_t dy = -range_; dy <= range_; ++dy) {
-        for (std::int32_t dx = -range_; dx <= range_; ++dx) {
-          const Cell c{p.x + dx, p.y + dy, p.z + dz};
-          if (!shape_.contains(c)) continue;
-          const auto i = shape_.index_of(c);
-          if (static_[i] && !reported_[i]) {
-            reported_[i] = 1;
-            out.push_back(cep::Event::of(cep::SObsEvent{static_name_[i], c.x, c.y, c.z}, tick));
-          }
-        }
+    if (scanned_[d] && scanned_at_[d] == p) continue;  // this box was scanned: nothing in it is unreported
+    scanned_[d] = true;
+    scanned_at_[d] = p;
+    if (box_inside(p)) {  // the box inside the zone: its cells by offset, in the same order as below
+      const auto at = static_cast<std::int64_t>(shape_.index_of(p));
+      for (std::size_t k = 0; k < box_offsets_.size(); ++k) {
+        const Cell& step = box_steps_[k];
+        report_static(static_cast<lockgrid::CellIndex>(at + box_offsets_[k]), Cell{p.x + step.x, p.y + step.y, p.z + step.z});
       }
+      continue;
+    }
+    for (const Cell& step : box_steps_) {
+      const Cell c{p.x + step.x, p.y + step.y, p.z + step.z};
+      if (shape_.contains(c)) report_static(shape_.index_of(c), c);
     }
   }
   // A bird is reported if a flying drone is within range: each bird looks at the cells of its box (the
@@ -134,13 +160,16 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
       if (flying[d]) drone_here_[shape_.index_of(drones[d])] = 1;
     }
     auto drone_within_range = [&](const Cell& q) {
-      for (std::int32_t dz = -range_; dz <= range_; ++dz) {
-        for (std::int32_t dy = -range_; dy <= range_; ++dy) {
-          for (std::int32_t dx = -range_; dx <= range_; ++dx) {
-            const Cell c{q.x + dx, q.y + dy, q.z + dz};
-            if (shape_.contains(c) && drone_here_[shape_.index_of(c)]) return true;
-          }
+      if (box_inside(q)) {
+        const auto at = static_cast<std::int64_t>(shape_.index_of(q));
+        for (const std::int64_t offset : box_offsets_) {
+          if (drone_here_[static_cast<std::size_t>(at + offset)]) return true;
         }
+        return false;
+      }
+      for (const Cell& step : box_steps_) {
+        const Cell c{q.x + step.x, q.y + step.y, q.z + step.z};
+        if (shape_.contains(c) && drone_here_[shape_.index_of(c)]) return true;
       }
       return false;
     };

@@ -12,10 +12,11 @@
 // held by a drone that is not in it (after the tick's moves completed, each drone holds exactly one cell).
 
 #include <cstdint>
-#include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "swarmgrid/lockgrid/lock_grid.hpp"
+#include "swarmgrid/runtime/distinct_pairs.hpp"
 #include "swarmgrid/runtime/world.hpp"
 
 namespace swarmgrid::runtime {
@@ -52,7 +53,7 @@ class Auditor {
   std::vector<Cell> statics_;
   CollisionCounts collisions_;
   std::uint64_t lock_violations_ = 0;
-  std::unordered_set<std::uint64_t> drone_pairs_, static_pairs_, bird_pairs_;
+  DistinctPairs drone_pairs_, static_pairs_, bird_pairs_;  // (drone, other drone above it / obstacle / bird)
   // detections(): entities bucketed by a coarse grid (buckets range + 1 cells wide), in CSR form.
   struct Buckets {
     std::int32_t w = 1, nx = 1, ny = 1, nz = 1;
@@ -65,6 +66,10 @@ class Auditor {
   };
   Buckets static_buckets_, drone_buckets_, bird_buckets_;
   std::vector<Cell> bird_cells_;
+  std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>> by_cell_;  // after_drones(): (cell, drone), sorted
+  // detections(): where each drone's static pairs were last recorded (kNowhere: never).
+  static constexpr Cell kNowhere{-1, -1, -1};
+  std::vector<Cell> statics_seen_at_;
 };
 
 }  // namespace swarmgrid::runtime

@@ -53,6 +53,7 @@ class World {
   void arrive_from_outside(Bird& b);
   lockgrid::GridShape shape_;
   std::int32_t range_;
+  bool box_inside(const Cell& c) const noexcept;
   std::int64_t tick_ms_;
   std::uint32_t move_every_;
   std::vector<std::uint8_t> static_;        // per cell: 1 if a static obstacle
@@ -61,6 +62,14 @@ class World {
   std::vector<Bird> birds_;
   std::vector<std::uint8_t> bird_count_;    // per cell: birds in it (one at most: birds never share a cell)
   std::vector<std::uint8_t> drone_here_;    // sense()'s scratch: a flying drone is in the cell
+  // sense(): the sensing box (side 2 range + 1) around a cell whose box lies inside the zone, as offsets in
+  // (dz, dy, dx) order: the cells', and their linear indices'.
+  std::vector<Cell> box_steps_;
+  std::vector<std::int64_t> box_offsets_;
+  // sense(): where each drone's box was last scanned for static obstacles (scanned_[d] false: never). A
+  // static obstacle is reported once and never moves, so a box scanned before holds none unreported.
+  std::vector<Cell> scanned_at_;
+  std::vector<bool> scanned_;
   std::uint32_t next_bird_name_ = 0;
   std::mt19937_64 rng_;                     // the birds' own random stream
 };
