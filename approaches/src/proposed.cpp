@@ -41,9 +41,13 @@ class ProposedPilot final : public runtime::Pilot {
     if (config_.locks) auditor.check_locks(swarm_.locks(), positions, flying);
   }
   // The navigator's backtrack episodes and avoidance ticks (redirecting, hovering, evading, backtracking).
-  std::optional<runtime::OwnCounts> own_counts(std::size_t d) const override {
-    const agents::DroneState& state = swarm_.drone(static_cast<lockgrid::DroneId>(d));
-    return runtime::OwnCounts{state.backtrack_episodes, state.avoidance_ticks};
+  std::vector<runtime::OwnCounts> own_counts(std::size_t drones) const override {
+    std::vector<runtime::OwnCounts> out;
+    for (std::size_t d = 0; d < drones; ++d) {
+      const agents::DroneState& state = swarm_.drone(static_cast<lockgrid::DroneId>(d));
+      out.push_back({state.backtrack_episodes, state.avoidance_ticks});
+    }
+    return out;
   }
   void finish(runtime::RunMetrics& m) override {
     m.mode = config_.mode;

@@ -6,7 +6,6 @@
 
 namespace swarmgrid::runtime {
 
-
 Auditor::Auditor(const Scenario& s, const World& world)
     : world_(world), range_(s.sensing_range), statics_(s.static_obstacles) {
   static_buckets_.build(world_.shape(), range_ + 1, statics_, nullptr);  // static obstacles never move
@@ -153,13 +152,13 @@ void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool
   bird_cells_.clear();
   for (const Bird& b : world_.birds()) bird_cells_.push_back(b.position);
   bird_buckets_.build(shape, range_ + 1, bird_cells_, nullptr);
+  if (statics_seen_at_.size() < drones.size()) statics_seen_at_.resize(drones.size(), kNowhere);
   for (std::size_t a = 0; a < drones.size(); ++a) {
     if (!flying[a]) continue;
     drone_buckets_.near(drones[a], [&](std::uint32_t b) {
       if (b > a && within(drones[a], drones[b])) drone_pairs_.insert(a, b);
     });
     // Static obstacles never move: a drone still where its static pairs were last recorded has no new one.
-    if (a >= statics_seen_at_.size()) statics_seen_at_.resize(a + 1, kNowhere);
     if (statics_seen_at_[a] != drones[a]) {
       statics_seen_at_[a] = drones[a];
       static_buckets_.near(drones[a], [&](std::uint32_t o) {

@@ -2,6 +2,7 @@
 #include "swarmgrid/runtime/metrics.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace swarmgrid::runtime {
 
@@ -9,6 +10,7 @@ void finish_metrics(RunMetrics& m, const Scenario& s, const std::vector<DroneTal
                     const std::vector<std::int64_t>& arrived_at, const std::vector<bool>& flying, const Auditor& auditor,
                     std::uint32_t ticks) {
   const std::size_t n = tallies.size();
+  if (!own.empty() && own.size() != n) throw std::logic_error("an approach's own counts must cover every drone or none");
   m.scenario = s.name;
   m.seed = s.seed;
   m.drones = static_cast<std::uint32_t>(n);

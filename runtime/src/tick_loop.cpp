@@ -2,7 +2,6 @@
 #include "swarmgrid/runtime/tick_loop.hpp"
 
 #include <chrono>
-#include <optional>
 #include <thread>
 
 #include "swarmgrid/runtime/auditor.hpp"
@@ -95,15 +94,8 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   const auto finished = std::chrono::steady_clock::now();
   m.mode = RunMode::deterministic;
   m.threads = 1;
-  std::vector<OwnCounts> own;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::optional<OwnCounts> c = pilot.own_counts(i);
-    if (!c) break;
-    own.push_back(*c);
-  }
-  if (own.size() != n) own.clear();
   pilot.finish(m);
-  finish_metrics(m, s, tallies, own, arrived_at, flying, auditor, tick);
+  finish_metrics(m, s, tallies, pilot.own_counts(n), arrived_at, flying, auditor, tick);
   m.t_ms = std::chrono::duration<double, std::milli>(finished - started - waited).count();
   return m;
 }

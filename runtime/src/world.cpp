@@ -122,10 +122,7 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
                   bool sensing_enabled, std::vector<cep::Event>& out) {
   const std::int64_t time = static_cast<std::int64_t>(tick) * tick_ms_;  // the events' own time property, in ms
   std::vector<std::uint8_t> bird_seen(birds_.size(), 0);
-  if (scanned_.size() < drones.size()) {
-    scanned_.resize(drones.size(), false);
-    scanned_at_.resize(drones.size());
-  }
+  if (scanned_at_.size() < drones.size()) scanned_at_.resize(drones.size(), kNotScanned);
   auto report_static = [&](lockgrid::CellIndex i, const Cell& c) {
     if (static_[i] && !reported_[i]) {
       reported_[i] = 1;
@@ -137,8 +134,7 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
     const Cell& p = drones[d];
     out.push_back(cep::Event::of(cep::DroneLocEvent{static_cast<cep::NameId>(d), p.x, p.y, p.z, time}, tick));
     if (!sensing_enabled) continue;
-    if (scanned_[d] && scanned_at_[d] == p) continue;  // this box was scanned: nothing in it is unreported
-    scanned_[d] = true;
+    if (scanned_at_[d] == p) continue;  // this box was scanned: nothing in it is unreported
     scanned_at_[d] = p;
     if (box_inside(p)) {  // the box inside the zone: its cells by offset, in the same order as below
       const auto at = static_cast<std::int64_t>(shape_.index_of(p));

@@ -11,11 +11,10 @@
 // Per tick t, in DESIGN.md's phases: (1) the birds step; (2) sensed(t, ...) with what sensing published;
 // (3)-(4) decide(t, next), then the World moves the drones and moved(); crashed(d) for each drone that
 // collided, at (1) or (5); (5) audit(...). Before tick 0, takes_off(d) for each drone; after the last tick,
-// own_counts(d) and finish(m).
+// own_counts() and finish(m).
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <vector>
 
 #include "swarmgrid/cep/events.hpp"
@@ -42,8 +41,9 @@ class Pilot {
   virtual void crashed(std::size_t /*d*/) {}
   // Phase 5: the approach's own invariants (the proposed system's locks), reported to the auditor.
   virtual void audit(Auditor& /*auditor*/, const std::vector<Cell>& /*positions*/, const std::vector<bool>& /*flying*/) {}
-  // After the last tick: what only the approach knows of drone d (ABC, CAT), or nothing (metrics.hpp).
-  virtual std::optional<OwnCounts> own_counts(std::size_t /*d*/) const { return std::nullopt; }
+  // After the last tick: what only the approach knows of each of its `drones` drones (ABC, CAT), one per
+  // drone in id order, or none (metrics.hpp).
+  virtual std::vector<OwnCounts> own_counts(std::size_t /*drones*/) const { return {}; }
   // After the last tick: the approach's counters and how it ran (mode, threads, events, plans).
   virtual void finish(RunMetrics& /*m*/) {}
 };

@@ -52,8 +52,8 @@ class World {
  private:
   void arrive_from_outside(Bird& b);
   lockgrid::GridShape shape_;
+  bool box_inside(const Cell& c) const noexcept;  // the sensing box around c lies inside the zone
   std::int32_t range_;
-  bool box_inside(const Cell& c) const noexcept;
   std::int64_t tick_ms_;
   std::uint32_t move_every_;
   std::vector<std::uint8_t> static_;        // per cell: 1 if a static obstacle
@@ -66,10 +66,11 @@ class World {
   // (dz, dy, dx) order: the cells', and their linear indices'.
   std::vector<Cell> box_steps_;
   std::vector<std::int64_t> box_offsets_;
-  // sense(): where each drone's box was last scanned for static obstacles (scanned_[d] false: never). A
-  // static obstacle is reported once and never moves, so a box scanned before holds none unreported.
+  // sense(): where each drone's box was last scanned for static obstacles (kNotScanned: never, a cell no
+  // drone is in). A static obstacle is reported once and never moves, so a box scanned before holds none
+  // unreported.
+  static constexpr Cell kNotScanned{-1, -1, -1};
   std::vector<Cell> scanned_at_;
-  std::vector<bool> scanned_;
   std::uint32_t next_bird_name_ = 0;
   std::mt19937_64 rng_;                     // the birds' own random stream
 };
