@@ -26,7 +26,7 @@ struct Fixture {
     d.name = id;
     d.position = at;
     d.destination = to;
-    d.rng.seed(seed);
+    d.key = agents::hash_words(seed, id);
     return d;
   }
   // Publishes the hazards of one tick in which these events were sensed.
@@ -45,7 +45,7 @@ TEST(Navigator, GreedyStepReducesTheDistance) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     DroneState d = f.drone(0, {0, 0, 0}, {2, 3, 0}, seed);
     ASSERT_TRUE(nav.take_off(d));
-    const StepResult r = nav.step(d, nullptr);
+    const StepResult r = nav.step(d, nullptr, f.tick);
     ASSERT_EQ(r.action, Action::move);
     EXPECT_EQ(r.reason, Reason::greedy);
     EXPECT_EQ(manhattan(d.next, d.destination), 4u);
@@ -63,7 +63,7 @@ TEST(Navigator, RedirectsToAnotherAxisWhenTheGreedyCellIsHeld) {
   DroneState d = f.drone(0, {0, 2, 2}, {3, 2, 2});
   ASSERT_TRUE(nav.take_off(d));
   ASSERT_TRUE(f.locks.try_acquire(f.shape.index_of({1, 2, 2}), 9).acquired);  // another drone's cell
-  const StepResult r = nav.step(d, nullptr);
+  const StepResult r = nav.step(d, nullptr, f.tick);
   ASSERT_EQ(r.action, Action::move);
   EXPECT_EQ(r.reason, Reason::redirect);
   EXPECT_EQ(d.next.x, 0);  // sideways, on y or z
@@ -77,7 +77,7 @@ TEST(Navigator, Rule2HazardIsNeverChosenAndIsMarkedInTheLockTable) {
   ASSERT_TRUE(nav.take_off(d));
   const auto hazards = f.sense({cep::Event::of(cep::SObsEvent{0, 2, 2, 3}, 0), f.at(d)});
   for (int i = 0; i < 10; ++i) {
-    const StepResult r = nav.step(d, hazards.get());
+    const StepResult r = nav.step(d, hazards.get(), static_cast<std::uint64_t>(i));
     ASSERT_EQ(r.action, Action::move);
     EXPECT_NE(d.next, (Cell{2, 2, 3}));
     EXPECT_EQ(r.reason, Reason::redirect);  // the only greedy cell is the obstacle
@@ -94,7 +94,7 @@ TEST(Navigator, Rule1AvoidsTheNearDronesCell) {
   DroneState b = f.drone(1, {2, 1, 1}, {5, 5, 5});
   ASSERT_TRUE(nav.take_off(a));
   const auto hazards = f.sense({f.at(a), f.at(b)});  // b is not even in the lock table: the hazard alone
-  const StepResult r = nav.step(a, hazards.get());
+  const StepResult r = nav.step(a, hazards.get(), f.tick);
   ASSERT_EQ(r.action, Action::move);
   EXPECT_NE(a.next, (Cell{2, 1, 1}));
 }
@@ -109,7 +109,7 @@ TEST(Navigator, HoversWhenBoxedInAndBacktracksAfterHoverPatience) {
     ASSERT_TRUE(f.locks.try_acquire(f.shape.index_of({2 + s.x, 2 + s.y, 2 + s.z}), 7).acquired);
   }
   for (std::uint32_t i = 1; i <= 3; ++i) {
-    EXPECT_EQ(nav.step(d, nullptr).action, Action::hover);
+    EXPECT_EQ(nav.step(d, nullptr, f.tick).action, Action::hover);
     EXPECT_EQ(d.hovers, i);
   }
   EXPECT_EQ(d.mode, Mode::backtracking);
@@ -119,7 +119,7 @@ TEST(Navigator, HoversWhenBoxedInAndBacktracksAfterHoverPatience) {
   ASSERT_TRUE(nav.take_off(d));
   bool moved = false;
   for (int i = 0; i < 6 && !moved; ++i) {
-    const StepResult r = nav.step(d, nullptr);
+    const StepResult r = nav.step(d, nullptr, static_cast<std::uint64_t>(i));
     if (r.action == Action::move) {
       moved = true;
       EXPECT_EQ(r.reason, Reason::backtrack);
@@ -137,7 +137,7 @@ TEST(Navigator, WanderingWithoutProgressTriggersBacktracking) {
   ASSERT_TRUE(nav.take_off(d));
   d.best_distance = 1;  // it has been closer than it will get now
   for (int i = 0; i < 4; ++i) {
-    ASSERT_EQ(nav.step(d, nullptr).action, Action::move);
+    ASSERT_EQ(nav.step(d, nullptr, static_cast<std::uint64_t>(i)).action, Action::move);
     nav.complete_move(d);
   }
   EXPECT_EQ(d.mode, Mode::backtracking);
@@ -154,7 +154,7 @@ TEST(Navigator, BacktrackingEndsAfterItsStepsOrAttempts) {
   d.mode = Mode::backtracking;
   int steps = 0;
   while (d.mode == Mode::backtracking && steps < 10) {
-    if (nav.step(d, nullptr).action == Action::move) nav.complete_move(d);
+    if (nav.step(d, nullptr, static_cast<std::uint64_t>(steps)).action == Action::move) nav.complete_move(d);
     ++steps;
   }
   EXPECT_EQ(d.mode, Mode::flying);
@@ -166,9 +166,9 @@ TEST(Navigator, EvadesABirdThatCanEnterItsCellEvenAtItsDestination) {
   Navigator nav(f.params, f.locks);
   DroneState d = f.drone(0, {2, 2, 2}, {2, 2, 2});
   ASSERT_TRUE(nav.take_off(d));
-  EXPECT_EQ(nav.step(d, nullptr).action, Action::arrived);
+  EXPECT_EQ(nav.step(d, nullptr, f.tick).action, Action::arrived);
   const auto hazards = f.sense({cep::Event::of(cep::MObsEvent{0, 2, 2, 3, 0}, 0), f.at(d)});
-  const StepResult r = nav.step(d, hazards.get());
+  const StepResult r = nav.step(d, hazards.get(), f.tick);
   ASSERT_EQ(r.action, Action::move);
   EXPECT_EQ(r.reason, Reason::evade);
   EXPECT_FALSE(hazards->avoid(0, {d.next.x, d.next.y, d.next.z}));  // out of the bird's reach
@@ -179,7 +179,7 @@ TEST(Navigator, ReleasingACellTheDroneDoesNotHoldIsAProtocolError) {
   Navigator nav(f.params, f.locks);
   DroneState d = f.drone(0, {0, 0, 0}, {3, 0, 0});
   ASSERT_TRUE(nav.take_off(d));
-  ASSERT_EQ(nav.step(d, nullptr).action, Action::move);
+  ASSERT_EQ(nav.step(d, nullptr, f.tick).action, Action::move);
   ASSERT_EQ(f.locks.release(f.shape.index_of({0, 0, 0}), 0), lockgrid::ReleaseResult::released);  // corrupt it
   EXPECT_THROW(nav.complete_move(d), lockgrid::ProtocolError);
 }

@@ -23,8 +23,8 @@ Cell moved(const Cell& c, int axis, int dir) {
 }
 
 template <std::size_t N>
-void shuffle_first(std::array<Cell, N>& cells, std::size_t n, std::mt19937_64& rng) {
-  for (std::size_t i = n; i > 1; --i) std::swap(cells[i - 1], cells[rng() % i]);
+void shuffle_first(std::array<Cell, N>& cells, std::size_t n, Draws& draws) {
+  for (std::size_t i = n; i > 1; --i) std::swap(cells[i - 1], cells[draws.below(i)]);
 }
 
 }  // namespace
@@ -34,6 +34,17 @@ bool Navigator::take_off(DroneState& d) {
   if (d.position == d.destination) d.mode = Mode::arrived;
   if (!params_.use_locks) return true;
   return locks_.try_acquire(locks_.shape().index_of(d.position), d.id).acquired;
+}
+
+void Navigator::retarget(DroneState& d, const Cell& destination) const {
+  d.destination = destination;
+  if (d.mode == Mode::crashed) return;
+  d.mode = d.position == destination ? Mode::arrived : Mode::flying;
+  d.best_distance = manhattan(d.position, destination);
+  d.hover_run = 0;
+  d.since_progress = 0;
+  d.backtrack_done = 0;
+  d.backtrack_tries = 0;
 }
 
 bool Navigator::allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const {
@@ -60,7 +71,7 @@ void Navigator::note_static_hazards(const DroneState& d, const cep::HazardSnapsh
   }
 }
 
-StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards) {
+StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick) {
   if (d.mode == Mode::crashed) return {Action::arrived, Reason::none};
   note_static_hazards(d, hazards);
 
@@ -81,7 +92,8 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards) {
     return {Action::arrived, Reason::none};
   }
   if (d.mode == Mode::arrived) d.mode = Mode::flying;
-  if (d.mode == Mode::backtracking && !threatened) return backtrack_step(d, hazards);
+  Draws draws(d.key, tick);
+  if (d.mode == Mode::backtracking && !threatened) return backtrack_step(d, hazards, draws);
 
   // 2. Greedy: the axes that reduce the distance, in random order.
   std::array<Cell, 6> greedy{};
@@ -97,8 +109,8 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards) {
       other[n_other++] = moved(d.position, axis, -1);
     }
   }
-  shuffle_first(greedy, n_greedy, d.rng);
-  shuffle_first(other, n_other, d.rng);
+  shuffle_first(greedy, n_greedy, draws);
+  shuffle_first(other, n_other, draws);
   for (std::size_t i = 0; i < n_greedy; ++i) {
     if (try_move(d, greedy[i], hazards)) {
       if (threatened) ++d.avoidance_ticks;
@@ -160,13 +172,13 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards) {
   return {Action::hover, Reason::none};
 }
 
-StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards) {
+StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws) {
   ++d.backtrack_tries;
   ++d.avoidance_ticks;
   // Algorithm 3: one of the three axes at random, one cell away from the destination.
-  const int axis = static_cast<int>(d.rng() % 3);
+  const int axis = static_cast<int>(draws.below(3));
   const std::int32_t delta = component(d.destination, axis) - component(d.position, axis);
-  const int dir = delta > 0 ? -1 : delta < 0 ? 1 : (d.rng() % 2 ? 1 : -1);
+  const int dir = delta > 0 ? -1 : delta < 0 ? 1 : (draws.below(2) ? 1 : -1);
   StepResult result{Action::hover, Reason::none};
   if (try_move(d, moved(d.position, axis, dir), hazards)) {
     ++d.backtrack_done;

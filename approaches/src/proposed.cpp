@@ -27,7 +27,7 @@ class ProposedPilot final : public runtime::Pilot {
     producer_.emplace(swarm_.events().make_producer());
   }
   void sensed(std::uint32_t, const std::vector<cep::Event>& events, const std::vector<Cell>&, const std::vector<bool>&) override {
-    producer_->push_bulk(events.data(), events.size());
+    refused_ += events.size() - producer_->push_bulk(events.data(), events.size());  // a refusal is a lost reading
   }
   void decide(std::uint32_t tick, std::vector<Cell>& next) override {
     const std::span<const runtime::Decision> decisions = swarm_.decide(tick);
@@ -37,6 +37,14 @@ class ProposedPilot final : public runtime::Pilot {
   }
   void moved() override { swarm_.moved(); }
   void crashed(std::size_t d) override { swarm_.remove_drone(static_cast<lockgrid::DroneId>(d)); }
+  bool retarget(std::size_t d, const Cell& destination) override {
+    swarm_.set_destination(static_cast<lockgrid::DroneId>(d), destination);
+    return true;
+  }
+  runtime::PilotCosts costs() const override {
+    const runtime::SwarmPhaseTimes& t = swarm_.phase_times();
+    return {t.cep_ns, t.sinks_ns, swarm_.stage().counters().drained, swarm_.stage().counters().matches, refused_};
+  }
   void audit(runtime::Auditor& auditor, const std::vector<Cell>& positions, const std::vector<bool>& flying) override {
     if (config_.locks) auditor.check_locks(swarm_.locks(), positions, flying);
   }
@@ -70,11 +78,15 @@ class ProposedPilot final : public runtime::Pilot {
     sc.mode = config.mode;
     sc.threads = std::max(1u, config.threads);
     sc.seed = s.seed;
+    // Room for the most events one tick can carry: a location per drone, a report per bird, every static
+    // obstacle at once (each is reported once, at most all in one tick).
+    sc.queue_capacity = std::max<std::size_t>(1u << 16, s.starts.size() + s.birds.count + s.static_obstacles.size());
     return sc;
   }
   const runtime::RunConfig& config_;
   runtime::Swarm swarm_;
   std::optional<cep::EventQueue::Producer> producer_;
+  std::uint64_t refused_ = 0;
 };
 
 class Proposed final : public Approach {

@@ -43,7 +43,7 @@ Scenario load_scenario(const std::string& path) {
     for (const auto& [key, value] : j.items()) {
       static const std::unordered_set<std::string> known = {"name", "zone", "safety", "sensing_range", "drones",
                                                             "static_obstacles", "moving_obstacles", "avoidance",
-                                                            "seed", "max_ticks", "tick_ms"};
+                                                            "seed", "max_ticks", "tick_ms", "lifelong"};
       if (!known.count(key)) throw ScenarioError(key + ": unknown field");
       (void)value;
     }
@@ -102,6 +102,7 @@ Scenario load_scenario(const std::string& path) {
     read(j, "seed", s.seed, "");
     read(j, "max_ticks", s.max_ticks, "");
     read(j, "tick_ms", s.tick_ms, "");
+    read(j, "lifelong", s.lifelong, "");
   } catch (const ScenarioError& e) {
     throw ScenarioError(path + ": " + e.what());
   }

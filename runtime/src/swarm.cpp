@@ -1,13 +1,14 @@
 #include "swarmgrid/runtime/swarm.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <numeric>
-#include <random>
 #include <stdexcept>
 
 #include <oneapi/tbb/task_arena.h>
 #include <oneapi/tbb/task_group.h>
 
+#include "swarmgrid/agents/draws.hpp"
 #include "swarmgrid/cep/prediction.hpp"
 
 #if defined(SWARMGRID_TSAN)
@@ -79,8 +80,9 @@ struct Swarm::Impl {
   std::vector<Decision> decisions;
   tbb::task_arena arena;
   std::vector<std::vector<std::size_t>> regions;
-  std::mt19937_64 order_rng;
-  std::vector<std::size_t> order;
+  // Deterministic mode: (priority, drone) of the tick, highest priority first.
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  SwarmPhaseTimes times;
 
   static cep::StageConfig stage_config(const SwarmConfig& c) {
     const std::int32_t m = c.margin;
@@ -96,8 +98,7 @@ struct Swarm::Impl {
         sinks(stage, nullptr),
         navigator(c.navigation, locks),
         arena(static_cast<int>(std::max(1u, c.threads))),
-        regions(std::max(1u, c.threads)),
-        order_rng(c.seed ^ 0x0D0E0F) {}
+        regions(std::max(1u, c.threads)) {}
 };
 
 Swarm::Swarm(const SwarmConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -112,13 +113,12 @@ lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::
   d.name = id;
   d.position = start;
   d.destination = destination;
-  d.rng.seed(s.config.seed * 0x100000001B3ull + id);
+  d.key = agents::hash_words(s.config.seed, id);
   if (!s.navigator.take_off(d)) {
     throw lockgrid::ProtocolError("drone " + std::to_string(id) + ": its start " + lockgrid::to_string(start) + " is held");
   }
   s.drones.push_back(std::move(d));
   s.active.push_back(true);
-  s.order.push_back(id);
   s.decisions.emplace_back();
   return id;
 }
@@ -127,16 +127,27 @@ cep::EventQueue& Swarm::events() noexcept { return impl_->stage.queue(); }
 
 std::span<const Decision> Swarm::decide(cep::Tick t) {
   Impl& s = *impl_;
+  using Clock = std::chrono::steady_clock;
+  const auto ns = [](Clock::duration d) { return std::chrono::duration<double, std::nano>(d).count(); };
   // The CEP stage: the tick's events, the predictions, the hazards the actors read.
+  const auto started = Clock::now();
   s.stage.process_tick(t);
+  const auto processed = Clock::now();
   s.sinks.publish();
+  const auto published = Clock::now();
+  s.times.cep_ns += ns(processed - started);
+  s.times.sinks_ns += ns(published - processed);
   const std::shared_ptr<const cep::HazardSnapshot> hazards = s.sinks.current();
   std::vector<agents::StepResult> results(s.drones.size());
   if (s.config.mode == RunMode::deterministic) {
-    std::shuffle(s.order.begin(), s.order.end(), s.order_rng);
-    for (std::size_t i : s.order) {
-      if (s.active[i]) results[i] = s.navigator.step(s.drones[i], hazards.get());
+    // Every drone decides after the drones of higher priority, hash(seed, t, drone): a pure function of
+    // what it is about, so the order does not depend on the threads (DESIGN.md).
+    s.order.clear();
+    for (std::size_t i = 0; i < s.drones.size(); ++i) {
+      if (s.active[i]) s.order.push_back({agents::hash_words(s.config.seed, t, i), i});
     }
+    std::sort(s.order.begin(), s.order.end(), std::greater<>());
+    for (const auto& [priority, i] : s.order) results[i] = s.navigator.step(s.drones[i], hazards.get(), t);
   } else {
     const std::size_t n_regions = s.regions.size();
     for (auto& r : s.regions) r.clear();
@@ -160,7 +171,7 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
           std::vector<agents::StepResult>& out = results;
           const cep::HazardSnapshot* snapshot = hazards.get();
           TaskHandOff::closure_read();
-          for (std::size_t i : region) out[i] = nav.step(states[i], snapshot);
+          for (std::size_t i : region) out[i] = nav.step(states[i], snapshot, t);
           TaskHandOff::task_ends();
         });
       }
@@ -179,14 +190,24 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
            s.drones[i].position, agents::Reason::none};
     }
   }
+  s.times.actors_ns += ns(Clock::now() - published);
   return s.decisions;
 }
 
 void Swarm::moved() {
   Impl& s = *impl_;
+  const auto started = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < s.drones.size(); ++i) {
     if (s.active[i] && s.drones[i].moving) s.navigator.complete_move(s.drones[i]);  // release the previous cell
   }
+  s.times.release_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - started).count();
+}
+
+void Swarm::set_destination(lockgrid::DroneId d, const lockgrid::Cell& destination) {
+  Impl& s = *impl_;
+  if (d >= s.drones.size()) throw std::out_of_range("no drone " + std::to_string(d));
+  (void)s.locks.shape().index_of(destination);  // throws for a cell outside the zone
+  s.navigator.retarget(s.drones[d], destination);
 }
 
 void Swarm::remove_drone(lockgrid::DroneId d) {
@@ -201,5 +222,6 @@ std::size_t Swarm::size() const noexcept { return impl_->drones.size(); }
 const agents::DroneState& Swarm::drone(lockgrid::DroneId d) const { return impl_->drones.at(d); }
 const lockgrid::LockGrid& Swarm::locks() const noexcept { return impl_->locks; }
 const cep::CepStage& Swarm::stage() const noexcept { return impl_->stage; }
+const SwarmPhaseTimes& Swarm::phase_times() const noexcept { return impl_->times; }
 
 }  // namespace swarmgrid::runtime

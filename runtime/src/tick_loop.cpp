@@ -14,21 +14,36 @@ const char* to_string(RunMode m) noexcept { return m == RunMode::concurrent ? "c
 
 // The loop's tallies (metrics.hpp): a move when a drone's cell changed, a hover when it stayed away from
 // its destination. T runs from before the World is built to the last tick, the pilot's set-up included.
+// Lifelong flight: no drone arrives for good, so the run lasts max_ticks; a drone at its destination after
+// the audit is given its next one.
 RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<std::unique_ptr<Pilot>()>& make_pilot) {
-  const auto started = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto started = Clock::now();
   World world(s);
   Auditor auditor(s, world);
   const std::unique_ptr<Pilot> owned = make_pilot();
   Pilot& pilot = *owned;
   const std::size_t n = s.starts.size();
-  std::vector<Cell> positions = s.starts, before(n), next(n);
+  std::vector<Cell> positions = s.starts, before(n), next(n), destinations = s.destinations;
   std::vector<bool> flying(n, true);
   std::vector<std::int64_t> arrived_at(n, -1);
   std::vector<DroneTally> tallies(n);
+  std::vector<std::uint64_t> legs(s.lifelong ? n : 0, 0);  // lifelong: destinations reached so far, per drone
+  std::uint64_t arrivals = 0;
+  // Lifelong flight: a drone at its destination is given its next one (from the next tick on).
+  auto retarget_arrived = [&] {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!flying[i] || positions[i] != destinations[i]) continue;
+      ++arrivals;
+      destinations[i] = world.lifelong_destination(i, ++legs[i]);
+      if (!pilot.retarget(i, destinations[i])) throw ScenarioError(s.name + ": lifelong: the approach cannot take a new destination");
+    }
+  };
   for (std::size_t i = 0; i < n; ++i) {
     flying[i] = pilot.takes_off(i);
-    if (flying[i] && positions[i] == s.destinations[i]) arrived_at[i] = 0;
+    if (flying[i] && positions[i] == destinations[i] && !s.lifelong) arrived_at[i] = 0;
   }
+  if (s.lifelong) retarget_arrived();
   std::vector<cep::Event> events;
   RunMetrics m;
   std::uint32_t tick = 0;
@@ -40,58 +55,106 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
     }
   };
   auto done = [&] {
+    if (s.lifelong) return false;
     for (std::size_t i = 0; i < n; ++i) {
       if (flying[i] && arrived_at[i] < 0) return false;
     }
     return true;
   };
+  // Profiling (config.phases): the clock between phases, summed over the ticks from warmup_ticks on.
+  TickPhaseTimes* const phases = config.phases;
+  if (phases) *phases = {};
+  PilotCosts costs_at_warmup;
+  std::uint64_t arrivals_at_warmup = 0;
+  double decide_ns = 0;
+  const auto ns = [](Clock::duration d) { return std::chrono::duration<double, std::nano>(d).count(); };
+  Clock::time_point mark;
+  const auto lap = [&](double TickPhaseTimes::*phase, bool measured) {
+    const auto now = Clock::now();
+    if (measured) phases->*phase += ns(now - mark);
+    mark = now;
+  };
   std::chrono::steady_clock::duration waited{0};
   std::vector<bool> shown;
   for (; tick < s.max_ticks && !done(); ++tick) {
+    const bool measured = phases && tick >= config.warmup_ticks;
+    if (phases && tick == config.warmup_ticks) {
+      costs_at_warmup = pilot.costs();
+      arrivals_at_warmup = arrivals;
+    }
     // The recording shows the drones flying when the tick began, so that a drone that crashes during the
     // tick is recorded where it crashed and the offline judge sees every collision the auditor counts.
     if (config.trajectories) shown = flying;
     if (config.real_time) {
       // The clock: tick t starts t * tick_ms after the run began.
       const auto due = started + std::chrono::milliseconds(static_cast<std::int64_t>(tick) * s.tick_ms) + waited;
-      const auto now = std::chrono::steady_clock::now();
+      const auto now = Clock::now();
       if (due > now) {
         std::this_thread::sleep_until(due);
-        waited += std::chrono::steady_clock::now() - now;
+        waited += Clock::now() - now;
       }
     }
+    if (measured) {
+      ++phases->ticks;
+      for (std::size_t i = 0; i < n; ++i) phases->drone_ticks += flying[i] ? 1u : 0u;
+    }
+    if (phases) mark = Clock::now();
     // (1) Moving obstacles step; a bird stepping into a drone is a collision. Birds first move at tick 1:
     // tick 0 is takeoff, when the drones sense their surroundings before anything has moved.
     if (tick > 0) world.step_birds(tick);
     crash(auditor.after_birds(positions, flying));
+    if (phases) lap(&TickPhaseTimes::birds_ns, measured);
     // (2) Sensing.
     events.clear();
     world.sense(tick, positions, flying, config.sensing, events);
     pilot.sensed(tick, events, positions, flying);
+    if (phases) lap(&TickPhaseTimes::sensing_ns, measured);
     // (3)-(4) The approach decides; the World moves the drones.
     before = positions;
     next = positions;
     pilot.decide(tick, next);
+    if (phases) {
+      const auto now = Clock::now();
+      if (measured) decide_ns += ns(now - mark);
+      mark = now;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       if (!flying[i]) continue;
       if (next[i] != positions[i]) {
         positions[i] = next[i];
         ++tallies[i].moves;
-      } else if (positions[i] != s.destinations[i]) {
+      } else if (positions[i] != destinations[i]) {
         ++tallies[i].hovers;
       }
     }
     pilot.moved();
+    if (phases) lap(&TickPhaseTimes::actors_ns, measured);
     // (5) The auditor.
     crash(auditor.after_drones(before, positions, flying));
     pilot.audit(auditor, positions, flying);
     auditor.detections(positions, flying);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (flying[i] && arrived_at[i] < 0 && positions[i] == s.destinations[i]) arrived_at[i] = tick + 1;
+    if (s.lifelong) {
+      retarget_arrived();
+    } else {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (flying[i] && arrived_at[i] < 0 && positions[i] == destinations[i]) arrived_at[i] = tick + 1;
+      }
     }
+    if (phases) lap(&TickPhaseTimes::audit_ns, measured);
     if (config.trajectories) write_recording_tick(*config.trajectories, tick, positions, shown, world);
   }
-  const auto finished = std::chrono::steady_clock::now();
+  const auto finished = Clock::now();
+  if (phases) {
+    // The approach's decide() split into its CEP stage, its sinks and the rest (the actors).
+    const PilotCosts end = pilot.costs();
+    phases->stage = {end.cep_ns - costs_at_warmup.cep_ns, end.sinks_ns - costs_at_warmup.sinks_ns,
+                     end.events - costs_at_warmup.events, end.matches - costs_at_warmup.matches,
+                     end.refused - costs_at_warmup.refused};
+    phases->cep_ns = phases->stage.cep_ns;
+    phases->sinks_ns = phases->stage.sinks_ns;
+    phases->actors_ns += decide_ns - phases->cep_ns - phases->sinks_ns;
+    phases->arrivals = arrivals - arrivals_at_warmup;
+  }
   m.mode = RunMode::deterministic;
   m.threads = 1;
   pilot.finish(m);

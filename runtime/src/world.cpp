@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "swarmgrid/agents/draws.hpp"
+
 namespace swarmgrid::runtime {
 
 World::World(const Scenario& s)
@@ -15,6 +17,7 @@ World::World(const Scenario& s)
       static_name_(shape_.cell_count(), 0),
       bird_count_(shape_.cell_count(), 0),
       drone_here_(shape_.cell_count(), 0),
+      seed_(s.seed),
       rng_(s.seed ^ 0xB1DDB1DDB1DDull) {
   for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
     const auto c = shape_.index_of(s.static_obstacles[i]);
@@ -64,6 +67,15 @@ World::World(const Scenario& s)
     }
     birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_), false, c});
     ++bird_count_[shape_.index_of(c)];
+  }
+}
+
+Cell World::lifelong_destination(std::size_t drone, std::uint64_t k) const {
+  // Redrawn (attempt 1, 2, ...) while on a static obstacle; validate() keeps some cell free of them.
+  for (std::uint64_t attempt = 0;; ++attempt) {
+    const std::uint64_t h = agents::hash_words(seed_, drone, k, attempt);
+    const Cell c = shape_.cell_of(static_cast<lockgrid::CellIndex>(h % shape_.cell_count()));
+    if (!is_static(c)) return c;
   }
 }
 

@@ -29,8 +29,8 @@
 // is its own; the lock table and the hazard snapshot are safe for concurrent use).
 
 #include <cstdint>
-#include <random>
 
+#include "swarmgrid/agents/draws.hpp"
 #include "swarmgrid/cep/prediction.hpp"
 #include "swarmgrid/lockgrid/lock_grid.hpp"
 
@@ -75,7 +75,8 @@ struct DroneState {
   std::uint64_t hovers = 0;
   std::uint64_t backtrack_episodes = 0;
   std::uint64_t avoidance_ticks = 0;  // ticks redirecting, hovering, evading or backtracking (CAT)
-  std::mt19937_64 rng;
+  // Its random choices: the k-th at tick t is hash(key, t, k) (draws.hpp), key = hash(seed, drone).
+  std::uint64_t key = 0;
 };
 
 struct StepResult {
@@ -91,13 +92,18 @@ class Navigator {
 
   // Initialises a drone at its start (takeoff): acquires the start cell. Returns false if it is held.
   bool take_off(DroneState& d);
-  // One non-blocking attempt (see the file comment). `hazards` may be null (no snapshot yet).
-  StepResult step(DroneState& d, const cep::HazardSnapshot* hazards);
+  // One non-blocking attempt at tick `tick` (see the file comment). `hazards` may be null (no snapshot yet).
+  // Its random choices are Draws(d.key, tick): the same drone state, hazards and lock table give the same
+  // step whichever thread runs it.
+  StepResult step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick);
   // After the runtime moved the drone to d.next: releases the previous cell. Throws
   // lockgrid::ProtocolError if the drone did not hold it (a bug, never silent).
   void complete_move(DroneState& d);
   // A drone that crashed leaves the mission: its cells are released.
   void remove(DroneState& d);
+  // A new destination (lifelong flight): the drone flies toward it from where it is, in normal flight,
+  // its progress and backtrack bookkeeping restarted. A crashed drone stays crashed.
+  void retarget(DroneState& d, const Cell& destination) const;
 
   const NavigationParams& params() const noexcept { return params_; }
 
@@ -105,7 +111,7 @@ class Navigator {
   bool allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
   bool try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards);
   void note_static_hazards(const DroneState& d, const cep::HazardSnapshot* hazards);
-  StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards);
+  StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws);
 
   NavigationParams params_;
   lockgrid::LockGrid& locks_;

@@ -10,7 +10,8 @@
 //
 // Per tick t, in DESIGN.md's phases: (1) the birds step; (2) sensed(t, ...) with what sensing published;
 // (3)-(4) decide(t, next), then the World moves the drones and moved(); crashed(d) for each drone that
-// collided, at (1) or (5); (5) audit(...). Before tick 0, takes_off(d) for each drone; after the last tick,
+// collided, at (1) or (5); (5) audit(...); in lifelong flight, retarget(d, cell) for each drone that
+// arrived. Before tick 0, takes_off(d) for each drone; after the last tick,
 // own_counts() and finish(m).
 
 #include <cstddef>
@@ -20,6 +21,7 @@
 #include "swarmgrid/cep/events.hpp"
 #include "swarmgrid/runtime/auditor.hpp"
 #include "swarmgrid/runtime/metrics.hpp"
+#include "swarmgrid/runtime/phase_times.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
 
 namespace swarmgrid::runtime {
@@ -39,6 +41,11 @@ class Pilot {
   virtual void moved() {}
   // Drone d collided and left the mission.
   virtual void crashed(std::size_t /*d*/) {}
+  // Lifelong flight (Scenario::lifelong): drone d arrived and flies on to `destination`, from the next
+  // tick. False: the approach cannot take a new destination (the loop refuses the scenario).
+  virtual bool retarget(std::size_t /*d*/, const Cell& /*destination*/) { return false; }
+  // What decide() spent in its CEP stage and sinks, and the stage's counts, summed from the start.
+  virtual PilotCosts costs() const { return {}; }
   // Phase 5: the approach's own invariants (the proposed system's locks), reported to the auditor.
   virtual void audit(Auditor& /*auditor*/, const std::vector<Cell>& /*positions*/, const std::vector<bool>& /*flying*/) {}
   // After the last tick: what only the approach knows of each of its `drones` drones (ABC, CAT), one per

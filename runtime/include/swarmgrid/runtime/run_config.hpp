@@ -8,12 +8,16 @@
 //                  every tick as drones move, and each slab's actors run as one task, so they share a worker
 //                  (and its cache) within the tick and CAS traffic between workers stays at the slab
 //                  borders. (oneTBB cannot pin a slab to the same worker from tick to tick.)
-//   deterministic  the same actor code, run one actor at a time in an order drawn from the seed: the same
-//                  seed gives the same result, bit for bit, whatever `threads` is.
+//   deterministic  the same actor code, run one actor at a time, each tick in the order of the drones'
+//                  priorities hash(seed, tick, drone), every choice drawn from hash(seed, tick, drone, k)
+//                  (agents/draws.hpp): the same seed gives the same result, bit for bit, whatever
+//                  `threads` is.
 // An approach that plans centrally or offline runs deterministically on one thread whatever the mode.
 
 #include <cstdint>
 #include <ostream>
+
+#include "swarmgrid/runtime/phase_times.hpp"
 
 namespace swarmgrid::runtime {
 
@@ -31,6 +35,9 @@ struct RunConfig {
   // Clock: simulated time by default (ticks back to back); real_time paces each tick on the wall clock at
   // the scenario's tick_ms (the paper's 50 ms). T counts compute only, never the waiting.
   bool real_time = false;
+  // Profiling: the time of each phase of the ticks from warmup_ticks on (phase_times.hpp), when set.
+  TickPhaseTimes* phases = nullptr;
+  std::uint32_t warmup_ticks = 0;
 };
 
 }  // namespace swarmgrid::runtime

@@ -44,6 +44,11 @@ struct Scenario {
   std::uint64_t seed = 1;
   std::uint32_t max_ticks = 2000;
   std::int64_t tick_ms = 50;
+  // Lifelong flight (DESIGN.md): a drone that arrives is given its next destination (World::
+  // lifelong_destination), so the load per tick stays constant and the run lasts max_ticks. No drone
+  // ever arrives for good: completion and the route metrics (ARL, LLR, lower bounds) do not apply;
+  // TickPhaseTimes::arrivals counts the destinations reached.
+  bool lifelong = false;
 
   lockgrid::GridShape shape() const { return lockgrid::GridShape(x, y, z); }
 };

@@ -40,7 +40,18 @@ struct SwarmConfig {
   RunMode mode = RunMode::concurrent;
   unsigned threads = 1;
   std::uint64_t seed = 1;                // the drones' stochastic choices, and the deterministic order
+  // The ingest queue's bound: at least the events of one tick (a DroneLocEvent per drone, an MObsEvent
+  // per bird in range, an SObsEvent per static obstacle first seen), or pushes are refused.
   std::size_t queue_capacity = 1u << 20;
+};
+
+// Where decide() and moved() spend their time, nanoseconds summed over the ticks (steady_clock, read four
+// times a tick).
+struct SwarmPhaseTimes {
+  double cep_ns = 0;     // CepStage::process_tick: drain, admit, windows, matches (the sinks' calls included)
+  double sinks_ns = 0;   // PredictionSinks::publish: the hazard snapshot
+  double actors_ns = 0;  // the actors' steps (decide, lock) and the decisions
+  double release_ns = 0; // moved(): the previous cells released
 };
 
 struct Decision {
@@ -71,11 +82,16 @@ class Swarm {
   void moved();
   // The drone leaves the mission (crashed, landed elsewhere): its cells are released.
   void remove_drone(lockgrid::DroneId d);
+  // A new destination for drone d (lifelong flight: it arrived and is given the next one): it flies again
+  // from where it is, its progress bookkeeping restarted. Throws std::out_of_range for a cell outside the
+  // zone or an unknown drone. Between moved() and the next decide().
+  void set_destination(lockgrid::DroneId d, const lockgrid::Cell& destination);
 
   std::size_t size() const noexcept;
   const agents::DroneState& drone(lockgrid::DroneId d) const;
   const lockgrid::LockGrid& locks() const noexcept;
   const cep::CepStage& stage() const noexcept;
+  const SwarmPhaseTimes& phase_times() const noexcept;
 
  private:
   struct Impl;

@@ -3,7 +3,8 @@
 // the phases of DESIGN.md: (1) birds step; (2) sensing publishes DroneLocEvent / SObsEvent / MObsEvent;
 // (3)-(4) the approach decides, the World moves the drones; (5) the auditor checks collisions, the
 // approach's invariants and the detections. The run ends when every flying drone has arrived, or after the
-// scenario's max_ticks.
+// scenario's max_ticks (lifelong flight: always after max_ticks, each arrival given its next destination).
+// With RunConfig::phases set, the time of each phase over the ticks from warmup_ticks on (phase_times.hpp).
 
 #include <chrono>
 #include <functional>

@@ -43,6 +43,10 @@ class World {
   std::uint32_t birds_at(const Cell& c) const noexcept {
     return shape_.contains(c) ? bird_count_[shape_.index_of(c)] : 0u;
   }
+  // Lifelong flight: destination k (k = 1, 2, ...) of drone `drone`, a cell that is not a static obstacle,
+  // drawn from hash(seed, drone, k) (a pure function of the three: the same for every approach, thread
+  // count and schedule).
+  Cell lifelong_destination(std::size_t drone, std::uint64_t k) const;
   // Ticks every bird whose turn it is (phase 1 of a tick).
   void step_birds(std::uint32_t tick);
   // Phase 2: the events of this tick, given the drones still flying and where they truly are.
@@ -71,6 +75,7 @@ class World {
   // unreported.
   static constexpr Cell kNotScanned{-1, -1, -1};
   std::vector<Cell> scanned_at_;
+  std::uint64_t seed_;
   std::uint32_t next_bird_name_ = 0;
   std::mt19937_64 rng_;                     // the birds' own random stream
 };
