@@ -1,4 +1,4 @@
-# The `swarmgrid` command line (CLI11): experiment, run, validate.
+# The `swarmgrid` command line (CLI11): experiment, run, validate, approaches, scale.
 find_package(Git QUIET)
 set(SWARMGRID_GIT_DESCRIBE "unknown")
 if(GIT_FOUND)
@@ -6,6 +6,6 @@ if(GIT_FOUND)
                   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE SWARMGRID_GIT_DESCRIBE
                   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 endif()
-add_executable(swarmgrid swarmgrid.cpp)
+add_executable(swarmgrid swarmgrid.cpp scale_command.cpp scale_case.cpp)
 target_compile_definitions(swarmgrid PRIVATE SWARMGRID_VERSION="${SWARMGRID_GIT_DESCRIBE}")
 target_link_libraries(swarmgrid PRIVATE swarmgrid::approaches CLI11::CLI11 nlohmann_json::nlohmann_json swarmgrid::warnings)

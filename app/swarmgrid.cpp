@@ -7,6 +7,7 @@
 //    --pso-iterations: `swarmgrid approaches` lists them)
 //   swarmgrid validate FILE
 //   swarmgrid approaches                  the approaches of the registry, their summaries and parameters
+//   swarmgrid scale [--drones LIST] [--threads LIST] [--ticks N] ...   the throughput scaling run (scale_command.hpp)
 //
 // Outputs are written to temporary files and renamed into place only when the whole command succeeded,
 // so that a failed run leaves no partial output behind.
@@ -25,6 +26,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "outputs.hpp"
+#include "scale_command.hpp"
 #include "swarmgrid/approaches/registry.hpp"
 #include "swarmgrid/runtime/metrics.hpp"
 #include "swarmgrid/runtime/recording.hpp"
@@ -41,6 +44,7 @@ namespace {
 using namespace swarmgrid::runtime;
 using swarmgrid::approaches::Parameter;
 using swarmgrid::approaches::Registry;
+using swarmgrid::app::Outputs;
 namespace fs = std::filesystem;
 
 struct Common {
@@ -201,34 +205,6 @@ void print_approaches(const Registry& registry) {
   }
 }
 
-// Writes the outputs to temporary names, then renames them into place together.
-class Outputs {
- public:
-  explicit Outputs(const std::string& dir) : dir_(dir) {}
-  std::ofstream open(const std::string& name) {
-    fs::create_directories(dir_);
-    const fs::path tmp = fs::path(dir_) / ("." + name + ".partial");
-    staged_.emplace_back(tmp, fs::path(dir_) / name);
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error(tmp.string() + ": cannot write");
-    return f;
-  }
-  void commit() {
-    for (const auto& [tmp, final] : staged_) fs::rename(tmp, final);
-    staged_.clear();
-  }
-  ~Outputs() {
-    for (const auto& [tmp, final] : staged_) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-    }
-  }
-
- private:
-  std::string dir_;
-  std::vector<std::pair<fs::path, fs::path>> staged_;
-};
-
 int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>>& experiments, const Common& c,
             RunConfig config, const std::string& trajectories, const std::vector<std::string>& approaches, const Registry& registry) {
   std::vector<Row> rows;
@@ -353,6 +329,9 @@ int main(int argc, char** argv) {
 
   auto* approaches_cmd = app.add_subcommand("approaches", "list the approaches: name (as in runs.csv), what each is, its parameters");
 
+  swarmgrid::app::ScaleOptions scale_options;
+  auto* scale_cmd = swarmgrid::app::add_scale_command(app, scale_options);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -388,6 +367,7 @@ int main(int argc, char** argv) {
       }
       return run_all(set, run_common, config, trajectories, {run_approach_name}, registry);
     }
+    if (*scale_cmd) return swarmgrid::app::run_scale(scale_options, registry);
     if (*approaches_cmd) {
       print_approaches(registry);
       return 0;

@@ -2,6 +2,7 @@
 #include "swarmgrid/runtime/metrics.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 namespace swarmgrid::runtime {
@@ -16,7 +17,7 @@ void finish_metrics(RunMetrics& m, const Scenario& s, const std::vector<DroneTal
   m.drones = static_cast<std::uint32_t>(n);
   m.ticks = ticks;
   double moves = 0, lb = 0;
-  StaticMap map(s);
+  std::optional<StaticMap> map;  // built for the first drone that arrived (none in lifelong flight)
   for (std::size_t i = 0; i < n; ++i) {
     m.ahc += static_cast<double>(tallies[i].hovers);
     // Without the approach's own counts: no backtracking, and a hover away from the destination is the only
@@ -27,7 +28,8 @@ void finish_metrics(RunMetrics& m, const Scenario& s, const std::vector<DroneTal
     ++m.arrived;
     moves += static_cast<double>(tallies[i].moves);
     m.llr = std::max<std::uint64_t>(m.llr, tallies[i].moves);
-    const auto shortest = static_cast<std::uint64_t>(map.shortest_path_length(s.starts[i], s.destinations[i]));
+    if (!map) map.emplace(s);
+    const auto shortest = static_cast<std::uint64_t>(map->shortest_path_length(s.starts[i], s.destinations[i]));
     lb += static_cast<double>(shortest);
     m.lb_llr = std::max(m.lb_llr, shortest);
     m.makespan = std::max(m.makespan, static_cast<std::uint32_t>(arrived_at[i]));

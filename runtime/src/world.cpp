@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cstdlib>
 
-#include "swarmgrid/agents/draws.hpp"
-
 namespace swarmgrid::runtime {
 
 World::World(const Scenario& s)
@@ -36,21 +34,22 @@ World::World(const Scenario& s)
   // Birds not placed by the scenario are drawn from the seed among the cells that are neither a static
   // obstacle, nor a drone's start or next to one (as paper_experiment places them: a bird that could step
   // onto a drone before it has sensed anything would make the takeoff itself a collision), nor taken by
-  // another bird. validate() checks that there are enough such cells.
-  std::vector<lockgrid::CellIndex> allowed;
+  // another bird: a random cell, redrawn while taken (one bit per cell while the World is built).
+  // validate() checks that there are enough such cells, so the draw ends.
+  std::vector<bool> taken;
   if (s.birds.count > s.birds.initial.size()) {
-    std::vector<std::uint8_t> taken(static_);
+    taken.assign(shape_.cell_count(), false);
+    for (lockgrid::CellIndex i = 0; i < shape_.cell_count(); ++i) taken[i] = static_[i] != 0;
     for (const Cell& start : s.starts) {
-      taken[shape_.index_of(start)] = 1;
+      taken[shape_.index_of(start)] = true;
       for (const Cell& step : lockgrid::kFaceSteps) {
-        if (auto n = shape_.neighbour(start, step)) taken[shape_.index_of(*n)] = 1;
+        if (auto n = shape_.neighbour(start, step)) taken[shape_.index_of(*n)] = true;
       }
     }
-    for (const Cell& c : s.birds.initial) taken[shape_.index_of(c)] = 1;
-    for (lockgrid::CellIndex i = 0; i < shape_.cell_count(); ++i) {
-      if (!taken[i]) allowed.push_back(i);
-    }
-    if (allowed.size() < s.birds.count - s.birds.initial.size()) {
+    for (const Cell& c : s.birds.initial) taken[shape_.index_of(c)] = true;
+    std::uint64_t room = 0;
+    for (lockgrid::CellIndex i = 0; i < shape_.cell_count(); ++i) room += taken[i] ? 0u : 1u;
+    if (room < s.birds.count - s.birds.initial.size()) {
       throw ScenarioError(s.name + ": moving_obstacles.count: " + std::to_string(s.birds.count) +
                           " birds do not fit the cells away from the static obstacles and the drones' starts");
     }
@@ -60,22 +59,15 @@ World::World(const Scenario& s)
     if (i < s.birds.initial.size()) {
       c = s.birds.initial[i];
     } else {
-      const std::size_t k = static_cast<std::size_t>(rng_() % allowed.size());
-      c = shape_.cell_of(allowed[k]);
-      allowed[k] = allowed.back();  // a cell holds one bird
-      allowed.pop_back();
+      lockgrid::CellIndex k;
+      do {
+        k = static_cast<lockgrid::CellIndex>(rng_() % shape_.cell_count());
+      } while (taken[k]);
+      taken[k] = true;  // a cell holds one bird
+      c = shape_.cell_of(k);
     }
     birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_), false, c});
     ++bird_count_[shape_.index_of(c)];
-  }
-}
-
-Cell World::lifelong_destination(std::size_t drone, std::uint64_t k) const {
-  // Redrawn (attempt 1, 2, ...) while on a static obstacle; validate() keeps some cell free of them.
-  for (std::uint64_t attempt = 0;; ++attempt) {
-    const std::uint64_t h = agents::hash_words(seed_, drone, k, attempt);
-    const Cell c = shape_.cell_of(static_cast<lockgrid::CellIndex>(h % shape_.cell_count()));
-    if (!is_static(c)) return c;
   }
 }
 

@@ -19,10 +19,22 @@
 #include <random>
 #include <vector>
 
+#include "swarmgrid/agents/draws.hpp"
 #include "swarmgrid/cep/events.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
 
 namespace swarmgrid::runtime {
+
+// Lifelong flight: destination k of `drone`, the first cell hash(seed, drone, k, attempt) for attempt = 0,
+// 1, ... that is not a static obstacle (is_static(cell index)): a pure function of (seed, drone, k).
+template <class IsStatic>
+Cell lifelong_destination(std::uint64_t seed, std::size_t drone, std::uint64_t k, const lockgrid::GridShape& shape,
+                          const IsStatic& is_static) {
+  for (std::uint64_t attempt = 0;; ++attempt) {
+    const auto c = static_cast<lockgrid::CellIndex>(agents::hash_words(seed, drone, k, attempt) % shape.cell_count());
+    if (!is_static(c)) return shape.cell_of(c);
+  }
+}
 
 struct Bird {
   std::uint32_t name;  // bird ids are never reused: a replacement bird gets a new one
@@ -43,10 +55,10 @@ class World {
   std::uint32_t birds_at(const Cell& c) const noexcept {
     return shape_.contains(c) ? bird_count_[shape_.index_of(c)] : 0u;
   }
-  // Lifelong flight: destination k (k = 1, 2, ...) of drone `drone`, a cell that is not a static obstacle,
-  // drawn from hash(seed, drone, k) (a pure function of the three: the same for every approach, thread
-  // count and schedule).
-  Cell lifelong_destination(std::size_t drone, std::uint64_t k) const;
+  // Lifelong flight: destination k of drone `drone` on this World's static map (the free function above).
+  Cell lifelong_destination(std::size_t drone, std::uint64_t k) const {
+    return runtime::lifelong_destination(seed_, drone, k, shape_, [&](lockgrid::CellIndex c) { return static_[c] != 0; });
+  }
   // Ticks every bird whose turn it is (phase 1 of a tick).
   void step_birds(std::uint32_t tick);
   // Phase 2: the events of this tick, given the drones still flying and where they truly are.
