@@ -77,22 +77,33 @@ std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, 
   return crashed;
 }
 
+// From the drones' side and the table's counts (lock_grid.hpp, HELD COUNTS), never walking the cells:
+// each flying drone must hold its own cell; every other drone-held cell the table counts is held by a
+// drone that is not in it. Marked obstacles: only a reported static obstacle can be marked (the actors
+// learn of obstacles from the events alone), so the reported ones not yet seen marked are looked at each
+// tick, and any marked cell the table counts beyond those is an obstacle marked where there is none.
 std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const std::vector<Cell>& drones,
                                    const std::vector<bool>& flying) {
-  std::uint64_t violations = 0;
+  std::uint64_t violations = 0, holding = 0;
   const auto& shape = locks.shape();
-  std::vector<std::int64_t> expected(shape.cell_count(), -1);
   for (std::size_t d = 0; d < drones.size(); ++d) {
     if (!flying[d]) continue;
-    const auto i = shape.index_of(drones[d]);
-    expected[i] = static_cast<std::int64_t>(d);
-    if (!locks.owner(i).is(static_cast<lockgrid::DroneId>(d))) ++violations;  // a drone not holding its cell
+    if (locks.owner(shape.index_of(drones[d])).is(static_cast<lockgrid::DroneId>(d))) {
+      ++holding;
+    } else {
+      ++violations;  // a drone not holding its cell
+    }
   }
-  for (lockgrid::CellIndex i = 0; i < shape.cell_count(); ++i) {
-    const lockgrid::Owner o = locks.owner(i);
-    if (o.is_drone() && expected[i] != static_cast<std::int64_t>(o.drone_id())) ++violations;  // held by a drone elsewhere
-    if (o.is_obstacle() && !world_.is_static(shape.cell_of(i))) ++violations;  // an obstacle marked where there is none
-  }
+  const lockgrid::HeldCounts held = locks.held_counts();
+  if (held.drone_cells > holding) violations += held.drone_cells - holding;  // held by drones elsewhere
+  const std::vector<lockgrid::CellIndex>& reported = world_.reported_statics();
+  for (; reported_seen_ < reported.size(); ++reported_seen_) unmarked_.push_back(reported[reported_seen_]);
+  std::erase_if(unmarked_, [&](lockgrid::CellIndex i) {
+    const bool marked = locks.owner(i).is_obstacle();
+    marked_statics_ += marked ? 1u : 0u;
+    return marked;
+  });
+  if (held.obstacle_cells > marked_statics_) violations += held.obstacle_cells - marked_statics_;  // marked where there is none
   lock_violations_ += violations;
   return violations;
 }

@@ -130,6 +130,7 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
   auto report_static = [&](lockgrid::CellIndex i, const Cell& c) {
     if (static_[i] && !reported_[i]) {
       reported_[i] = 1;
+      reported_list_.push_back(i);
       out.push_back(cep::Event::of(cep::SObsEvent{static_name_[i], c.x, c.y, c.z}, tick));
     }
   };

@@ -46,6 +46,16 @@
 // On x86 every one of these is free (lock cmpxchg is a full barrier, plain loads and stores are acquire and
 // release); they matter on ARM and POWER, and models/relacy shows that weakening one is a real bug.
 //
+// HELD COUNTS: the table counts the cells drones hold and the cells marked as obstacles (held_counts()), so
+// that an auditor can check the invariants from the drones' side without walking every cell: if each of n
+// flying drones holds its own cell and the table counts n drone-held cells, no cell is held by a drone that
+// is not in it. The counters are striped by cell range (kCountStripes contiguous ranges, each pair of
+// counters on its own cache line): a worker whose drones lie in one region of the table (a tile, a slab of
+// z: contiguous, since x varies fastest) updates its own lines, and two workers share one only at a tile
+// border. Each success adds or subtracts 1 with a relaxed RMW: the counts carry no data, they are read
+// only at quiescence (held_counts() needs it, like reset()), where the synchronization that ended the
+// concurrent period (a join, a task hand-off) makes every RMW visible, and an RMW never loses an update.
+//
 // GENERIC OVER ITS ATOMIC TYPE: BasicLockGrid<Atomic, Orders> runs the same code with std::atomic (the
 // product) and with a Relacy atomic (models/relacy), as folly's DeterministicAtomic does; Orders lets the
 // model weaken one ordering at a time to show that the checker catches it.
@@ -53,6 +63,7 @@
 // WHAT IT IS NOT: it does not know coordinates beyond the shape, drones' positions, or obstacles it was not
 // told about; a sharded implementation across processes can provide the same CellLockTable interface.
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <stdexcept>
@@ -82,10 +93,18 @@ class BasicLockGrid {
  public:
   using Word = Atomic<OwnerWord>;
 
-  // All cells free. Memory: sizeof(Word) per cell (4 bytes for std::atomic<uint32_t>).
-  explicit BasicLockGrid(const GridShape& shape) : shape_(shape), cells_(shape.cell_count()) {
+  static constexpr std::size_t kCountStripes = 64;
+
+  // All cells free. Memory: sizeof(Word) per cell (4 bytes for std::atomic<uint32_t>), plus the held
+  // counts' kCountStripes cache lines.
+  explicit BasicLockGrid(const GridShape& shape)
+      : shape_(shape),
+        cells_(shape.cell_count()),
+        stripe_cells_(std::max<std::uint64_t>(1, (shape.cell_count() + kCountStripes - 1) / kCountStripes)),
+        stripes_(kCountStripes) {
     // Relaxed: quiescent, nobody else can see the table yet; the caller's hand-off of the object publishes it.
     for (auto& w : cells_) w.store(kFreeWord, std::memory_order_relaxed);
+    zero_counts();
   }
 
   BasicLockGrid(const BasicLockGrid&) = delete;
@@ -99,6 +118,7 @@ class BasicLockGrid {
     // Success acq_rel / failure acquire: see MEMORY ORDERINGS above (pairs with the previous holder's
     // release store, publishes d's prior writes to owner() readers; a failure reads the holder's CAS).
     if (at(cell).compare_exchange_strong(expected, word_of(d), Orders::acquire_success, Orders::acquire_failure)) {
+      stripe_of(cell).drones.fetch_add(1, std::memory_order_relaxed);  // relaxed: HELD COUNTS above
       return {true, Owner::drone(d)};
     }
     return {false, Owner{expected}};
@@ -112,6 +132,7 @@ class BasicLockGrid {
     if (w.load(Orders::release_check) != word_of(d)) return ReleaseResult::not_held_by_caller;
     // Release: pairs with the next acquirer's CAS, handing over everything d wrote while holding the cell.
     w.store(kFreeWord, Orders::release_store);
+    stripe_of(cell).drones.fetch_sub(1, std::memory_order_relaxed);  // relaxed: HELD COUNTS above
     return ReleaseResult::released;
   }
 
@@ -133,6 +154,7 @@ class BasicLockGrid {
     OwnerWord expected = kFreeWord;
     // acq_rel / acquire, as for try_acquire: the marker publishes what it recorded about the obstacle.
     if (w.compare_exchange_strong(expected, kObstacleWord, Orders::acquire_success, Orders::acquire_failure)) {
+      stripe_of(cell).obstacles.fetch_add(1, std::memory_order_relaxed);  // relaxed: HELD COUNTS above
       return Owner::free();
     }
     return Owner{expected};
@@ -142,6 +164,7 @@ class BasicLockGrid {
   // synchronization that ends the quiescent period (a join, a barrier, a task hand-off) publishes them.
   void reset() noexcept {
     for (auto& w : cells_) w.store(kFreeWord, std::memory_order_relaxed);  // relaxed: quiescent, see above
+    zero_counts();
   }
 
   // Frees every cell held by a drone, keeping obstacles. Needs quiescence, as reset().
@@ -150,6 +173,17 @@ class BasicLockGrid {
       // relaxed: quiescent (see reset)
       if (w.load(std::memory_order_relaxed) != kObstacleWord) w.store(kFreeWord, std::memory_order_relaxed);
     }
+    for (auto& s : stripes_) s.drones.store(0, std::memory_order_relaxed);  // relaxed: quiescent
+  }
+
+  // How many cells drones hold and how many are marked as obstacles. Needs quiescence (HELD COUNTS).
+  HeldCounts held_counts() const noexcept {
+    HeldCounts c;
+    for (const auto& s : stripes_) {
+      c.drone_cells += static_cast<std::uint64_t>(s.drones.load(std::memory_order_relaxed));  // relaxed: quiescent
+      c.obstacle_cells += static_cast<std::uint64_t>(s.obstacles.load(std::memory_order_relaxed));
+    }
+    return c;
   }
 
   static constexpr std::size_t bytes_per_cell() noexcept { return sizeof(Word); }
@@ -168,9 +202,24 @@ class BasicLockGrid {
                             shape_.to_string() + " (" + std::to_string(shape_.cell_count()) + " cells)");
   }
 
+  // A cell's counters: those of its range of stripe_cells_ consecutive cells.
+  struct alignas(64) CountStripe {
+    Atomic<std::int64_t> drones;     // cells of the range that drones hold
+    Atomic<std::int64_t> obstacles;  // cells of the range marked as obstacles
+  };
+  CountStripe& stripe_of(CellIndex cell) { return stripes_[cell / stripe_cells_]; }
+  void zero_counts() noexcept {
+    for (auto& s : stripes_) {
+      s.drones.store(0, std::memory_order_relaxed);  // relaxed: quiescent (constructor, reset)
+      s.obstacles.store(0, std::memory_order_relaxed);
+    }
+  }
+
   GridShape shape_;
   std::vector<Word> cells_;  // flat, x fastest: x + X * (y + Y * z)
   CellIndex cell_count_ = static_cast<CellIndex>(cells_.size());
+  std::uint64_t stripe_cells_;
+  std::vector<CountStripe> stripes_;
 };
 
 using LockGrid = BasicLockGrid<>;

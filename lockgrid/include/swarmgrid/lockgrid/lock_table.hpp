@@ -1,7 +1,7 @@
 #pragma once
 // The CellLockTable interface: what the agents may ask of a lock table, and nothing more.
 //
-// acquire, release, owner, obstacle marking and the quiescent bulk operations. The agents are written
+// acquire, release, owner, obstacle marking and the quiescent bulk operations and counts. The agents are written
 // against this interface (not against a local array) so that a sharded table spanning processes can take
 // LockGrid's place later. Both LockGrid and StripedMutexLockGrid satisfy it.
 
@@ -21,6 +21,7 @@ concept CellLockTable = requires(T& table, const T& const_table, CellIndex cell,
   { table.mark_static_obstacle(cell) } -> std::same_as<Owner>;
   table.reset();
   table.clear_drones();
+  { const_table.held_counts() } -> std::same_as<HeldCounts>;
 };
 
 }  // namespace swarmgrid::lockgrid

@@ -62,6 +62,12 @@ struct AcquireResult {
   constexpr explicit operator bool() const noexcept { return acquired; }
 };
 
+// How many cells of a table drones hold and how many are marked as obstacles (held_counts()).
+struct HeldCounts {
+  std::uint64_t drone_cells = 0;
+  std::uint64_t obstacle_cells = 0;
+};
+
 // Result of release. Releasing a cell the caller does not hold changes nothing and says so.
 enum class ReleaseResult : std::uint8_t {
   released,

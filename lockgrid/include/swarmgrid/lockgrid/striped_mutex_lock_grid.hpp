@@ -38,14 +38,17 @@ class StripedMutexLockGrid {
   Owner mark_static_obstacle(CellIndex cell);
   void reset();
   void clear_drones();
+  // As LockGrid::held_counts (quiescent).
+  HeldCounts held_counts() const;
 
   static constexpr std::size_t bytes_per_cell() noexcept { return sizeof(OwnerWord); }
 
  private:
   struct alignas(64) Stripe {
     std::mutex mutex;
+    std::uint64_t drones = 0, obstacles = 0;  // the stripe's cells held by drones, marked as obstacles
   };
-  std::mutex& stripe_of(CellIndex cell) const;
+  Stripe& stripe(CellIndex cell) const;
 
   GridShape shape_;
   std::vector<OwnerWord> cells_;                // guarded by stripes_[cell % stripes_.size()]

@@ -8,8 +8,10 @@
 // collision has crashed; the runtime takes it out of the mission.
 // Detections (U2UD, SOD, MOD) are the distinct drone-entity pairs that came within sensing range (L-inf)
 // at least once.
-// Lock invariants (when the run uses the lock table): every flying drone holds its own cell, and no cell is
-// held by a drone that is not in it (after the tick's moves completed, each drone holds exactly one cell).
+// Lock invariants (when the run uses the lock table): every flying drone holds its own cell, no cell is
+// held by a drone that is not in it (after the tick's moves completed, each drone holds exactly one cell),
+// and no cell is marked as an obstacle where there is none. Checked in O(drones + reported obstacles not
+// yet marked) a tick from the table's held counts, allocating nothing once the lists have grown.
 
 #include <cstdint>
 #include <utility>
@@ -67,6 +69,11 @@ class Auditor {
   Buckets static_buckets_, drone_buckets_, bird_buckets_;
   std::vector<Cell> bird_cells_;
   std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>> by_cell_;  // after_drones(): (cell, drone), sorted
+  // check_locks(): the reported static obstacles not yet seen marked in the table, how many of the reported
+  // ones were looked at, and how many were seen marked (a marked obstacle stays marked).
+  std::vector<lockgrid::CellIndex> unmarked_;
+  std::size_t reported_seen_ = 0;
+  std::uint64_t marked_statics_ = 0;
   // detections(): where each drone's static pairs were last recorded (kNowhere: never).
   static constexpr Cell kNowhere{-1, -1, -1};
   std::vector<Cell> statics_seen_at_;

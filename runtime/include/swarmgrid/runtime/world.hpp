@@ -51,6 +51,8 @@ class World {
   const lockgrid::GridShape& shape() const noexcept { return shape_; }
   bool is_static(const Cell& c) const { return static_[shape_.index_of(c)] != 0; }
   const std::vector<Bird>& birds() const noexcept { return birds_; }
+  // The static obstacles reported so far (one SObsEvent each), in the order they were.
+  const std::vector<lockgrid::CellIndex>& reported_statics() const noexcept { return reported_list_; }
   // How many birds are in cell c (0 outside the zone: arriving birds wait there).
   std::uint32_t birds_at(const Cell& c) const noexcept {
     return shape_.contains(c) ? bird_count_[shape_.index_of(c)] : 0u;
@@ -74,6 +76,7 @@ class World {
   std::uint32_t move_every_;
   std::vector<std::uint8_t> static_;        // per cell: 1 if a static obstacle
   std::vector<std::uint8_t> reported_;      // per cell: static obstacle already reported
+  std::vector<lockgrid::CellIndex> reported_list_;  // the same cells, in report order
   std::vector<std::uint32_t> static_name_;  // per cell: the obstacle's name
   std::vector<Bird> birds_;
   std::vector<std::uint8_t> bird_count_;    // per cell: birds in it (one at most: birds never share a cell)
