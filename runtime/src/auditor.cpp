@@ -1,5 +1,7 @@
 #include "swarmgrid/runtime/auditor.hpp"
 
+#include "swarmgrid/runtime/detail/range_sweep.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <utility>
@@ -7,8 +9,9 @@
 namespace swarmgrid::runtime {
 
 Auditor::Auditor(const Scenario& s, const World& world)
-    : world_(world), range_(s.sensing_range), statics_(s.static_obstacles) {
-  static_buckets_.build(world_.shape(), range_ + 1, statics_, nullptr);  // static obstacles never move
+    : world_(world), range_(s.sensing_range), distinct_(!s.lifelong), statics_(s.static_obstacles), sweep_(world.shape(), s.sensing_range) {
+  for (std::size_t o = 0; o < statics_.size(); ++o) static_entries_.push_back(sweep_.entry(kStatic | static_cast<std::uint32_t>(o), statics_[o]));
+  std::sort(static_entries_.begin(), static_entries_.end());  // static obstacles never move: sorted once
 }
 
 bool Auditor::within(const Cell& a, const Cell& b) const noexcept {
@@ -108,78 +111,76 @@ std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const std::v
   return violations;
 }
 
-// Pairs within sensing range (L-inf <= range) are found through a coarse grid of buckets range + 1 cells
-// wide, so that a drone's partners lie in the 27 buckets around its own: the cost follows the pairs near
-// each other, not all pairs. The sets record the same pairs as a loop over every pair would.
-void Auditor::Buckets::build(const lockgrid::GridShape& shape, std::int32_t width, const std::vector<Cell>& cells,
-                             const std::vector<bool>* present) {
-  w = width;
-  nx = static_cast<std::int32_t>(shape.x()) / w + 1;
-  ny = static_cast<std::int32_t>(shape.y()) / w + 1;
-  nz = static_cast<std::int32_t>(shape.z()) / w + 1;
-  const auto buckets = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
-  start.assign(buckets + 1, 0);
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (!present || (*present)[i]) ++start[bucket_of(cells[i]) + 1];
+void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool>& flying) {
+  if (statics_seen_at_.size() < drones.size()) statics_seen_at_.resize(drones.size(), kNowhere);
+  const bool encounters = !distinct_;
+  if (encounters && prev_drones_.size() < drones.size()) {
+    prev_drones_.resize(drones.size(), kNowhere);
+    prev_flying_.resize(drones.size(), false);
   }
-  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
-  members.resize(start[buckets]);
-  fill.assign(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (!present || (*present)[i]) members[fill[bucket_of(cells[i])]++] = static_cast<std::uint32_t>(i);
+  // One sweep (range_sweep.hpp) of the flying drones over every entity, all sorted by cell: the drones,
+  // the birds and the static obstacles merged into one target list, the kind in the id's top two bits.
+  drone_entries_.clear();
+  for (std::size_t d = 0; d < drones.size(); ++d) {
+    if (flying[d]) drone_entries_.push_back(sweep_.entry(static_cast<std::uint32_t>(d), drones[d]));
   }
-}
-
-std::size_t Auditor::Buckets::bucket_of(const Cell& c) const noexcept {
-  // Cells outside the zone (arriving birds wait just outside) are clamped into the border buckets; the
-  // range test below is exact, so clamping only widens what is looked at.
-  auto clamp = [](std::int32_t v, std::int32_t n) { return std::clamp(v, 0, n - 1); };
-  const std::int32_t bx = clamp(c.x >= 0 ? c.x / w : 0, nx), by = clamp(c.y >= 0 ? c.y / w : 0, ny),
-                     bz = clamp(c.z >= 0 ? c.z / w : 0, nz);
-  return static_cast<std::size_t>(bx) +
-         static_cast<std::size_t>(nx) * (static_cast<std::size_t>(by) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(bz));
-}
-
-template <class F>
-void Auditor::Buckets::near(const Cell& c, F&& visit) const {
-  const auto b = bucket_of(c);
-  const auto bx = static_cast<std::int32_t>(b % static_cast<std::size_t>(nx));
-  const auto by = static_cast<std::int32_t>(b / static_cast<std::size_t>(nx) % static_cast<std::size_t>(ny));
-  const auto bz = static_cast<std::int32_t>(b / (static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)));
-  for (std::int32_t z = std::max(bz - 1, 0); z <= std::min(bz + 1, nz - 1); ++z) {
-    for (std::int32_t y = std::max(by - 1, 0); y <= std::min(by + 1, ny - 1); ++y) {
-      for (std::int32_t x = std::max(bx - 1, 0); x <= std::min(bx + 1, nx - 1); ++x) {
-        const std::size_t k = static_cast<std::size_t>(x) +
-                              static_cast<std::size_t>(nx) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(z));
-        for (std::uint32_t i = start[k]; i < start[k + 1]; ++i) visit(members[i]);
+  std::sort(drone_entries_.begin(), drone_entries_.end());
+  bird_entries_.clear();
+  const std::vector<Bird>& birds = world_.birds();
+  for (std::size_t i = 0; i < birds.size(); ++i) {
+    // A bird beyond the grown zone is out of every drone's range (arriving birds wait one cell outside).
+    if (sweep_.holds(birds[i].position)) bird_entries_.push_back(sweep_.entry(kBird | static_cast<std::uint32_t>(i), birds[i].position));
+  }
+  std::sort(bird_entries_.begin(), bird_entries_.end());
+  merged_.resize(drone_entries_.size() + bird_entries_.size());
+  std::merge(drone_entries_.begin(), drone_entries_.end(), bird_entries_.begin(), bird_entries_.end(), merged_.begin());
+  targets_.resize(merged_.size() + static_entries_.size());
+  std::merge(merged_.begin(), merged_.end(), static_entries_.begin(), static_entries_.end(), targets_.begin());
+  // Per drone entry: whether its static pairs need a look (static obstacles never move: a drone still
+  // where its static pairs were last recorded has no new one), and its last cell (encounters: an entity
+  // within range now that was not within range of it then).
+  entry_fresh_.resize(drone_entries_.size());
+  entry_was_.resize(drone_entries_.size());
+  for (std::size_t q = 0; q < drone_entries_.size(); ++q) {
+    const std::uint32_t a = drone_entries_[q].id;
+    entry_fresh_[q] = statics_seen_at_[a] != drones[a];
+    entry_was_[q] = encounters && prev_flying_[a] ? prev_drones_[a] : kNowhere;
+    statics_seen_at_[a] = drones[a];
+  }
+  const auto new_encounter = [&](std::size_t q, const Cell& then) {
+    return entry_was_[q] == kNowhere || !within(entry_was_[q], then);
+  };
+  sweep_.pairs(drone_entries_, targets_, [&](std::size_t q, std::size_t t) {
+    const internal::RangeSweep::Entry& drone = drone_entries_[q];
+    const internal::RangeSweep::Entry& other = targets_[t];
+    const std::uint32_t kind = other.id & kKindMask, id = other.id & ~kKindMask;
+    if (kind == kDrone) {
+      if (!(drone < other)) return;  // each drone pair once (the sweep sees it from both sides)
+      const std::uint32_t a = std::min(drone.id, id), b = std::max(drone.id, id);
+      if (!encounters) {
+        drone_pairs_.insert(a, b);
+      } else if (!(prev_flying_[id] && !new_encounter(q, prev_drones_[id]))) {
+        ++encountered_.u2u;
+      }
+    } else if (kind == kBird) {
+      const Bird& b = birds[id];
+      if (!encounters) {
+        bird_pairs_.insert(drone.id, b.name);
+      } else if (!(id < prev_birds_.size() && prev_birds_[id].name == b.name && !new_encounter(q, prev_birds_[id].position))) {
+        ++encountered_.birds;
+      }
+    } else if (entry_fresh_[q]) {
+      if (!encounters) {
+        static_pairs_.insert(drone.id, id);
+      } else if (new_encounter(q, other.cell)) {
+        ++encountered_.statics;
       }
     }
-  }
-}
-
-void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool>& flying) {
-  const lockgrid::GridShape& shape = world_.shape();
-  drone_buckets_.build(shape, range_ + 1, drones, &flying);
-  bird_cells_.clear();
-  for (const Bird& b : world_.birds()) bird_cells_.push_back(b.position);
-  bird_buckets_.build(shape, range_ + 1, bird_cells_, nullptr);
-  if (statics_seen_at_.size() < drones.size()) statics_seen_at_.resize(drones.size(), kNowhere);
-  for (std::size_t a = 0; a < drones.size(); ++a) {
-    if (!flying[a]) continue;
-    drone_buckets_.near(drones[a], [&](std::uint32_t b) {
-      if (b > a && within(drones[a], drones[b])) drone_pairs_.insert(a, b);
-    });
-    // Static obstacles never move: a drone still where its static pairs were last recorded has no new one.
-    if (statics_seen_at_[a] != drones[a]) {
-      statics_seen_at_[a] = drones[a];
-      static_buckets_.near(drones[a], [&](std::uint32_t o) {
-        if (within(drones[a], statics_[o])) static_pairs_.insert(a, o);
-      });
-    }
-    bird_buckets_.near(drones[a], [&](std::uint32_t i) {
-      const Bird& b = world_.birds()[i];
-      if (within(drones[a], b.position)) bird_pairs_.insert(a, b.name);
-    });
+  });
+  if (encounters) {
+    std::copy(drones.begin(), drones.end(), prev_drones_.begin());
+    std::copy(flying.begin(), flying.end(), prev_flying_.begin());
+    prev_birds_.assign(world_.birds().begin(), world_.birds().end());
   }
 }
 

@@ -31,6 +31,14 @@ World::World(const Scenario& s)
       }
     }
   }
+  for (std::uint32_t k = 0; k < box_steps_.size(); ++k) {
+    const Cell& step = box_steps_[k];
+    const std::int32_t along[3] = {step.x, step.y, step.z};
+    for (int axis = 0; axis < 3; ++axis) {
+      if (along[axis] == range_) faces_[static_cast<std::size_t>(2 * axis + 1)].push_back(k);
+      if (along[axis] == -range_) faces_[static_cast<std::size_t>(2 * axis)].push_back(k);
+    }
+  }
   // Birds not placed by the scenario are drawn from the seed among the cells that are neither a static
   // obstacle, nor a drone's start or next to one (as paper_experiment places them: a bird that could step
   // onto a drone before it has sensed anything would make the takeoff itself a collision), nor taken by
@@ -140,18 +148,32 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
     out.push_back(cep::Event::of(cep::DroneLocEvent{static_cast<cep::NameId>(d), p.x, p.y, p.z, time}, tick));
     if (!sensing_enabled) continue;
     if (scanned_at_[d] == p) continue;  // this box was scanned: nothing in it is unreported
-    scanned_at_[d] = p;
-    if (box_inside(p)) {  // the box inside the zone: its cells by offset, in the same order as below
-      const auto at = static_cast<std::int64_t>(shape_.index_of(p));
-      for (std::size_t k = 0; k < box_offsets_.size(); ++k) {
-        const Cell& step = box_steps_[k];
-        report_static(static_cast<lockgrid::CellIndex>(at + box_offsets_[k]), Cell{p.x + step.x, p.y + step.y, p.z + step.z});
+    // A drone that moved by one cell from where its box was scanned has only the face of its new box on
+    // that side to scan (the rest lay in the old box); otherwise the whole box. In box order either way.
+    const std::vector<std::uint32_t>* cells = nullptr;
+    if (const Cell& was = scanned_at_[d]; was != kNotScanned) {
+      const std::int32_t dx = p.x - was.x, dy = p.y - was.y, dz = p.z - was.z;
+      if (std::abs(dx) + std::abs(dy) + std::abs(dz) == 1) {
+        const int axis = dx != 0 ? 0 : dy != 0 ? 1 : 2;
+        cells = &faces_[static_cast<std::size_t>(2 * axis + ((dx + dy + dz) > 0 ? 1 : 0))];
       }
-      continue;
     }
-    for (const Cell& step : box_steps_) {
+    scanned_at_[d] = p;
+    const bool inside = box_inside(p);
+    const auto at = inside ? static_cast<std::int64_t>(shape_.index_of(p)) : 0;
+    auto scan = [&](std::uint32_t k) {
+      const Cell& step = box_steps_[k];
       const Cell c{p.x + step.x, p.y + step.y, p.z + step.z};
-      if (shape_.contains(c)) report_static(shape_.index_of(c), c);
+      if (inside) {  // the box inside the zone: its cells by offset
+        report_static(static_cast<lockgrid::CellIndex>(at + box_offsets_[k]), c);
+      } else if (shape_.contains(c)) {
+        report_static(shape_.index_of(c), c);
+      }
+    };
+    if (cells) {
+      for (const std::uint32_t k : *cells) scan(k);
+    } else {
+      for (std::uint32_t k = 0; k < box_steps_.size(); ++k) scan(k);
     }
   }
   // A bird is reported if a flying drone is within range: each bird looks at the cells of its box (the

@@ -7,7 +7,9 @@
 // that steps into a drone's cell collides with it as surely as a drone stepping into a bird's. A drone in a
 // collision has crashed; the runtime takes it out of the mission.
 // Detections (U2UD, SOD, MOD) are the distinct drone-entity pairs that came within sensing range (L-inf)
-// at least once.
+// at least once. In lifelong flight (Scenario::lifelong) the distinct pairs would grow without bound, so
+// they are encounters instead: a pair counted each time it comes within range (within range after a tick
+// and not before it), kept as three counts, not as pairs.
 // Lock invariants (when the run uses the lock table): every flying drone holds its own cell, no cell is
 // held by a drone that is not in it (after the tick's moves completed, each drone holds exactly one cell),
 // and no cell is marked as an obstacle where there is none. Checked in O(drones + reported obstacles not
@@ -20,6 +22,7 @@
 #include "swarmgrid/lockgrid/lock_grid.hpp"
 #include "swarmgrid/runtime/distinct_pairs.hpp"
 #include "swarmgrid/runtime/world.hpp"
+#include "swarmgrid/runtime/detail/range_sweep.hpp"
 
 namespace swarmgrid::runtime {
 
@@ -44,30 +47,27 @@ class Auditor {
 
   const CollisionCounts& collisions() const noexcept { return collisions_; }
   std::uint64_t lock_violations() const noexcept { return lock_violations_; }
-  std::size_t u2ud() const noexcept { return drone_pairs_.size(); }
-  std::size_t sod() const noexcept { return static_pairs_.size(); }
-  std::size_t mod() const noexcept { return bird_pairs_.size(); }
+  std::size_t u2ud() const noexcept { return distinct_ ? drone_pairs_.size() : encountered_.u2u; }
+  std::size_t sod() const noexcept { return distinct_ ? static_pairs_.size() : encountered_.statics; }
+  std::size_t mod() const noexcept { return distinct_ ? bird_pairs_.size() : encountered_.birds; }
 
  private:
   bool within(const Cell& a, const Cell& b) const noexcept;
   const World& world_;
   std::int32_t range_;
+  bool distinct_;  // distinct pairs (a mission) or encounters (lifelong flight)
   std::vector<Cell> statics_;
   CollisionCounts collisions_;
   std::uint64_t lock_violations_ = 0;
   DistinctPairs drone_pairs_, static_pairs_, bird_pairs_;  // (drone, other drone above it / obstacle / bird)
-  // detections(): entities bucketed by a coarse grid (buckets range + 1 cells wide), in CSR form.
-  struct Buckets {
-    std::int32_t w = 1, nx = 1, ny = 1, nz = 1;
-    std::vector<std::uint32_t> start, fill, members;
-    void build(const lockgrid::GridShape& shape, std::int32_t width, const std::vector<Cell>& cells,
-               const std::vector<bool>* present);
-    std::size_t bucket_of(const Cell& c) const noexcept;
-    template <class F>
-    void near(const Cell& c, F&& visit) const;
-  };
-  Buckets static_buckets_, drone_buckets_, bird_buckets_;
-  std::vector<Cell> bird_cells_;
+  // detections(): the static obstacles' entries (sorted once), the flying drones' and the birds' (each
+  // tick), sorted by cell, and all of them merged, for the sweep (the kind in an id's top two bits); per
+  // drone entry, whether its static pairs need a look and its last cell (encounters).
+  static constexpr std::uint32_t kKindMask = 3u << 30, kDrone = 0, kBird = 1u << 30, kStatic = 2u << 30;
+  internal::RangeSweep sweep_;
+  std::vector<internal::RangeSweep::Entry> static_entries_, drone_entries_, bird_entries_, merged_, targets_;
+  std::vector<std::uint8_t> entry_fresh_;
+  std::vector<Cell> entry_was_;
   std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>> by_cell_;  // after_drones(): (cell, drone), sorted
   // check_locks(): the reported static obstacles not yet seen marked in the table, how many of the reported
   // ones were looked at, and how many were seen marked (a marked obstacle stays marked).
@@ -77,6 +77,13 @@ class Auditor {
   // detections(): where each drone's static pairs were last recorded (kNowhere: never).
   static constexpr Cell kNowhere{-1, -1, -1};
   std::vector<Cell> statics_seen_at_;
+  // Encounters: the counts, and the drones and birds as the last detections() saw them.
+  struct {
+    std::size_t u2u = 0, statics = 0, birds = 0;
+  } encountered_;
+  std::vector<Cell> prev_drones_;
+  std::vector<bool> prev_flying_;
+  std::vector<Bird> prev_birds_;
 };
 
 }  // namespace swarmgrid::runtime

@@ -15,6 +15,7 @@
 // any drone is reported every tick (one MObsEvent per bird per tick); every flying drone reports its
 // location every tick (DroneLocEvent).
 
+#include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -50,6 +51,8 @@ class World {
 
   const lockgrid::GridShape& shape() const noexcept { return shape_; }
   bool is_static(const Cell& c) const { return static_[shape_.index_of(c)] != 0; }
+  // The name of the static obstacle in c (its index in the scenario's list); c must be one.
+  std::uint32_t static_name(const Cell& c) const { return static_name_[shape_.index_of(c)]; }
   const std::vector<Bird>& birds() const noexcept { return birds_; }
   // The static obstacles reported so far (one SObsEvent each), in the order they were.
   const std::vector<lockgrid::CellIndex>& reported_statics() const noexcept { return reported_list_; }
@@ -85,6 +88,9 @@ class World {
   // (dz, dy, dx) order: the cells', and their linear indices'.
   std::vector<Cell> box_steps_;
   std::vector<std::int64_t> box_offsets_;
+  // The box's six faces as indices into box_steps_ (2 axis + 1: the +range face, 2 axis: the -range one):
+  // the cells a box gains when its centre moves one cell that way.
+  std::array<std::vector<std::uint32_t>, 6> faces_;
   // sense(): where each drone's box was last scanned for static obstacles (kNotScanned: never, a cell no
   // drone is in). A static obstacle is reported once and never moves, so a box scanned before holds none
   // unreported.
