@@ -9,7 +9,7 @@
 namespace swarmgrid::runtime {
 
 Auditor::Auditor(const Scenario& s, const World& world)
-    : world_(world), range_(s.sensing_range), distinct_(!s.lifelong), statics_(s.static_obstacles), sweep_(world.shape(), s.sensing_range) {
+    : world_(world), range_(s.sensing_range), distinct_(!s.lifelong), statics_(s.static_obstacles), sweep_(world.shape(), s.sensing_range), tiling_{world.shape().z()} {
   for (std::size_t o = 0; o < statics_.size(); ++o) static_entries_.push_back(sweep_.entry(kStatic | static_cast<std::uint32_t>(o), statics_[o]));
   std::sort(static_entries_.begin(), static_entries_.end());  // static obstacles never move: sorted once
 }
@@ -111,7 +111,7 @@ std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const std::v
   return violations;
 }
 
-void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool>& flying) {
+void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool>& flying, TileRunner* runner) {
   if (statics_seen_at_.size() < drones.size()) statics_seen_at_.resize(drones.size(), kNowhere);
   const bool encounters = !distinct_;
   if (encounters && prev_drones_.size() < drones.size()) {
@@ -150,33 +150,62 @@ void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool
   const auto new_encounter = [&](std::size_t q, const Cell& then) {
     return entry_was_[q] == kNowhere || !within(entry_was_[q], then);
   };
-  sweep_.pairs(drone_entries_, targets_, [&](std::size_t q, std::size_t t) {
-    const internal::RangeSweep::Entry& drone = drone_entries_[q];
-    const internal::RangeSweep::Entry& other = targets_[t];
-    const std::uint32_t kind = other.id & kKindMask, id = other.id & ~kKindMask;
-    if (kind == kDrone) {
-      if (!(drone < other)) return;  // each drone pair once (the sweep sees it from both sides)
-      const std::uint32_t a = std::min(drone.id, id), b = std::max(drone.id, id);
-      if (!encounters) {
-        drone_pairs_.insert(a, b);
-      } else if (!(prev_flying_[id] && !new_encounter(q, prev_drones_[id]))) {
-        ++encountered_.u2u;
+  drone_pairs_.resize(drones.size());
+  static_pairs_.resize(drones.size());
+  bird_pairs_.resize(drones.size());
+  // The drones cut by tile (the sort is z-major: a tile's drones are one range of entries), each range
+  // swept by one task. A task writes only its own drones' pair lists and its own tile's counts.
+  const std::size_t tiles = tiling_.count();
+  chunk_start_.resize(tiles + 1);
+  for (std::size_t t = 0; t <= tiles; ++t) {
+    const std::int32_t z = static_cast<std::int32_t>(std::min<std::size_t>(t * Tiling::kTilePlanes, world_.shape().z()));
+    const std::uint64_t from = t == 0 ? 0 : t == tiles ? ~std::uint64_t{0} : sweep_.entry(0, Cell{-range_, -range_, z}).index;
+    chunk_start_[t] = static_cast<std::size_t>(
+        std::lower_bound(drone_entries_.begin(), drone_entries_.end(), from,
+                         [](const internal::RangeSweep::Entry& e, std::uint64_t v) { return e.index < v; }) -
+        drone_entries_.begin());
+  }
+  chunk_counts_.assign(tiles, {});
+  const auto sweep_tile = [&](std::size_t tile) {
+    Encounters& counts = chunk_counts_[tile];
+    sweep_.pairs(drone_entries_, chunk_start_[tile], chunk_start_[tile + 1], targets_, [&](std::size_t q, std::size_t t) {
+      const internal::RangeSweep::Entry& drone = drone_entries_[q];
+      const internal::RangeSweep::Entry& other = targets_[t];
+      const std::uint32_t kind = other.id & kKindMask, id = other.id & ~kKindMask;
+      if (kind == kDrone) {
+        // Each drone pair once, from its lower id (the sweep sees it from both sides: both are queries).
+        if (drone.id >= id) return;
+        if (!encounters) {
+          drone_pairs_.insert(drone.id, id);
+        } else if (!(prev_flying_[id] && !new_encounter(q, prev_drones_[id]))) {
+          ++counts.u2u;
+        }
+      } else if (kind == kBird) {
+        const Bird& b = birds[id];
+        if (!encounters) {
+          bird_pairs_.insert(drone.id, b.name);
+        } else if (!(id < prev_birds_.size() && prev_birds_[id].name == b.name && !new_encounter(q, prev_birds_[id].position))) {
+          ++counts.birds;
+        }
+      } else if (entry_fresh_[q]) {
+        if (!encounters) {
+          static_pairs_.insert(drone.id, id);
+        } else if (new_encounter(q, other.cell)) {
+          ++counts.statics;
+        }
       }
-    } else if (kind == kBird) {
-      const Bird& b = birds[id];
-      if (!encounters) {
-        bird_pairs_.insert(drone.id, b.name);
-      } else if (!(id < prev_birds_.size() && prev_birds_[id].name == b.name && !new_encounter(q, prev_birds_[id].position))) {
-        ++encountered_.birds;
-      }
-    } else if (entry_fresh_[q]) {
-      if (!encounters) {
-        static_pairs_.insert(drone.id, id);
-      } else if (new_encounter(q, other.cell)) {
-        ++encountered_.statics;
-      }
-    }
-  });
+    });
+  };
+  if (runner) {
+    runner->run(tiles, sweep_tile);
+  } else {
+    for (std::size_t t = 0; t < tiles; ++t) sweep_tile(t);
+  }
+  for (const Encounters& c : chunk_counts_) {
+    encountered_.u2u += c.u2u;
+    encountered_.statics += c.statics;
+    encountered_.birds += c.birds;
+  }
   if (encounters) {
     std::copy(drones.begin(), drones.end(), prev_drones_.begin());
     std::copy(flying.begin(), flying.end(), prev_flying_.begin());

@@ -5,67 +5,11 @@
 #include <numeric>
 #include <stdexcept>
 
-#include <oneapi/tbb/task_arena.h>
-#include <oneapi/tbb/task_group.h>
-
 #include "swarmgrid/agents/draws.hpp"
 #include "swarmgrid/cep/prediction.hpp"
-
-#if defined(SWARMGRID_TSAN)
-#include <sanitizer/tsan_interface.h>
-// In the TSan runtime, not declared by GCC 12's <sanitizer/tsan_interface.h>: pause and resume the recording
-// of the calling thread's memory accesses.
-extern "C" void __tsan_ignore_thread_begin();
-extern "C" void __tsan_ignore_thread_end();
-#endif
+#include "swarmgrid/runtime/tiles.hpp"
 
 namespace swarmgrid::runtime {
-
-namespace {
-
-// oneTBB is not instrumented, so ThreadSanitizer cannot see that a worker starts a task after the spawning
-// thread prepared it, nor that wait() returns after the task finished (docs/toolchain.md).
-// These annotations state exactly those two hand-offs, at the one place where the runtime spawns work;
-// everything else the actors share (the lock table, the hazard snapshot) is checked by TSan as usual.
-// The tokens are namespace-scope objects, not captures: a task must be able to name its token before it
-// reads anything its spawner wrote. Its own closure is the exception TSan cannot be told about: oneTBB
-// copies the functor into the task after the spawner's release, so the task copies its captures into
-// locals with TSan's recording paused (task_begins .. closure_read), and nothing else.
-#if defined(SWARMGRID_TSAN)
-char g_to_task;    // released by the spawner before run(), acquired first thing in the task
-char g_from_task;  // released last thing in the task, acquired by the spawner after wait()
-#endif
-
-struct TaskHandOff {
-  static void before_spawn() {
-#if defined(SWARMGRID_TSAN)
-    __tsan_release(&g_to_task);
-#endif
-  }
-  static void task_begins() {
-#if defined(SWARMGRID_TSAN)
-    __tsan_acquire(&g_to_task);
-    __tsan_ignore_thread_begin();
-#endif
-  }
-  static void closure_read() {
-#if defined(SWARMGRID_TSAN)
-    __tsan_ignore_thread_end();
-#endif
-  }
-  static void task_ends() {
-#if defined(SWARMGRID_TSAN)
-    __tsan_release(&g_from_task);
-#endif
-  }
-  static void after_wait() {
-#if defined(SWARMGRID_TSAN)
-    __tsan_acquire(&g_from_task);
-#endif
-  }
-};
-
-}  // namespace
 
 struct Swarm::Impl {
   SwarmConfig config;
@@ -78,8 +22,9 @@ struct Swarm::Impl {
   std::vector<agents::DroneState> drones;
   std::vector<bool> active;
   std::vector<Decision> decisions;
-  tbb::task_arena arena;
-  std::vector<std::vector<std::size_t>> regions;
+  Tiling tiling;
+  TileRunner runner;
+  std::vector<std::vector<std::size_t>> tiles;  // concurrent mode: each tile's active drones, this tick
   // Deterministic mode: (priority, drone) of the tick, highest priority first.
   std::vector<std::pair<std::uint64_t, std::size_t>> order;
   SwarmPhaseTimes times;
@@ -97,8 +42,9 @@ struct Swarm::Impl {
         stage(stage_config(c)),
         sinks(stage, nullptr),
         navigator(c.navigation, locks),
-        arena(static_cast<int>(std::max(1u, c.threads))),
-        regions(std::max(1u, c.threads)) {}
+        tiling{c.z},
+        runner(c.mode == RunMode::concurrent ? std::max(1u, c.threads) : 1u),
+        tiles(tiling.count()) {}
 };
 
 Swarm::Swarm(const SwarmConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -149,35 +95,17 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
     std::sort(s.order.begin(), s.order.end(), std::greater<>());
     for (const auto& [priority, i] : s.order) results[i] = s.navigator.step(s.drones[i], hazards.get(), t);
   } else {
-    const std::size_t n_regions = s.regions.size();
-    for (auto& r : s.regions) r.clear();
+    // One task per tile (tiles.hpp): a tile's actors share a worker and its cache within the tick, and
+    // CAS traffic between workers stays at the tile borders. Each task writes only its drones' states and
+    // results.
+    for (auto& tile : s.tiles) tile.clear();
     for (std::size_t i = 0; i < s.drones.size(); ++i) {
-      if (s.active[i]) s.regions[static_cast<std::size_t>(s.drones[i].position.x) * n_regions / s.config.x].push_back(i);
+      if (s.active[i]) s.tiles[s.tiling.tile_of(s.drones[i].position.z)].push_back(i);
     }
-    // One task per region, run on the arena's workers (a task runs on one worker, so the actors of a
-    // region share a worker and its cache within the tick). task_group rather than parallel_for: its
-    // hand-offs are the ones TaskHandOff states for ThreadSanitizer; parallel_for's internal tree of nodes
-    // is synchronized inside the uninstrumented library and would be reported.
-    s.arena.execute([&] {
-      tbb::task_group group;
-      for (std::size_t r = 0; r < n_regions; ++r) {
-        if (s.regions[r].empty()) continue;
-        TaskHandOff::before_spawn();
-        group.run([&, r] {
-          TaskHandOff::task_begins();
-          const std::vector<std::size_t>& region = s.regions[r];  // the captures, copied while paused
-          agents::Navigator& nav = s.navigator;
-          std::vector<agents::DroneState>& states = s.drones;
-          std::vector<agents::StepResult>& out = results;
-          const cep::HazardSnapshot* snapshot = hazards.get();
-          TaskHandOff::closure_read();
-          for (std::size_t i : region) out[i] = nav.step(states[i], snapshot, t);
-          TaskHandOff::task_ends();
-        });
-      }
-      group.wait();
+    const cep::HazardSnapshot* snapshot = hazards.get();
+    s.runner.run(s.tiles.size(), [&](std::size_t tile) {
+      for (std::size_t i : s.tiles[tile]) results[i] = s.navigator.step(s.drones[i], snapshot, t);
     });
-    TaskHandOff::after_wait();
   }
   for (std::size_t i = 0; i < s.drones.size(); ++i) {
     Decision& d = s.decisions[i];

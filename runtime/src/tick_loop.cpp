@@ -1,11 +1,13 @@
 // The tick loop (tick_loop.hpp).
 #include "swarmgrid/runtime/tick_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
 #include "swarmgrid/runtime/auditor.hpp"
 #include "swarmgrid/runtime/recording.hpp"
+#include "swarmgrid/runtime/tiles.hpp"
 #include "swarmgrid/runtime/world.hpp"
 
 namespace swarmgrid::runtime {
@@ -21,6 +23,9 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   const auto started = Clock::now();
   World world(s);
   Auditor auditor(s, world);
+  // The loop's own per-tile phases (sensing, detections) on the run's workers in concurrent mode; their
+  // results do not depend on it (tiles.hpp).
+  TileRunner runner(config.mode == RunMode::concurrent ? std::max(1u, config.threads) : 1u);
   const std::unique_ptr<Pilot> owned = make_pilot();
   Pilot& pilot = *owned;
   const std::size_t n = s.starts.size();
@@ -106,7 +111,7 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
     if (phases) lap(&TickPhaseTimes::birds_ns, measured);
     // (2) Sensing.
     events.clear();
-    world.sense(tick, positions, flying, config.sensing, events);
+    world.sense(tick, positions, flying, config.sensing, events, &runner);
     pilot.sensed(tick, events, positions, flying);
     if (phases) lap(&TickPhaseTimes::sensing_ns, measured);
     // (3)-(4) The approach decides; the World moves the drones.
@@ -132,7 +137,7 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
     // (5) The auditor.
     crash(auditor.after_drones(before, positions, flying));
     pilot.audit(auditor, positions, flying);
-    auditor.detections(positions, flying);
+    auditor.detections(positions, flying, &runner);
     if (s.lifelong) {
       retarget_arrived();
     } else {

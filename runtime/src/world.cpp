@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 
 namespace swarmgrid::runtime {
 
@@ -15,6 +16,8 @@ World::World(const Scenario& s)
       static_name_(shape_.cell_count(), 0),
       bird_count_(shape_.cell_count(), 0),
       drone_here_(shape_.cell_count(), 0),
+      tiling_{s.z},
+      scratch_(tiling_.count()),
       seed_(s.seed),
       rng_(s.seed ^ 0xB1DDB1DDB1DDull) {
   for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
@@ -131,57 +134,77 @@ bool World::box_inside(const Cell& c) const noexcept {
 }
 
 void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std::vector<bool>& flying,
-                  bool sensing_enabled, std::vector<cep::Event>& out) {
+                  bool sensing_enabled, std::vector<cep::Event>& out, TileRunner* runner) {
   const std::int64_t time = static_cast<std::int64_t>(tick) * tick_ms_;  // the events' own time property, in ms
-  std::vector<std::uint8_t> bird_seen(birds_.size(), 0);
   if (scanned_at_.size() < drones.size()) scanned_at_.resize(drones.size(), kNotScanned);
-  auto report_static = [&](lockgrid::CellIndex i, const Cell& c) {
-    if (static_[i] && !reported_[i]) {
-      reported_[i] = 1;
-      reported_list_.push_back(i);
-      out.push_back(cep::Event::of(cep::SObsEvent{static_name_[i], c.x, c.y, c.z}, tick));
+  const std::size_t tiles = tiling_.count();
+  const auto run = [&](const std::function<void(std::size_t)>& f) {
+    if (runner) {
+      runner->run(tiles, f);
+    } else {
+      for (std::size_t t = 0; t < tiles; ++t) f(t);
     }
   };
-  for (std::size_t d = 0; d < drones.size(); ++d) {
-    if (!flying[d]) continue;
-    const Cell& p = drones[d];
-    out.push_back(cep::Event::of(cep::DroneLocEvent{static_cast<cep::NameId>(d), p.x, p.y, p.z, time}, tick));
-    if (!sensing_enabled) continue;
-    if (scanned_at_[d] == p) continue;  // this box was scanned: nothing in it is unreported
-    // A drone that moved by one cell from where its box was scanned has only the face of its new box on
-    // that side to scan (the rest lay in the old box); otherwise the whole box. In box order either way.
-    const std::vector<std::uint32_t>* cells = nullptr;
-    if (const Cell& was = scanned_at_[d]; was != kNotScanned) {
-      const std::int32_t dx = p.x - was.x, dy = p.y - was.y, dz = p.z - was.z;
-      if (std::abs(dx) + std::abs(dy) + std::abs(dz) == 1) {
-        const int axis = dx != 0 ? 0 : dy != 0 ? 1 : 2;
-        cells = &faces_[static_cast<std::size_t>(2 * axis + ((dx + dy + dz) > 0 ? 1 : 0))];
-      }
-    }
-    scanned_at_[d] = p;
-    const bool inside = box_inside(p);
-    const auto at = inside ? static_cast<std::int64_t>(shape_.index_of(p)) : 0;
-    auto scan = [&](std::uint32_t k) {
-      const Cell& step = box_steps_[k];
-      const Cell c{p.x + step.x, p.y + step.y, p.z + step.z};
-      if (inside) {  // the box inside the zone: its cells by offset
-        report_static(static_cast<lockgrid::CellIndex>(at + box_offsets_[k]), c);
-      } else if (shape_.contains(c)) {
-        report_static(shape_.index_of(c), c);
-      }
-    };
-    if (cells) {
-      for (const std::uint32_t k : *cells) scan(k);
-    } else {
-      for (std::uint32_t k = 0; k < box_steps_.size(); ++k) scan(k);
-    }
+  for (TileScratch& t : scratch_) {
+    t.drones.clear();
+    t.birds.clear();
+    t.events.clear();
+    t.candidates.clear();
   }
-  // A bird is reported if a flying drone is within range: each bird looks at the cells of its box (the
-  // drones' cells marked in a scratch array), rather than every drone at every bird.
-  if (sensing_enabled) {
-    for (std::size_t d = 0; d < drones.size(); ++d) {
-      if (flying[d]) drone_here_[shape_.index_of(drones[d])] = 1;
+  for (std::size_t d = 0; d < drones.size(); ++d) {
+    if (flying[d]) scratch_[tiling_.tile_of(drones[d].z)].drones.push_back(static_cast<std::uint32_t>(d));
+  }
+  for (std::size_t b = 0; b < birds_.size(); ++b) scratch_[tiling_.tile_of(birds_[b].position.z)].birds.push_back(static_cast<std::uint32_t>(b));
+  bird_seen_.assign(birds_.size(), 0);
+  // Per tile, in parallel: the drones' locations; the static obstacles their boxes hold that were not
+  // reported before this tick (read only: a tile's candidates may repeat another's, the merge below keeps
+  // the first); the drones' cells marked for the birds' look. Each task writes its own scratch, its own
+  // drones' scanned_at_ and the drone_here_ bytes of its drones' cells (one drone per cell).
+  run([&](std::size_t tile) {
+    TileScratch& scratch = scratch_[tile];
+    for (const std::uint32_t d : scratch.drones) {
+      const Cell& p = drones[d];
+      scratch.events.push_back(cep::Event::of(cep::DroneLocEvent{static_cast<cep::NameId>(d), p.x, p.y, p.z, time}, tick));
+      if (!sensing_enabled) continue;
+      drone_here_[shape_.index_of(p)] = 1;
+      if (scanned_at_[d] == p) continue;  // this box was scanned: nothing in it is unreported
+      // A drone that moved by one cell from where its box was scanned has only the face of its new box on
+      // that side to scan (the rest lay in the old box); otherwise the whole box. In box order either way.
+      const std::vector<std::uint32_t>* cells = nullptr;
+      if (const Cell& was = scanned_at_[d]; was != kNotScanned) {
+        const std::int32_t dx = p.x - was.x, dy = p.y - was.y, dz = p.z - was.z;
+        if (std::abs(dx) + std::abs(dy) + std::abs(dz) == 1) {
+          const int axis = dx != 0 ? 0 : dy != 0 ? 1 : 2;
+          cells = &faces_[static_cast<std::size_t>(2 * axis + ((dx + dy + dz) > 0 ? 1 : 0))];
+        }
+      }
+      scanned_at_[d] = p;
+      const bool inside = box_inside(p);
+      const auto at = inside ? static_cast<std::int64_t>(shape_.index_of(p)) : 0;
+      auto scan = [&](std::uint32_t k) {
+        const Cell& step = box_steps_[k];
+        const Cell c{p.x + step.x, p.y + step.y, p.z + step.z};
+        lockgrid::CellIndex i;
+        if (inside) {  // the box inside the zone: its cells by offset
+          i = static_cast<lockgrid::CellIndex>(at + box_offsets_[k]);
+        } else if (shape_.contains(c)) {
+          i = shape_.index_of(c);
+        } else {
+          return;
+        }
+        if (static_[i] && !reported_[i]) scratch.candidates.push_back(i);
+      };
+      if (cells) {
+        for (const std::uint32_t k : *cells) scan(k);
+      } else {
+        for (std::uint32_t k = 0; k < box_steps_.size(); ++k) scan(k);
+      }
     }
+  });
+  // A bird is reported if a flying drone is within range: each bird looks at the cells of its box (the
+  // drones' cells marked above), rather than every drone at every bird. Per tile, in parallel, once every
+  // tile has marked its drones; each task writes its own birds' bird_seen_.
+  if (sensing_enabled) {
     auto drone_within_range = [&](const Cell& q) {
       if (box_inside(q)) {
         const auto at = static_cast<std::int64_t>(shape_.index_of(q));
@@ -196,13 +219,27 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
       }
       return false;
     };
-    for (std::size_t b = 0; b < birds_.size(); ++b) bird_seen[b] = drone_within_range(birds_[b].position) ? 1 : 0;
-    for (std::size_t d = 0; d < drones.size(); ++d) {
-      if (flying[d]) drone_here_[shape_.index_of(drones[d])] = 0;
+    run([&](std::size_t tile) {
+      for (const std::uint32_t b : scratch_[tile].birds) bird_seen_[b] = drone_within_range(birds_[b].position) ? 1 : 0;
+    });
+    run([&](std::size_t tile) {
+      for (const std::uint32_t d : scratch_[tile].drones) drone_here_[shape_.index_of(drones[d])] = 0;
+    });
+  }
+  // Merged in tile order (the stage orders a tick's events by its own rule, stage.hpp): the locations,
+  // each static obstacle once (the first tile to see it reports it), the birds in range.
+  for (const TileScratch& t : scratch_) out.insert(out.end(), t.events.begin(), t.events.end());
+  for (const TileScratch& t : scratch_) {
+    for (const lockgrid::CellIndex i : t.candidates) {
+      if (reported_[i]) continue;
+      reported_[i] = 1;
+      reported_list_.push_back(i);
+      const Cell c = shape_.cell_of(i);
+      out.push_back(cep::Event::of(cep::SObsEvent{static_name_[i], c.x, c.y, c.z}, tick));
     }
   }
   for (std::size_t b = 0; b < birds_.size(); ++b) {
-    if (!bird_seen[b]) continue;
+    if (!bird_seen_[b]) continue;
     const Cell& q = birds_[b].position;
     out.push_back(cep::Event::of(cep::MObsEvent{birds_[b].name, q.x, q.y, q.z, time}, tick));
   }

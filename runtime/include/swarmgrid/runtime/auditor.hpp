@@ -21,6 +21,7 @@
 
 #include "swarmgrid/lockgrid/lock_grid.hpp"
 #include "swarmgrid/runtime/distinct_pairs.hpp"
+#include "swarmgrid/runtime/tiles.hpp"
 #include "swarmgrid/runtime/world.hpp"
 #include "swarmgrid/runtime/detail/range_sweep.hpp"
 
@@ -42,8 +43,9 @@ class Auditor {
                                         const std::vector<bool>& flying);
   // The lock invariants; returns the number of violations found this tick.
   std::uint64_t check_locks(const lockgrid::LockGrid& locks, const std::vector<Cell>& drones, const std::vector<bool>& flying);
-  // Records the drone-entity pairs within sensing range this tick.
-  void detections(const std::vector<Cell>& drones, const std::vector<bool>& flying);
+  // Records the drone-entity pairs within sensing range this tick: per tile (tiles.hpp), on the runner's
+  // workers when given one, with the same result.
+  void detections(const std::vector<Cell>& drones, const std::vector<bool>& flying, TileRunner* runner = nullptr);
 
   const CollisionCounts& collisions() const noexcept { return collisions_; }
   std::uint64_t lock_violations() const noexcept { return lock_violations_; }
@@ -77,10 +79,15 @@ class Auditor {
   // detections(): where each drone's static pairs were last recorded (kNowhere: never).
   static constexpr Cell kNowhere{-1, -1, -1};
   std::vector<Cell> statics_seen_at_;
-  // Encounters: the counts, and the drones and birds as the last detections() saw them.
-  struct {
+  // Encounters: the counts (and each tile's, this tick), and the drones and birds as the last
+  // detections() saw them.
+  struct Encounters {
     std::size_t u2u = 0, statics = 0, birds = 0;
-  } encountered_;
+  };
+  Encounters encountered_;
+  std::vector<Encounters> chunk_counts_;
+  Tiling tiling_;
+  std::vector<std::size_t> chunk_start_;  // per tile: its first drone entry (and the end, last)
   std::vector<Cell> prev_drones_;
   std::vector<bool> prev_flying_;
   std::vector<Bird> prev_birds_;

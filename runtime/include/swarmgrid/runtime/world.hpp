@@ -23,6 +23,7 @@
 #include "swarmgrid/agents/draws.hpp"
 #include "swarmgrid/cep/events.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
+#include "swarmgrid/runtime/tiles.hpp"
 
 namespace swarmgrid::runtime {
 
@@ -67,8 +68,10 @@ class World {
   // Ticks every bird whose turn it is (phase 1 of a tick).
   void step_birds(std::uint32_t tick);
   // Phase 2: the events of this tick, given the drones still flying and where they truly are.
+  // Computed per tile (tiles.hpp), on the runner's workers when given one; the events are the same
+  // whatever the runner: the locations in tile order, each new static obstacle once, the birds in range.
   void sense(std::uint32_t tick, const std::vector<Cell>& drone_positions, const std::vector<bool>& flying,
-             bool sensing_enabled, std::vector<cep::Event>& out);
+             bool sensing_enabled, std::vector<cep::Event>& out, TileRunner* runner = nullptr);
 
  private:
   void arrive_from_outside(Bird& b);
@@ -96,6 +99,16 @@ class World {
   // unreported.
   static constexpr Cell kNotScanned{-1, -1, -1};
   std::vector<Cell> scanned_at_;
+  // sense(), per tile: its flying drones and its birds this tick, its drones' location events and the
+  // static obstacles its boxes hold that were unreported when the tick began.
+  struct TileScratch {
+    std::vector<std::uint32_t> drones, birds;
+    std::vector<cep::Event> events;
+    std::vector<lockgrid::CellIndex> candidates;
+  };
+  Tiling tiling_;
+  std::vector<TileScratch> scratch_;
+  std::vector<std::uint8_t> bird_seen_;
   std::uint64_t seed_;
   std::uint32_t next_bird_name_ = 0;
   std::mt19937_64 rng_;                     // the birds' own random stream

@@ -7,7 +7,8 @@
 // range] with off = dy X' + dz X' Y': the margin keeps that interval inside the row, so every target found
 // there is within range. As the queries are visited in increasing e, every interval moves only forward:
 // one cursor per row, each passing over the targets once. Cost: O((queries + targets) (2 range + 1)^2),
-// sequential.
+// sequential. A sweep of a range of queries starts its cursors by binary search, so that the queries can
+// be cut into ranges (tiles: the sort is z-major) swept in parallel.
 #pragma once
 
 #include <algorithm>
@@ -47,17 +48,27 @@ class RangeSweep {
     return {index, id, c};
   }
 
-  // visit(q, t) for every query entry q and target entry t within range (indices into the two sorted
-  // vectors). Both sorted by Entry::operator<.
+  // visit(q, t) for every query entry q in [q0, q1) and target entry t within range (indices into the two
+  // vectors, both sorted by Entry::operator<). Const, with cursors of its own: sweeps of disjoint query
+  // ranges may run concurrently.
   template <class Visit>
-  void pairs(const std::vector<Entry>& queries, const std::vector<Entry>& targets, Visit&& visit) {
-    cursors_.assign(rows_.size(), 0);
+  void pairs(const std::vector<Entry>& queries, std::size_t q0, std::size_t q1, const std::vector<Entry>& targets, Visit&& visit) const {
+    if (q0 >= q1) return;
+    std::vector<std::size_t> cursors(rows_.size());
+    // Each cursor starts at the first target of its row's interval for the first query.
+    const auto first = static_cast<std::int64_t>(queries[q0].index);
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const std::int64_t lo = first + rows_[r] - range_;
+      cursors[r] = static_cast<std::size_t>(
+          std::lower_bound(targets.begin(), targets.end(), lo, [](const Entry& e, std::int64_t v) { return static_cast<std::int64_t>(e.index) < v; }) -
+          targets.begin());
+    }
     const auto n = targets.size();
-    for (std::size_t q = 0; q < queries.size(); ++q) {
+    for (std::size_t q = q0; q < q1; ++q) {
       const auto e = static_cast<std::int64_t>(queries[q].index);
       for (std::size_t r = 0; r < rows_.size(); ++r) {
         const std::int64_t lo = e + rows_[r] - range_, hi = e + rows_[r] + range_;
-        std::size_t& t = cursors_[r];
+        std::size_t& t = cursors[r];
         while (t < n && static_cast<std::int64_t>(targets[t].index) < lo) ++t;
         for (std::size_t u = t; u < n && static_cast<std::int64_t>(targets[u].index) <= hi; ++u) visit(q, u);
       }
@@ -68,7 +79,6 @@ class RangeSweep {
   std::int32_t range_;
   std::int64_t gx_, gy_, gz_;
   std::vector<std::int64_t> rows_;     // the row offsets (dy, dz), in increasing order
-  std::vector<std::size_t> cursors_;   // per row: the first target not below its interval
 };
 
 }  // namespace swarmgrid::runtime::internal
