@@ -18,6 +18,7 @@
 #include "swarmgrid/runtime/scenario.hpp"
 #include "swarmgrid/runtime/recording.hpp"
 #include "swarmgrid/runtime/run_config.hpp"
+#include "swarmgrid/runtime/scale_workload.hpp"
 #include "swarmgrid/runtime/validate.hpp"
 #include "swarmgrid/runtime/world.hpp"
 #include "swarmgrid/testing/seed.hpp"
@@ -58,8 +59,7 @@ std::string recording(const Scenario& s, RunConfig c, RunMetrics* m = nullptr) {
   return out.str();
 }
 
-// Deterministic mode is a replay: the same seed flies the same run, tick by tick. (It runs every actor on
-// the calling thread, so RunConfig::threads does not enter it.)
+// Deterministic mode is a replay: the same seed flies the same run, tick by tick.
 TEST(DeterministicMode, SameSeedSameRecording) {
   for (int e : {1, 4}) {
     const Scenario s = paper_experiment(e, 7);
@@ -72,6 +72,42 @@ TEST(DeterministicMode, SameSeedSameRecording) {
     EXPECT_EQ(a.llr, b.llr);
     EXPECT_EQ(a.ahc, b.ahc);
     EXPECT_EQ(a.u2ud, b.u2ud);
+  }
+}
+
+// Deterministic mode without a global order: the drones of one level of the schedule step in parallel,
+// tile by tile (runtime/src/deterministic_schedule.hpp), and the sensing and detections run per tile; the
+// trajectories are the same byte for byte with 1, 2 and 4 threads and 1, 3 and 7 tiles, on a paper
+// experiment and on the lifelong scale workload (2,000 drones, 47^3 cells, drones crossing tile borders
+// every tick).
+TEST(DeterministicMode, TheSameRunWhateverTheThreadsAndTiles) {
+  const std::uint64_t seed = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  for (const Scenario& s : {paper_experiment(4, seed), scale_workload(2000, seed, static_cast<std::uint32_t>(swarmgrid::testing::scaled(40, 12)))}) {
+    std::string reference;
+    RunMetrics first;
+    for (const unsigned threads : {1u, 2u, 4u}) {
+      for (const std::uint32_t tiles : {1u, 3u, 7u}) {
+        RunConfig c;
+        c.threads = threads;
+        c.tiles = tiles;
+        RunMetrics m;
+        const std::string r = recording(s, c, &m);
+        if (reference.empty()) {
+          reference = r;
+          first = m;
+          EXPECT_GT(std::count(r.begin(), r.end(), '\n'), 10) << s.name;
+          continue;
+        }
+        EXPECT_TRUE(r == reference) << s.name << ": " << threads << " threads, " << tiles << " tiles differ from 1 thread, 1 tile";
+        EXPECT_EQ(m.u2ud, first.u2ud) << s.name;
+        EXPECT_EQ(m.sod, first.sod) << s.name;
+        EXPECT_EQ(m.mod, first.mod) << s.name;
+        EXPECT_EQ(m.events, first.events) << s.name;
+        EXPECT_EQ(m.matches, first.matches) << s.name;
+      }
+    }
+    EXPECT_EQ(first.nc, 0u) << s.name;
   }
 }
 

@@ -61,7 +61,7 @@ bool Navigator::try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot
   return true;
 }
 
-void Navigator::note_static_hazards(const DroneState& d, const cep::HazardSnapshot* hazards) {
+void Navigator::mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards) {
   if (!params_.use_locks || !params_.use_hazards || hazards == nullptr) return;
   // A detected static obstacle becomes a permanent holder of its cell (never from ground truth).
   for (const cep::Hazard& h : hazards->for_drone(d.name)) {
@@ -73,7 +73,7 @@ void Navigator::note_static_hazards(const DroneState& d, const cep::HazardSnapsh
 
 StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick) {
   if (d.mode == Mode::crashed) return {Action::arrived, Reason::none};
-  note_static_hazards(d, hazards);
+  mark_known_obstacles(d, hazards);
 
   // 1. Evade a moving obstacle that can enter this cell next.
   bool threatened = false;

@@ -77,6 +77,7 @@ class ProposedPilot final : public runtime::Pilot {
     sc.navigation.use_locks = config.locks;
     sc.mode = config.mode;
     sc.threads = std::max(1u, config.threads);
+    sc.tiles = config.tiles;
     sc.seed = s.seed;
     // Room for the most events one tick can carry: a location per drone, a report per bird, every static
     // obstacle at once (each is reported once, at most all in one tick).

@@ -9,7 +9,7 @@
 namespace swarmgrid::runtime {
 
 Auditor::Auditor(const Scenario& s, const World& world)
-    : world_(world), range_(s.sensing_range), distinct_(!s.lifelong), statics_(s.static_obstacles), sweep_(world.shape(), s.sensing_range), tiling_{world.shape().z()} {
+    : world_(world), range_(s.sensing_range), distinct_(!s.lifelong), statics_(s.static_obstacles), sweep_(world.shape(), s.sensing_range) {
   for (std::size_t o = 0; o < statics_.size(); ++o) static_entries_.push_back(sweep_.entry(kStatic | static_cast<std::uint32_t>(o), statics_[o]));
   std::sort(static_entries_.begin(), static_entries_.end());  // static obstacles never move: sorted once
 }
@@ -155,10 +155,11 @@ void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool
   bird_pairs_.resize(drones.size());
   // The drones cut by tile (the sort is z-major: a tile's drones are one range of entries), each range
   // swept by one task. A task writes only its own drones' pair lists and its own tile's counts.
-  const std::size_t tiles = tiling_.count();
+  const Tiling& tiling = world_.tiling();
+  const std::size_t tiles = tiling.count();
   chunk_start_.resize(tiles + 1);
   for (std::size_t t = 0; t <= tiles; ++t) {
-    const std::int32_t z = static_cast<std::int32_t>(std::min<std::size_t>(t * Tiling::kTilePlanes, world_.shape().z()));
+    const auto z = static_cast<std::int32_t>(tiling.first_plane(static_cast<std::uint32_t>(t)));
     const std::uint64_t from = t == 0 ? 0 : t == tiles ? ~std::uint64_t{0} : sweep_.entry(0, Cell{-range_, -range_, z}).index;
     chunk_start_[t] = static_cast<std::size_t>(
         std::lower_bound(drone_entries_.begin(), drone_entries_.end(), from,

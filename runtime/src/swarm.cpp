@@ -8,6 +8,7 @@
 #include "swarmgrid/agents/draws.hpp"
 #include "swarmgrid/cep/prediction.hpp"
 #include "swarmgrid/runtime/tiles.hpp"
+#include "deterministic_schedule.hpp"
 
 namespace swarmgrid::runtime {
 
@@ -24,9 +25,8 @@ struct Swarm::Impl {
   std::vector<Decision> decisions;
   Tiling tiling;
   TileRunner runner;
-  std::vector<std::vector<std::size_t>> tiles;  // concurrent mode: each tile's active drones, this tick
-  // Deterministic mode: (priority, drone) of the tick, highest priority first.
-  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  std::vector<std::vector<std::size_t>> tiles;  // each tile's active drones, this tick
+  internal::DeterministicSchedule schedule;  // deterministic mode
   SwarmPhaseTimes times;
 
   static cep::StageConfig stage_config(const SwarmConfig& c) {
@@ -42,8 +42,8 @@ struct Swarm::Impl {
         stage(stage_config(c)),
         sinks(stage, nullptr),
         navigator(c.navigation, locks),
-        tiling{c.z},
-        runner(c.mode == RunMode::concurrent ? std::max(1u, c.threads) : 1u),
+        tiling(Tiling::of(c.z, c.tiles)),
+        runner(std::max(1u, c.threads)),
         tiles(tiling.count()) {}
 };
 
@@ -85,24 +85,28 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
   s.times.sinks_ns += ns(published - processed);
   const std::shared_ptr<const cep::HazardSnapshot> hazards = s.sinks.current();
   std::vector<agents::StepResult> results(s.drones.size());
+  // The tile of each active drone (tiles.hpp): a tile's actors share a worker and its cache within the
+  // tick, and CAS traffic between workers stays at the tile borders.
+  for (auto& tile : s.tiles) tile.clear();
+  for (std::size_t i = 0; i < s.drones.size(); ++i) {
+    if (s.active[i]) s.tiles[s.tiling.tile_of(s.drones[i].position.z)].push_back(i);
+  }
+  const cep::HazardSnapshot* snapshot = hazards.get();
   if (s.config.mode == RunMode::deterministic) {
-    // Every drone decides after the drones of higher priority, hash(seed, t, drone): a pure function of
-    // what it is about, so the order does not depend on the threads (DESIGN.md).
-    s.order.clear();
-    for (std::size_t i = 0; i < s.drones.size(); ++i) {
-      if (s.active[i]) s.order.push_back({agents::hash_words(s.config.seed, t, i), i});
+    // The result of stepping the drones one at a time by priority hash(seed, t, drone), with the tiles
+    // of one level of the schedule in parallel (deterministic_schedule.hpp): first the obstacles every
+    // drone knows of are marked, then level after level.
+    s.runner.run(s.tiles.size(), [&](std::size_t tile) {
+      for (std::size_t i : s.tiles[tile]) s.navigator.mark_known_obstacles(s.drones[i], snapshot);
+    });
+    s.schedule.plan(s.config.seed, t, s.drones, s.active, s.locks, s.tiling, s.runner);
+    for (std::size_t level = 0; level < s.schedule.levels(); ++level) {
+      s.runner.run(s.tiles.size(), [&](std::size_t tile) {
+        s.schedule.for_each(level, tile, [&](std::uint32_t i) { results[i] = s.navigator.step(s.drones[i], snapshot, t); });
+      });
     }
-    std::sort(s.order.begin(), s.order.end(), std::greater<>());
-    for (const auto& [priority, i] : s.order) results[i] = s.navigator.step(s.drones[i], hazards.get(), t);
   } else {
-    // One task per tile (tiles.hpp): a tile's actors share a worker and its cache within the tick, and
-    // CAS traffic between workers stays at the tile borders. Each task writes only its drones' states and
-    // results.
-    for (auto& tile : s.tiles) tile.clear();
-    for (std::size_t i = 0; i < s.drones.size(); ++i) {
-      if (s.active[i]) s.tiles[s.tiling.tile_of(s.drones[i].position.z)].push_back(i);
-    }
-    const cep::HazardSnapshot* snapshot = hazards.get();
+    // One task per tile; each writes only its drones' states and results.
     s.runner.run(s.tiles.size(), [&](std::size_t tile) {
       for (std::size_t i : s.tiles[tile]) results[i] = s.navigator.step(s.drones[i], snapshot, t);
     });

@@ -21,11 +21,11 @@ const char* to_string(RunMode m) noexcept { return m == RunMode::concurrent ? "c
 RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<std::unique_ptr<Pilot>()>& make_pilot) {
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();
-  World world(s);
+  World world(s, Tiling::of(s.z, config.tiles));
   Auditor auditor(s, world);
-  // The loop's own per-tile phases (sensing, detections) on the run's workers in concurrent mode; their
-  // results do not depend on it (tiles.hpp).
-  TileRunner runner(config.mode == RunMode::concurrent ? std::max(1u, config.threads) : 1u);
+  // The loop's own per-tile phases (sensing, detections) on the run's workers; their results do not
+  // depend on the workers or the tiles (tiles.hpp).
+  TileRunner runner(std::max(1u, config.threads));
   const std::unique_ptr<Pilot> owned = make_pilot();
   Pilot& pilot = *owned;
   const std::size_t n = s.starts.size();

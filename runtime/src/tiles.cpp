@@ -2,6 +2,7 @@
 #include "swarmgrid/runtime/tiles.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 #include <oneapi/tbb/task_arena.h>
 #include <oneapi/tbb/task_group.h>
@@ -65,7 +66,13 @@ struct TaskHandOff {
 struct TileRunner::Impl {
   explicit Impl(unsigned threads) : arena(static_cast<int>(threads)) {}
   tbb::task_arena arena;
+  // Tasks in flight and the most seen at once. Relaxed: a count, no data is handed over through it (the
+  // task_group's spawn and wait order everything else); read after run() returns.
+  std::atomic<unsigned> in_flight{0};
+  std::atomic<unsigned> most{0};
 };
+
+unsigned TileRunner::max_concurrency() const noexcept { return std::max(1u, impl_->most.load(std::memory_order_relaxed)); }
 
 TileRunner::TileRunner(unsigned threads) : threads_(std::max(1u, threads)), impl_(std::make_unique<Impl>(threads_)) {}
 TileRunner::~TileRunner() = default;
@@ -82,12 +89,18 @@ void TileRunner::run(std::size_t n, const std::function<void(std::size_t)>& f) {
     tbb::task_group group;
     for (std::size_t i = 0; i < n; ++i) {
       TaskHandOff::before_spawn();
-      group.run([&f, i] {
+      group.run([&f, i, this] {
         TaskHandOff::task_begins();
         const std::function<void(std::size_t)>& work = f;  // the captures, copied while paused
         const std::size_t tile = i;
+        Impl& impl = *impl_;
         TaskHandOff::closure_read();
+        const unsigned now = impl.in_flight.fetch_add(1, std::memory_order_relaxed) + 1;  // relaxed: a count
+        unsigned seen = impl.most.load(std::memory_order_relaxed);
+        while (now > seen && !impl.most.compare_exchange_weak(seen, now, std::memory_order_relaxed)) {
+        }
         work(tile);
+        impl.in_flight.fetch_sub(1, std::memory_order_relaxed);
         TaskHandOff::task_ends();
       });
     }

@@ -6,7 +6,7 @@
 
 namespace swarmgrid::runtime {
 
-World::World(const Scenario& s)
+World::World(const Scenario& s, const Tiling& tiling)
     : shape_(s.shape()),
       range_(s.sensing_range),
       tick_ms_(s.tick_ms),
@@ -16,7 +16,7 @@ World::World(const Scenario& s)
       static_name_(shape_.cell_count(), 0),
       bird_count_(shape_.cell_count(), 0),
       drone_here_(shape_.cell_count(), 0),
-      tiling_{s.z},
+      tiling_(tiling),
       scratch_(tiling_.count()),
       seed_(s.seed),
       rng_(s.seed ^ 0xB1DDB1DDB1DDull) {

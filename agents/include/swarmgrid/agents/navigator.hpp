@@ -105,12 +105,16 @@ class Navigator {
   // its progress and backtrack bookkeeping restarted. A crashed drone stays crashed.
   void retarget(DroneState& d, const Cell& destination) const;
 
+  // A detected static obstacle among the drone's hazards becomes a permanent holder of its cell in the
+  // lock table (never from ground truth). step() does it first; the runtime may do it for every drone
+  // before any steps (idempotent, and the marked set does not depend on the order).
+  void mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards);
+
   const NavigationParams& params() const noexcept { return params_; }
 
  private:
   bool allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
   bool try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards);
-  void note_static_hazards(const DroneState& d, const cep::HazardSnapshot* hazards);
   StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws);
 
   NavigationParams params_;

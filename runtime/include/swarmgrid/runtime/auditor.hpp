@@ -43,7 +43,7 @@ class Auditor {
                                         const std::vector<bool>& flying);
   // The lock invariants; returns the number of violations found this tick.
   std::uint64_t check_locks(const lockgrid::LockGrid& locks, const std::vector<Cell>& drones, const std::vector<bool>& flying);
-  // Records the drone-entity pairs within sensing range this tick: per tile (tiles.hpp), on the runner's
+  // Records the drone-entity pairs within sensing range this tick: per tile of the World's tiling, on the runner's
   // workers when given one, with the same result.
   void detections(const std::vector<Cell>& drones, const std::vector<bool>& flying, TileRunner* runner = nullptr);
 
@@ -86,7 +86,6 @@ class Auditor {
   };
   Encounters encountered_;
   std::vector<Encounters> chunk_counts_;
-  Tiling tiling_;
   std::vector<std::size_t> chunk_start_;  // per tile: its first drone entry (and the end, last)
   std::vector<Cell> prev_drones_;
   std::vector<bool> prev_flying_;

@@ -27,6 +27,8 @@ const char* to_string(RunMode m) noexcept;
 struct RunConfig {
   RunMode mode = RunMode::deterministic;
   unsigned threads = 1;
+  // Tiles (tiles.hpp): slabs of z, 0 for slabs of Tiling::kTilePlanes planes. No result depends on it.
+  std::uint32_t tiles = 0;
   // Ablations: what each layer alone prevents.
   bool sensing = true;   // false: no SObsEvent / MObsEvent reaches the CEP stage
   bool hazards = true;   // false: the actors ignore the CEP predictions

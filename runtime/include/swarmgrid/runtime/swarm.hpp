@@ -39,6 +39,7 @@ struct SwarmConfig {
   agents::NavigationParams navigation;
   RunMode mode = RunMode::concurrent;
   unsigned threads = 1;
+  std::uint32_t tiles = 0;               // tiles.hpp: 0 for slabs of Tiling::kTilePlanes planes of z
   std::uint64_t seed = 1;                // the drones' stochastic choices, and the deterministic order
   // The ingest queue's bound: at least the events of one tick (a DroneLocEvent per drone, an MObsEvent
   // per bird in range, an SObsEvent per static obstacle first seen), or pushes are refused.

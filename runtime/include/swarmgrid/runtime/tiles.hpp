@@ -2,7 +2,8 @@
 // Tiles (DESIGN.md "Regions"): the zone cut into fixed slabs of z, and the runner that executes one task
 // per tile on a oneTBB task arena.
 //
-// A tile is kTilePlanes consecutive planes of z (the last one may be thinner). Slabs of z because the
+// A tile is `per_tile` consecutive planes of z (the last one may be thinner): kTilePlanes by default, or
+// what a given tile count needs. Slabs of z because the
 // lock table and the World's per-cell arrays are laid out x fastest, z slowest: a tile's cells are one
 // contiguous range, so two workers share a cache line only at a tile border. The tiling depends on the
 // zone alone, never on the thread count, so whatever is computed per tile and then combined in tile order
@@ -24,12 +25,22 @@ namespace swarmgrid::runtime {
 
 struct Tiling {
   static constexpr std::uint32_t kTilePlanes = 8;
-  std::uint32_t planes = 1;  // the zone's z
-  std::uint32_t count() const noexcept { return (planes + kTilePlanes - 1) / kTilePlanes; }
+  std::uint32_t planes = 1;               // the zone's z
+  std::uint32_t per_tile = kTilePlanes;   // planes per tile
+
+  // The tiling of a zone of `planes` planes into `tiles` tiles (0: slabs of kTilePlanes; more tiles than
+  // planes: one plane each).
+  static Tiling of(std::uint32_t planes, std::uint32_t tiles = 0) noexcept {
+    const std::uint32_t z = planes == 0 ? 1 : planes;
+    return {z, tiles == 0 ? kTilePlanes : (z + tiles - 1) / tiles};
+  }
+  std::uint32_t count() const noexcept { return (planes + per_tile - 1) / per_tile; }
+  // The first plane of tile t (t <= count(): the end, for t == count()).
+  std::uint32_t first_plane(std::uint32_t t) const noexcept { return t * per_tile < planes ? t * per_tile : planes; }
   // The tile of a cell in plane z (clamped: cells just outside the zone belong to the border tiles).
   std::uint32_t tile_of(std::int32_t z) const noexcept {
     const std::int32_t clamped = z < 0 ? 0 : z >= static_cast<std::int32_t>(planes) ? static_cast<std::int32_t>(planes) - 1 : z;
-    return static_cast<std::uint32_t>(clamped) / kTilePlanes;
+    return static_cast<std::uint32_t>(clamped) / per_tile;
   }
 };
 
@@ -41,6 +52,9 @@ class TileRunner {
   TileRunner& operator=(const TileRunner&) = delete;
 
   unsigned threads() const noexcept { return threads_; }
+  // The most tasks ever seen running at once (a count of tasks in flight, kept by every task): what the
+  // stress tests assert to know that tiles really ran in parallel.
+  unsigned max_concurrency() const noexcept;
   // f(i) for every i in [0, n), as the file comment says.
   void run(std::size_t n, const std::function<void(std::size_t)>& f);
 

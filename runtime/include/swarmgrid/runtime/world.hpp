@@ -48,7 +48,10 @@ struct Bird {
 
 class World {
  public:
-  explicit World(const Scenario& s);
+  // `tiling`: how sense() cuts its work (tiles.hpp); the events do not depend on it.
+  explicit World(const Scenario& s, const Tiling& tiling);
+  explicit World(const Scenario& s) : World(s, Tiling::of(s.z)) {}
+  const Tiling& tiling() const noexcept { return tiling_; }
 
   const lockgrid::GridShape& shape() const noexcept { return shape_; }
   bool is_static(const Cell& c) const { return static_[shape_.index_of(c)] != 0; }
