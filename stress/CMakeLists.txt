@@ -27,3 +27,7 @@ endif()
 swarmgrid_add_gtest(cep_stress LABEL stress SERIAL
   SOURCES cep_stress.cpp
   LIBS swarmgrid::cep swarmgrid::testsupport Threads::Threads)
+
+swarmgrid_add_gtest(swarm_stress LABEL stress SERIAL
+  SOURCES swarm_stress.cpp
+  LIBS swarmgrid::approaches swarmgrid::testsupport)

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cstring>
 #include <random>
@@ -148,6 +149,90 @@ void run(const Run& r) {
 
 TEST(CepStress, NoEventIsLostWithFourProducers) { run({4, 1u << 20, 8, 400}); }
 TEST(CepStress, AFullQueueRefusesAndCountsWithEightProducers) { run({8, 64, 8, 400}); }
+
+}  // namespace
+}  // namespace swarmgrid::cep
+
+namespace swarmgrid::cep {
+namespace {
+
+// Ingest under real concurrency: producers push without pause, events of every stream stamped with the
+// stage's current tick, while the stage thread runs process_tick back to back, so drains overlap pushes.
+// Every stream's count is conserved: what producers offered was queued or refused; what was queued was
+// drained; what was drained was admitted, rejected by a counted rule, or is held (StageCounters' per-stream
+// accounts). It fails if no tick ever drained events while producers were still pushing.
+TEST(CepIngestStress, ProducersPushWhileTheStageRunsAndEveryStreamIsConserved) {
+  const auto seed = swarmgrid::testing::test_seed();
+  SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
+  constexpr std::uint32_t kProducers = 3;
+  const std::uint64_t per_producer = swarmgrid::testing::scaled(60000, 3000);
+  CepStage stage(StageConfig{Zone{16, 16, 8}, 50, 4096});
+  PredictionSinks sinks(stage, nullptr);
+  std::atomic<Tick> clock{0};
+  std::atomic<std::uint32_t> pushing{kProducers};
+  std::array<std::array<std::uint64_t, 3>, kProducers> offered{}, queued{};
+  swarmgrid::testing::SpinBarrier barrier(kProducers + 1);
+  auto producer = [&](std::uint32_t p) {
+    EventQueue::Producer q = stage.queue().make_producer();
+    std::mt19937_64 rng(seed * 31 + p);
+    barrier.arrive_and_wait();
+    for (std::uint64_t i = 0; i < per_producer; ++i) {
+      // acquire: pairs with the stage thread's release of each new tick, so stamps follow its clock.
+      const Tick t = clock.load(std::memory_order_acquire);
+      const auto x = static_cast<std::int32_t>(rng() % 17), y = static_cast<std::int32_t>(rng() % 16), z = static_cast<std::int32_t>(rng() % 8);
+      const auto name = static_cast<NameId>(p * 1000 + rng() % 1000);
+      Event e;
+      switch (rng() % 3) {
+        case 0: e = Event::of(DroneLocEvent{name, x, y, z, 0}, t); break;
+        case 1: e = Event::of(SObsEvent{name, x, y, z}, t); break;  // repeats are counted duplicates
+        default: e = Event::of(MObsEvent{name, x, y, z, 0}, t); break;
+      }
+      if (rng() % 8 == 0) e.tick = t + 1;  // early: held for the next tick
+      const auto s = static_cast<std::size_t>(e.type);
+      ++offered[p][s];
+      if (q.push(e)) ++queued[p][s];
+      if (i % 16 == 15) std::this_thread::yield();  // let the stage thread in: drains interleave with pushes
+    }
+    pushing.fetch_sub(1, std::memory_order_release);  // release: this producer's pushes happen before
+  };
+  std::vector<std::thread> threads;
+  for (std::uint32_t p = 0; p < kProducers; ++p) threads.emplace_back(producer, p);
+  barrier.arrive_and_wait();
+  Tick t = 0;
+  std::uint64_t overlapped = 0;  // ticks that drained events while a producer was still pushing
+  // acquire: pairs with the producers' release decrements, so the final drain sees every push.
+  while (pushing.load(std::memory_order_acquire) > 0) {
+    const std::uint64_t before = stage.counters().drained;
+    stage.process_tick(t);
+    sinks.publish();
+    if (stage.counters().drained > before && pushing.load(std::memory_order_acquire) > 0) ++overlapped;
+    clock.store(++t, std::memory_order_release);  // release: see the producers' acquire load
+  }
+  for (auto& th : threads) th.join();
+  stage.process_tick(t);  // what was pushed after the last tick above
+  sinks.publish();
+  const StageCounters& c = stage.counters();
+  const auto q = stage.queue().counters();
+  EXPECT_EQ(q.drained, q.pushed);
+  EXPECT_GT(overlapped, 0u) << "no tick drained while producers pushed: the run was not concurrent";
+  static constexpr const char* kNames[] = {"DroneLocEvent", "SObsEvent", "MObsEvent"};
+  std::uint64_t refused = 0;
+  for (std::size_t s = 0; s < 3; ++s) {
+    std::uint64_t off = 0, in = 0;
+    for (std::uint32_t p = 0; p < kProducers; ++p) {
+      off += offered[p][s];
+      in += queued[p][s];
+    }
+    refused += off - in;
+    EXPECT_GT(in, 0u) << kNames[s];
+    EXPECT_EQ(c.drained_of[s], in) << kNames[s] << ": drained against queued";
+    EXPECT_EQ(c.admitted_of[s] + c.rejected_of[s] + c.held_of[s], c.drained_of[s]) << kNames[s];
+    EXPECT_GT(c.admitted_of[s], 0u) << kNames[s];
+  }
+  EXPECT_EQ(q.dropped_full, refused);
+  std::printf("[ stats    ] %llu ticks, %llu of them draining while producers pushed, %llu refused (full)\n",
+              static_cast<unsigned long long>(t), static_cast<unsigned long long>(overlapped), static_cast<unsigned long long>(refused));
+}
 
 }  // namespace
 }  // namespace swarmgrid::cep

@@ -62,6 +62,7 @@ class ProposedPilot final : public runtime::Pilot {
     m.threads = std::max(1u, config_.threads);
     m.events = swarm_.stage().counters().drained;
     m.matches = swarm_.stage().counters().matches;
+    m.tile_concurrency = swarm_.max_tile_concurrency();
   }
 
  private:

@@ -155,5 +155,6 @@ const agents::DroneState& Swarm::drone(lockgrid::DroneId d) const { return impl_
 const lockgrid::LockGrid& Swarm::locks() const noexcept { return impl_->locks; }
 const cep::CepStage& Swarm::stage() const noexcept { return impl_->stage; }
 const SwarmPhaseTimes& Swarm::phase_times() const noexcept { return impl_->times; }
+unsigned Swarm::max_tile_concurrency() const noexcept { return impl_->runner.max_concurrency(); }
 
 }  // namespace swarmgrid::runtime

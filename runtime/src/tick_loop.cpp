@@ -163,6 +163,7 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   m.mode = RunMode::deterministic;
   m.threads = 1;
   pilot.finish(m);
+  m.tile_concurrency = std::max(m.tile_concurrency, runner.max_concurrency());
   finish_metrics(m, s, tallies, pilot.own_counts(n), arrived_at, flying, auditor, tick);
   m.t_ms = std::chrono::duration<double, std::milli>(finished - started - waited).count();
   return m;

@@ -13,13 +13,16 @@ namespace swarmgrid::cep {
   std::vector<Event> still_pending;
   bool held_back_before = false;  // true while re-considering events held from an earlier tick
   auto consider = [&](const Event& e) __attribute__((always_inline)) {  // inlined in both loops: a call per event cost ~23 instructions
+    const auto stream = static_cast<std::size_t>(e.type);
     if (e.tick < t) {
       ++counters.late;
+      ++counters.rejected_of[stream];
       return;
     }
     if (e.tick > t) {
       if (still_pending.size() + 1 > config.queue_capacity) {
         ++counters.early_dropped;
+        ++counters.rejected_of[stream];
       } else {
         if (!held_back_before) ++counters.early;
         still_pending.push_back(e);
@@ -28,6 +31,7 @@ namespace swarmgrid::cep {
     }
     if (!config.zone.contains(e.x, e.y, e.z)) {
       ++counters.out_of_range;
+      ++counters.rejected_of[stream];
       return;
     }
     auto& seen = last_seen[static_cast<std::size_t>(e.type)];
@@ -37,6 +41,7 @@ namespace swarmgrid::cep {
     const bool duplicate = e.type == StreamType::SObsEvent ? mark != 0 : mark == t + 1;
     if (duplicate) {
       ++counters.duplicates;
+      ++counters.rejected_of[stream];
       return;
     }
     mark = t + 1;
@@ -49,9 +54,17 @@ namespace swarmgrid::cep {
   held_back_before = true;
   for (const Event& e : held) consider(e);
   held_back_before = false;
-  for (const Event& e : incoming) consider(e);
+  for (const Event& e : incoming) {
+    ++counters.drained_of[static_cast<std::size_t>(e.type)];
+    consider(e);
+  }
   pending.swap(still_pending);
   counters.held = pending.size();
+  for (std::size_t s = 0; s < kStreamTypes; ++s) {
+    counters.admitted_of[s] += stream_count[s];
+    counters.held_of[s] = 0;
+  }
+  for (const Event& e : pending) ++counters.held_of[static_cast<std::size_t>(e.type)];
 }
 
 }  // namespace swarmgrid::cep

@@ -78,6 +78,7 @@
 // THREAD SAFETY: add_query, process_tick and the sinks run on one thread (the consumer). queue() is the
 // multi-producer side and may be used from any thread concurrently with process_tick.
 
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <iterator>
@@ -164,6 +165,9 @@ struct StageCounters {
   std::uint64_t out_of_range = 0;
   std::uint64_t duplicates = 0;
   std::uint64_t matches = 0;        // over all queries
+  // The same accounts per stream (index: StreamType): drained = admitted + rejected + held, for each,
+  // where rejected is late + early_dropped + out_of_range + duplicates.
+  std::array<std::uint64_t, 3> drained_of{}, admitted_of{}, rejected_of{}, held_of{};
 };
 
 // Where the stage's time goes: nanoseconds spent in each step of process_tick, summed over the ticks run

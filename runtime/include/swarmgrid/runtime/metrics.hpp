@@ -23,6 +23,7 @@ struct RunMetrics {
   std::uint64_t seed = 0;
   RunMode mode = RunMode::deterministic;
   unsigned threads = 1;
+  unsigned tile_concurrency = 1;  // the most tile tasks seen running at once (the loop's and the approach's)
   std::uint32_t drones = 0;
   std::uint32_t arrived = 0;
   double completion = 0;      // arrived / drones

@@ -93,6 +93,8 @@ class Swarm {
   const lockgrid::LockGrid& locks() const noexcept;
   const cep::CepStage& stage() const noexcept;
   const SwarmPhaseTimes& phase_times() const noexcept;
+  // The most tile tasks seen running at once (TileRunner::max_concurrency): 1 on a serial schedule.
+  unsigned max_tile_concurrency() const noexcept;
 
  private:
   struct Impl;
