@@ -22,6 +22,7 @@ set(SWARMGRID_CEP_SOURCES
   src/events.cpp
   src/prediction.cpp
   src/reference.cpp
+  src/shards.cpp
   ${SWARMGRID_CEP_STAGE_SOURCES})
 add_library(swarmgrid_cep ${SWARMGRID_CEP_SOURCES})
 add_library(swarmgrid::cep ALIAS swarmgrid_cep)

@@ -24,6 +24,7 @@ void fly_concurrently(unsigned threads) {
   RunConfig c;
   c.mode = RunMode::concurrent;
   c.threads = threads;
+  c.tiles = 4 * threads;  // explicit: the small zones of a sanitizer run would default to one tile
   const RunMetrics m = approaches::run_approach("proposed", s, c);
   EXPECT_EQ(m.ticks, ticks);
   EXPECT_EQ(m.lock_violations, 0u);

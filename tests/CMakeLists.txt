@@ -8,7 +8,7 @@ swarmgrid_add_gtest(lockgrid_test LABEL unit
   LIBS swarmgrid::lockgrid swarmgrid::testsupport)
 
 swarmgrid_add_gtest(cep_test LABEL unit
-  SOURCES cep_epl_test.cpp cep_ingest_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp
+  SOURCES cep_epl_test.cpp cep_ingest_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp cep_sharded_test.cpp
   LIBS swarmgrid::cep swarmgrid::testsupport)
 
 # The same stage suites against the stage whose avx512 kernels run on emulated intrinsics (cep/CMakeLists.txt):

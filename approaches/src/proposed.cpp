@@ -43,7 +43,7 @@ class ProposedPilot final : public runtime::Pilot {
   }
   runtime::PilotCosts costs() const override {
     const runtime::SwarmPhaseTimes& t = swarm_.phase_times();
-    return {t.cep_ns, t.sinks_ns, swarm_.stage().counters().drained, swarm_.stage().counters().matches, refused_};
+    return {t.cep_ns, t.sinks_ns, swarm_.events_received(), swarm_.matches(), refused_};
   }
   void audit(runtime::Auditor& auditor, const std::vector<Cell>& positions, const std::vector<bool>& flying) override {
     if (config_.locks) auditor.check_locks(swarm_.locks(), positions, flying);
@@ -60,8 +60,8 @@ class ProposedPilot final : public runtime::Pilot {
   void finish(runtime::RunMetrics& m) override {
     m.mode = config_.mode;
     m.threads = std::max(1u, config_.threads);
-    m.events = swarm_.stage().counters().drained;
-    m.matches = swarm_.stage().counters().matches;
+    m.events = swarm_.events_received();
+    m.matches = swarm_.matches();
     m.tile_concurrency = swarm_.max_tile_concurrency();
   }
 

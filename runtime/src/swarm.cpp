@@ -7,6 +7,7 @@
 
 #include "swarmgrid/agents/draws.hpp"
 #include "swarmgrid/cep/prediction.hpp"
+#include "swarmgrid/cep/shards.hpp"
 #include "swarmgrid/runtime/tiles.hpp"
 #include "deterministic_schedule.hpp"
 
@@ -15,36 +16,59 @@ namespace swarmgrid::runtime {
 struct Swarm::Impl {
   SwarmConfig config;
   lockgrid::LockGrid locks;
-  cep::CepStage stage;
-  // Rule 1's desired next location of another drone is the next cell it holds in the lock table, checked
-  // by the actor's CAS; the sinks get no separate intent source.
-  cep::PredictionSinks sinks;
+  cep::EventQueue front;  // what the program's sensors push (events()); routed to the shards each tick
+  Tiling tiling;
+  cep::ShardPlan plan;
+  // One CEP stage per tile, with its prediction sinks (cep/shards.hpp). Rule 1's desired next location of
+  // another drone is the next cell it holds in the lock table, checked by the actor's CAS; the sinks get
+  // no separate intent source.
+  std::vector<std::unique_ptr<cep::CepStage>> stages;
+  std::vector<std::unique_ptr<cep::PredictionSinks>> sinks;
+  std::vector<cep::Event> drained;
+  std::vector<std::vector<cep::Event>> routed;  // per shard, this tick
+  std::vector<std::shared_ptr<const cep::HazardSnapshot>> hazards;  // per tile, this tick
   agents::Navigator navigator;
   std::vector<agents::DroneState> drones;
   std::vector<bool> active;
   std::vector<Decision> decisions;
-  Tiling tiling;
   TileRunner runner;
   std::vector<std::vector<std::size_t>> tiles;  // each tile's active drones, this tick
   internal::DeterministicSchedule schedule;  // deterministic mode
   SwarmPhaseTimes times;
 
-  static cep::StageConfig stage_config(const SwarmConfig& c) {
+  static cep::Zone zone_of(const SwarmConfig& c) {
     const std::int32_t m = c.margin;
-    return {{static_cast<std::int32_t>(c.x) + 2 * m, static_cast<std::int32_t>(c.y) + 2 * m, static_cast<std::int32_t>(c.z) + 2 * m, -m, -m, -m},
-            c.tick_ms,
-            c.queue_capacity};
+    return {static_cast<std::int32_t>(c.x) + 2 * m, static_cast<std::int32_t>(c.y) + 2 * m, static_cast<std::int32_t>(c.z) + 2 * m, -m, -m, -m};
+  }
+  // The shards' cuts: the tiles' first planes (the border shards also own the margin).
+  static cep::ShardPlan plan_of(const SwarmConfig& c, const Tiling& tiling) {
+    std::vector<std::int32_t> cuts;
+    for (std::uint32_t t = 1; t < tiling.count(); ++t) cuts.push_back(static_cast<std::int32_t>(tiling.first_plane(t)));
+    // The queries' reach depends on neither the zone nor the tick (the paper's queries, whose windows the
+    // tick only has to fit): asked once of a small stage with the same queries.
+    static const std::int32_t reach = [] {
+      cep::CepStage probe(cep::StageConfig{cep::Zone{8, 8, 8, 0, 0, 0}, 50, 64});
+      const cep::PredictionSinks probe_sinks(probe, nullptr);
+      return cep::ShardPlan::reach_of(probe, 3);
+    }();
+    return cep::ShardPlan(zone_of(c), cuts, reach);
   }
 
   explicit Impl(const SwarmConfig& c)
       : config(c),
         locks(lockgrid::GridShape(c.x, c.y, c.z)),
-        stage(stage_config(c)),
-        sinks(stage, nullptr),
+        front(c.queue_capacity),
+        tiling(Tiling::of(c.z, std::uint64_t{c.x} * c.y, c.tiles, std::max(1u, c.threads))),
+        plan(plan_of(c, tiling)),
+        hazards(plan.size()),
         navigator(c.navigation, locks),
-        tiling(Tiling::of(c.z, c.tiles)),
         runner(std::max(1u, c.threads)),
-        tiles(tiling.count()) {}
+        tiles(tiling.count()) {
+    for (std::size_t i = 0; i < plan.size(); ++i) {
+      stages.push_back(std::make_unique<cep::CepStage>(cep::StageConfig{plan.shard(i).zone, c.tick_ms, c.queue_capacity}));
+      sinks.push_back(std::make_unique<cep::PredictionSinks>(*stages.back(), nullptr));
+    }
+  }
 };
 
 Swarm::Swarm(const SwarmConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -69,21 +93,26 @@ lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::
   return id;
 }
 
-cep::EventQueue& Swarm::events() noexcept { return impl_->stage.queue(); }
+cep::EventQueue& Swarm::events() noexcept { return impl_->front; }
 
 std::span<const Decision> Swarm::decide(cep::Tick t) {
   Impl& s = *impl_;
   using Clock = std::chrono::steady_clock;
   const auto ns = [](Clock::duration d) { return std::chrono::duration<double, std::nano>(d).count(); };
-  // The CEP stage: the tick's events, the predictions, the hazards the actors read.
+  // The CEP shards, one per tile, in parallel: the tick's events routed to the shards that watch them,
+  // each shard's matches and predictions, the hazards each tile's actors read.
   const auto started = Clock::now();
-  s.stage.process_tick(t);
+  s.drained.clear();
+  s.front.drain(s.drained);
+  for (auto& r : s.routed) r.clear();
+  s.plan.route(s.drained, s.routed);
+  s.runner.run(s.stages.size(), [&](std::size_t i) { s.stages[i]->process_tick(t, s.routed[i]); });
   const auto processed = Clock::now();
-  s.sinks.publish();
+  s.runner.run(s.stages.size(), [&](std::size_t i) { s.sinks[i]->publish(); });
   const auto published = Clock::now();
   s.times.cep_ns += ns(processed - started);
   s.times.sinks_ns += ns(published - processed);
-  const std::shared_ptr<const cep::HazardSnapshot> hazards = s.sinks.current();
+  for (std::size_t i = 0; i < s.sinks.size(); ++i) s.hazards[i] = s.sinks[i]->current();
   std::vector<agents::StepResult> results(s.drones.size());
   // The tile of each active drone (tiles.hpp): a tile's actors share a worker and its cache within the
   // tick, and CAS traffic between workers stays at the tile borders.
@@ -91,24 +120,25 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
   for (std::size_t i = 0; i < s.drones.size(); ++i) {
     if (s.active[i]) s.tiles[s.tiling.tile_of(s.drones[i].position.z)].push_back(i);
   }
-  const cep::HazardSnapshot* snapshot = hazards.get();
+  // A drone's hazards come from the shard of its tile, which watches everything within the queries' reach.
+  const auto snapshot_of = [&](std::size_t tile) { return s.hazards[tile].get(); };
   if (s.config.mode == RunMode::deterministic) {
     // The result of stepping the drones one at a time by priority hash(seed, t, drone), with the tiles
     // of one level of the schedule in parallel (deterministic_schedule.hpp): first the obstacles every
     // drone knows of are marked, then level after level.
     s.runner.run(s.tiles.size(), [&](std::size_t tile) {
-      for (std::size_t i : s.tiles[tile]) s.navigator.mark_known_obstacles(s.drones[i], snapshot);
+      for (std::size_t i : s.tiles[tile]) s.navigator.mark_known_obstacles(s.drones[i], snapshot_of(tile));
     });
     s.schedule.plan(s.config.seed, t, s.drones, s.active, s.locks, s.tiling, s.runner);
     for (std::size_t level = 0; level < s.schedule.levels(); ++level) {
       s.runner.run(s.tiles.size(), [&](std::size_t tile) {
-        s.schedule.for_each(level, tile, [&](std::uint32_t i) { results[i] = s.navigator.step(s.drones[i], snapshot, t); });
+        s.schedule.for_each(level, tile, [&](std::uint32_t i) { results[i] = s.navigator.step(s.drones[i], snapshot_of(tile), t); });
       });
     }
   } else {
     // One task per tile; each writes only its drones' states and results.
     s.runner.run(s.tiles.size(), [&](std::size_t tile) {
-      for (std::size_t i : s.tiles[tile]) results[i] = s.navigator.step(s.drones[i], snapshot, t);
+      for (std::size_t i : s.tiles[tile]) results[i] = s.navigator.step(s.drones[i], snapshot_of(tile), t);
     });
   }
   for (std::size_t i = 0; i < s.drones.size(); ++i) {
@@ -153,7 +183,14 @@ void Swarm::remove_drone(lockgrid::DroneId d) {
 std::size_t Swarm::size() const noexcept { return impl_->drones.size(); }
 const agents::DroneState& Swarm::drone(lockgrid::DroneId d) const { return impl_->drones.at(d); }
 const lockgrid::LockGrid& Swarm::locks() const noexcept { return impl_->locks; }
-const cep::CepStage& Swarm::stage() const noexcept { return impl_->stage; }
+std::size_t Swarm::shards() const noexcept { return impl_->stages.size(); }
+const cep::CepStage& Swarm::shard(std::size_t i) const { return *impl_->stages.at(i); }
+std::uint64_t Swarm::events_received() const noexcept { return impl_->front.counters().drained; }
+std::uint64_t Swarm::matches() const noexcept {
+  std::uint64_t n = 0;
+  for (const auto& stage : impl_->stages) n += stage->counters().matches;
+  return n;
+}
 const SwarmPhaseTimes& Swarm::phase_times() const noexcept { return impl_->times; }
 unsigned Swarm::max_tile_concurrency() const noexcept { return impl_->runner.max_concurrency(); }
 

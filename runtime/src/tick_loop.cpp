@@ -21,7 +21,7 @@ const char* to_string(RunMode m) noexcept { return m == RunMode::concurrent ? "c
 RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<std::unique_ptr<Pilot>()>& make_pilot) {
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();
-  World world(s, Tiling::of(s.z, config.tiles));
+  World world(s, Tiling::of(s.z, std::uint64_t{s.x} * s.y, config.tiles, std::max(1u, config.threads)));
   Auditor auditor(s, world);
   // The loop's own per-tile phases (sensing, detections) on the run's workers; their results do not
   // depend on the workers or the tiles (tiles.hpp).

@@ -35,6 +35,14 @@ QueryId CepStage::Impl::add(Query q, Sink sink) {
   c->id = static_cast<QueryId>(queries.size());
   compile_query(*c, grid, halo, reach_planes);
   if (c->plan.kind == PlanKind::spatial) {
+    c->plan.reach = 0;
+    for (const auto& orientations : c->by_stream) {
+      for (const Orientation& o : orientations) {
+        for (const auto& b : o.back) {
+          for (const std::int32_t v : b) c->plan.reach = std::max(c->plan.reach, v < 0 ? -v : v);
+        }
+      }
+    }
     for (std::size_t store : c->store) stores[store]->make_spatial();
   }
   queries.push_back(std::move(c));

@@ -409,6 +409,9 @@ struct QueryPlan {
   // windows share one block index and the two probes read the same rows, e.g. a drone's Listing 1 and
   // Listing 3 probes: each row is read once for both). Kept up to date as queries are added.
   std::vector<QueryId> paired_with;
+  // Spatial: the largest distance (L-inf, in cells, per axis) between the two events of a match, what
+  // a shard's halo must cover (ShardPlan, shards.hpp); -1: unbounded (a general plan).
+  std::int32_t reach = -1;
 };
 
 class CepStage {

@@ -27,7 +27,7 @@ const char* to_string(RunMode m) noexcept;
 struct RunConfig {
   RunMode mode = RunMode::deterministic;
   unsigned threads = 1;
-  // Tiles (tiles.hpp): slabs of z, 0 for slabs of Tiling::kTilePlanes planes. No result depends on it.
+  // Tiles (tiles.hpp): slabs of z, 0 for the default of `threads` workers. No result depends on it.
   std::uint32_t tiles = 0;
   // Ablations: what each layer alone prevents.
   bool sensing = true;   // false: no SObsEvent / MObsEvent reaches the CEP stage

@@ -5,9 +5,12 @@
 // USE, per tick t:
 //   1. the program's sensors push the tick's DroneLocEvent / SObsEvent / MObsEvent (stamped with t) through
 //      producers of events() (one EventQueue::Producer per sensor thread; any thread);
-//   2. decide(t) drains them, runs the CEP stage and the prediction rules, then every drone's actor step
-//      (concurrently on a oneTBB arena, or one at a time in a seeded order), and returns each drone's
-//      decision: move to `next` (its cell is now held for it), hover, or arrived;
+//   2. decide(t) drains them, runs the CEP stage and the prediction rules, then every drone's actor step,
+//      and returns each drone's decision: move to `next` (its cell is now held for it), hover, or arrived.
+//      The zone is cut into tiles (tiles.hpp), each with its own CEP shard (cep/shards.hpp: the events
+//      within the queries' reach of the tile) and its actors, run as tasks on a oneTBB arena: in
+//      concurrent mode the actors race on the lock table; in deterministic mode they step as if one at a
+//      time by priority hash(seed, t, drone), the result the same for any threads and tiles;
 //   3. the program executes the moves (flies the drones there) and calls moved(), which releases the cells
 //      the drones left (the lock protocol: acquire next, move, release previous).
 // A drone that crashed or leaves the mission is taken out with remove_drone().
@@ -39,7 +42,7 @@ struct SwarmConfig {
   agents::NavigationParams navigation;
   RunMode mode = RunMode::concurrent;
   unsigned threads = 1;
-  std::uint32_t tiles = 0;               // tiles.hpp: 0 for slabs of Tiling::kTilePlanes planes of z
+  std::uint32_t tiles = 0;               // tiles.hpp, each with its CEP shard: 0 for the default of `threads`
   std::uint64_t seed = 1;                // the drones' stochastic choices, and the deterministic order
   // The ingest queue's bound: at least the events of one tick (a DroneLocEvent per drone, an MObsEvent
   // per bird in range, an SObsEvent per static obstacle first seen), or pushes are refused.
@@ -91,7 +94,13 @@ class Swarm {
   std::size_t size() const noexcept;
   const agents::DroneState& drone(lockgrid::DroneId d) const;
   const lockgrid::LockGrid& locks() const noexcept;
-  const cep::CepStage& stage() const noexcept;
+  // The CEP shards, one per tile (cep/shards.hpp): how many, and each one's stage.
+  std::size_t shards() const noexcept;
+  const cep::CepStage& shard(std::size_t i) const;
+  // Events drained from events() so far; matches of every query over the shards (a match within reach
+  // of a tile border is found by each shard that watches both its events).
+  std::uint64_t events_received() const noexcept;
+  std::uint64_t matches() const noexcept;
   const SwarmPhaseTimes& phase_times() const noexcept;
   // The most tile tasks seen running at once (TileRunner::max_concurrency): 1 on a serial schedule.
   unsigned max_tile_concurrency() const noexcept;

@@ -50,7 +50,7 @@ class World {
  public:
   // `tiling`: how sense() cuts its work (tiles.hpp); the events do not depend on it.
   explicit World(const Scenario& s, const Tiling& tiling);
-  explicit World(const Scenario& s) : World(s, Tiling::of(s.z)) {}
+  explicit World(const Scenario& s) : World(s, Tiling::of(s.z, std::uint64_t{s.x} * s.y, 1, 1)) {}
   const Tiling& tiling() const noexcept { return tiling_; }
 
   const lockgrid::GridShape& shape() const noexcept { return shape_; }
