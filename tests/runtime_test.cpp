@@ -19,6 +19,7 @@
 #include "swarmgrid/runtime/recording.hpp"
 #include "swarmgrid/runtime/run_config.hpp"
 #include "swarmgrid/runtime/scale_workload.hpp"
+#include "swarmgrid/runtime/tiles.hpp"
 #include "swarmgrid/runtime/validate.hpp"
 #include "swarmgrid/runtime/world.hpp"
 #include "swarmgrid/testing/seed.hpp"
@@ -230,6 +231,32 @@ TEST(Auditor, CollisionsArePerPairAndDetectionsDistinctPairs) {
   EXPECT_EQ(auditor.u2ud(), 4u);
   EXPECT_EQ(auditor.sod(), 2u);
   EXPECT_EQ(auditor.mod(), 0u);
+}
+
+// The audit per tile: a vertex collision in a cell on a tile border (its two drones coming from both
+// tiles) and a swap across the border are each counted once, whether one tile or two, serial or on two
+// workers.
+TEST(Auditor, ACollisionOnATileBorderIsCountedOnce) {
+  Scenario s;
+  s.x = s.y = 6;
+  s.z = 16;
+  s.sensing_range = 1;
+  // The border between the two tiles of 8 planes lies between z = 7 and z = 8.
+  s.starts = {{2, 2, 7}, {2, 2, 9}, {4, 4, 7}, {4, 4, 8}, {0, 0, 0}};
+  s.destinations = s.starts;
+  const std::vector<Cell> after = {{2, 2, 8}, {2, 2, 8}, {4, 4, 8}, {4, 4, 7}, {0, 0, 1}};
+  const std::vector<bool> flying(5, true);
+  TileRunner two(2);
+  for (const std::uint32_t tiles : {1u, 2u}) {
+    for (TileRunner* runner : {static_cast<TileRunner*>(nullptr), &two}) {
+      const World world(s, Tiling::of(s.z, 36, tiles, 1));
+      ASSERT_EQ(world.tiling().count(), tiles);
+      Auditor auditor(s, world);
+      const std::vector<std::size_t> crashed = auditor.after_drones(s.starts, after, flying, runner);
+      EXPECT_EQ(crashed, (std::vector<std::size_t>{0, 1, 2, 3})) << tiles << " tiles";
+      EXPECT_EQ(auditor.collisions().u2uc, 2u) << tiles << " tiles: one vertex pair, one swap";
+    }
+  }
 }
 
 // check_locks from the drones' side and the table's counts: a drone not holding its cell, a cell held by a

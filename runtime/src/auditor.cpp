@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 #include <utility>
 
 namespace swarmgrid::runtime {
@@ -32,48 +33,76 @@ std::vector<std::size_t> Auditor::after_birds(const std::vector<Cell>& drones, c
   return crashed;
 }
 
+// Per tile of the World's tiling, in two passes (on the runner's workers when given one): each tile's
+// flying drones by the cell they are in now, sorted (cell, drone), so that a cell's drones are one run in
+// the list of the cell's tile; then, per tile, its vertex collisions (a cell is in one tile: counted once),
+// its drones' swaps (a pair counted from its lower id, whose partner is found in the list of the tile of
+// the cell it left, border or not), and its drones in a static obstacle's or a bird's cell. The second
+// pass only reads the lists; each task writes its own tile's counts and crashed drones.
 std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, const std::vector<Cell>& after,
-                                               const std::vector<bool>& flying) {
-  std::vector<std::size_t> crashed;
-  // The flying drones by the cell they are in now, sorted (cell, drone): a cell's drones are one run.
-  by_cell_.clear();
+                                               const std::vector<bool>& flying, TileRunner* runner) {
+  const lockgrid::GridShape& shape = world_.shape();
+  const Tiling& tiling = world_.tiling();
+  const std::size_t tiles = tiling.count();
+  by_cell_.resize(tiles);
+  tile_audit_.resize(tiles);
+  for (auto& list : by_cell_) list.clear();
   for (std::size_t d = 0; d < after.size(); ++d) {
-    if (flying[d]) by_cell_.push_back({world_.shape().index_of(after[d]), static_cast<std::uint32_t>(d)});
+    if (flying[d]) by_cell_[tiling.tile_of(after[d].z)].push_back({shape.index_of(after[d]), static_cast<std::uint32_t>(d)});
   }
-  std::sort(by_cell_.begin(), by_cell_.end());
-  for (std::size_t i = 0; i < by_cell_.size();) {
-    std::size_t j = i + 1;
-    while (j < by_cell_.size() && by_cell_[j].first == by_cell_[i].first) ++j;
-    if (const std::size_t here = j - i; here > 1) {
-      collisions_.u2uc += here * (here - 1) / 2;  // vertex collision, per pair
-      for (std::size_t k = i; k < j; ++k) crashed.push_back(by_cell_[k].second);
+  const auto run = [&](const std::function<void(std::size_t)>& f) {
+    if (runner) {
+      runner->run(tiles, f);
+    } else {
+      for (std::size_t t = 0; t < tiles; ++t) f(t);
     }
-    i = j;
-  }
-  for (std::size_t a = 0; a < after.size(); ++a) {
-    if (!flying[a] || before[a] == after[a]) continue;
-    // swap collision: a and b exchanged cells this tick (b is now in the cell a left)
-    const lockgrid::CellIndex left = world_.shape().index_of(before[a]);
-    auto it = std::lower_bound(by_cell_.begin(), by_cell_.end(), std::pair<lockgrid::CellIndex, std::uint32_t>{left, 0});
-    for (; it != by_cell_.end() && it->first == left; ++it) {
-      const std::size_t b = it->second;
-      if (b > a && before[b] == after[a]) {
-        ++collisions_.u2uc;
-        crashed.push_back(a);
-        crashed.push_back(b);
+  };
+  run([&](std::size_t t) { std::sort(by_cell_[t].begin(), by_cell_[t].end()); });
+  run([&](std::size_t t) {
+    TileAudit& audit = tile_audit_[t];
+    audit = {};
+    const auto& list = by_cell_[t];
+    for (std::size_t i = 0; i < list.size();) {
+      std::size_t j = i + 1;
+      while (j < list.size() && list[j].first == list[i].first) ++j;
+      if (const std::size_t here = j - i; here > 1) {
+        audit.counts.u2uc += here * (here - 1) / 2;  // vertex collision, per pair
+        for (std::size_t k = i; k < j; ++k) audit.crashed.push_back(list[k].second);
+      }
+      i = j;
+    }
+    for (const auto& [cell, drone] : list) {
+      const std::size_t a = drone;
+      if (before[a] != after[a]) {
+        // swap collision: a and b exchanged cells this tick (b is now in the cell a left)
+        const lockgrid::CellIndex left = shape.index_of(before[a]);
+        const auto& there = by_cell_[tiling.tile_of(before[a].z)];
+        auto it = std::lower_bound(there.begin(), there.end(), std::pair<lockgrid::CellIndex, std::uint32_t>{left, 0});
+        for (; it != there.end() && it->first == left; ++it) {
+          const std::size_t b = it->second;
+          if (b > a && before[b] == after[a]) {
+            ++audit.counts.u2uc;
+            audit.crashed.push_back(a);
+            audit.crashed.push_back(b);
+          }
+        }
+      }
+      if (world_.is_static(after[a])) {
+        ++audit.counts.soc;  // vertex collision with a static obstacle
+        audit.crashed.push_back(a);
+      }
+      if (const std::uint32_t birds = world_.birds_at(after[a])) {
+        audit.counts.moc += birds;  // vertex collision: the drone entered a bird's cell
+        audit.crashed.push_back(a);
       }
     }
-  }
-  for (std::size_t d = 0; d < after.size(); ++d) {
-    if (!flying[d]) continue;
-    if (world_.is_static(after[d])) {
-      ++collisions_.soc;  // vertex collision with a static obstacle
-      crashed.push_back(d);
-    }
-    if (const std::uint32_t birds = world_.birds_at(after[d])) {
-      collisions_.moc += birds;  // vertex collision: the drone entered a bird's cell
-      crashed.push_back(d);
-    }
+  });
+  std::vector<std::size_t> crashed;
+  for (const TileAudit& audit : tile_audit_) {
+    collisions_.u2uc += audit.counts.u2uc;
+    collisions_.soc += audit.counts.soc;
+    collisions_.moc += audit.counts.moc;
+    crashed.insert(crashed.end(), audit.crashed.begin(), audit.crashed.end());
   }
   std::sort(crashed.begin(), crashed.end());
   crashed.erase(std::unique(crashed.begin(), crashed.end()), crashed.end());

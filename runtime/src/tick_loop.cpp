@@ -135,7 +135,7 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
     pilot.moved();
     if (phases) lap(&TickPhaseTimes::actors_ns, measured);
     // (5) The auditor.
-    crash(auditor.after_drones(before, positions, flying));
+    crash(auditor.after_drones(before, positions, flying, &runner));
     pilot.audit(auditor, positions, flying);
     auditor.detections(positions, flying, &runner);
     if (s.lifelong) {

@@ -38,9 +38,10 @@ class Auditor {
 
   // After the birds moved: the drones a bird stepped into. Returns the drones that crashed.
   std::vector<std::size_t> after_birds(const std::vector<Cell>& drones, const std::vector<bool>& flying);
-  // After the drones moved from `before` to `after`: vertex and swap collisions of every kind.
+  // After the drones moved from `before` to `after`: vertex and swap collisions of every kind, per tile of
+  // the World's tiling (on the runner's workers when given one), a collision on a tile border counted once.
   std::vector<std::size_t> after_drones(const std::vector<Cell>& before, const std::vector<Cell>& after,
-                                        const std::vector<bool>& flying);
+                                        const std::vector<bool>& flying, TileRunner* runner = nullptr);
   // The lock invariants; returns the number of violations found this tick.
   std::uint64_t check_locks(const lockgrid::LockGrid& locks, const std::vector<Cell>& drones, const std::vector<bool>& flying);
   // Records the drone-entity pairs within sensing range this tick: per tile of the World's tiling, on the runner's
@@ -70,7 +71,13 @@ class Auditor {
   std::vector<internal::RangeSweep::Entry> static_entries_, drone_entries_, bird_entries_, merged_, targets_;
   std::vector<std::uint8_t> entry_fresh_;
   std::vector<Cell> entry_was_;
-  std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>> by_cell_;  // after_drones(): (cell, drone), sorted
+  // after_drones(), per tile: its flying drones as (cell, drone), sorted; its counts and crashed drones.
+  std::vector<std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>>> by_cell_;
+  struct TileAudit {
+    CollisionCounts counts;
+    std::vector<std::size_t> crashed;
+  };
+  std::vector<TileAudit> tile_audit_;
   // check_locks(): the reported static obstacles not yet seen marked in the table, how many of the reported
   // ones were looked at, and how many were seen marked (a marked obstacle stays marked).
   std::vector<lockgrid::CellIndex> unmarked_;
