@@ -48,4 +48,16 @@ expect baseline_collisions_measured 0 "rrt" -- "${swarmgrid[@]}" run --experimen
 expect baseline_collisions_fail_on_any 3 "" -- "${swarmgrid[@]}" run --experiment 1 --approach rrt --fail-on-collision any
 expect recording_with_collisions 4 "problem" -- "${swarmgrid[@]}" validate "$work/rrt.jsonl"
 
+# `swarmgrid scale`: each case in a child process, its row in scale.csv and scale.json; bad input refused.
+expect scale_rows 0 "ns per drone-tick" -- "${swarmgrid[@]}" scale --drones 300,1200 --threads 1,2 --ticks 4 --warmup 2 --cas-ops 2000 --out "$work/scale"
+if [[ $(tail -n +2 "$work/scale/scale.csv" | wc -l) -ne 4 ]] || ! grep -q '"cases"' "$work/scale/scale.json"; then
+  echo "FAIL scale_rows: scale.csv or scale.json lacks its four cases"; cat "$work/scale/scale.csv"; failures=$((failures + 1))
+fi
+if ! awk -F, 'NR > 1 && ($26 != 0 || $34 != 0 || $31 != 0) { bad = 1 } END { exit bad }' "$work/scale/scale.csv"; then
+  echo "FAIL scale_rows: a case refused events, violated a lock or had a drone-drone collision"; failures=$((failures + 1))
+fi
+expect scale_bad_drones 2 "--drones" -- "${swarmgrid[@]}" scale --drones 0 --out "$work/scale_bad"
+expect scale_bad_scenario 2 "bad.json" -- "${swarmgrid[@]}" scale --scenario "$work/bad.json" --threads 1 --ticks 2 --out "$work/scale_bad"
+[[ -e $work/scale_bad ]] && { echo "FAIL scale_bad: left $work/scale_bad behind"; failures=$((failures + 1)); }
+
 exit $((failures > 0))

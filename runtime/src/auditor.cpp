@@ -179,9 +179,11 @@ void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool
   const auto new_encounter = [&](std::size_t q, const Cell& then) {
     return entry_was_[q] == kNowhere || !within(entry_was_[q], then);
   };
-  drone_pairs_.resize(drones.size());
-  static_pairs_.resize(drones.size());
-  bird_pairs_.resize(drones.size());
+  if (!encounters) {
+    drone_pairs_.resize(drones.size());
+    static_pairs_.resize(drones.size());
+    bird_pairs_.resize(drones.size());
+  }
   // The drones cut by tile (the sort is z-major: a tile's drones are one range of entries), each range
   // swept by one task. A task writes only its own drones' pair lists and its own tile's counts.
   const Tiling& tiling = world_.tiling();
