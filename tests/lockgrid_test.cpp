@@ -173,34 +173,45 @@ TYPED_TEST(LockTableTest, ResetFreesEverythingAndClearDronesKeepsObstacles) {
   EXPECT_TRUE(this->table.owner(1).is_free());
 }
 
-// The held counts are what a walk of every cell finds, after any sequence of acquires, releases (held or
-// not), markings and bulk operations, on a zone larger than one count stripe per cell.
-TYPED_TEST(LockTableTest, HeldCountsAreWhatAWalkOfTheCellsFinds) {
+// The tallies of the counting overloads are what a walk of every cell finds, after any sequence of
+// acquires, releases (held or not) and markings, and the bulk operations (after which the caller zeroes
+// what they cleared).
+TYPED_TEST(LockTableTest, HeldTalliesAreWhatAWalkOfTheCellsFinds) {
   const auto seed = swarmgrid::testing::test_seed();
   SCOPED_TRACE(swarmgrid::testing::seed_note(seed));
   const GridShape zone(13, 11, 7);
   TypeParam grid(zone);
+  HeldTally tally;
   std::mt19937_64 rng(seed);
   const auto cells = static_cast<CellIndex>(zone.cell_count());
   for (int step = 0; step < 20000; ++step) {
     const auto cell = static_cast<CellIndex>(rng() % cells);
     const auto drone = static_cast<DroneId>(rng() % 5);
     switch (rng() % 10) {
-      case 0: case 1: case 2: case 3: (void)grid.try_acquire(cell, drone); break;
-      case 4: case 5: case 6: (void)grid.release(cell, drone); break;
-      case 7: (void)grid.mark_static_obstacle(cell); break;
-      case 8: if (rng() % 500 == 0) grid.clear_drones(); break;
-      default: if (rng() % 2000 == 0) grid.reset(); break;
+      case 0: case 1: case 2: case 3: (void)grid.try_acquire(cell, drone, tally); break;
+      case 4: case 5: case 6: (void)grid.release(cell, drone, tally); break;
+      case 7: (void)grid.mark_static_obstacle(cell, tally); break;
+      case 8:
+        if (rng() % 500 == 0) {
+          grid.clear_drones();
+          tally.drone_cells = 0;
+        }
+        break;
+      default:
+        if (rng() % 2000 == 0) {
+          grid.reset();
+          tally = {};
+        }
+        break;
     }
     if (step % 97 != 0) continue;
-    HeldCounts walked;
+    HeldTally walked;
     for (CellIndex i = 0; i < cells; ++i) {
-      walked.drone_cells += grid.owner(i).is_drone() ? 1u : 0u;
-      walked.obstacle_cells += grid.owner(i).is_obstacle() ? 1u : 0u;
+      walked.drone_cells += grid.owner(i).is_drone() ? 1 : 0;
+      walked.obstacle_cells += grid.owner(i).is_obstacle() ? 1 : 0;
     }
-    const HeldCounts counted = grid.held_counts();
-    ASSERT_EQ(counted.drone_cells, walked.drone_cells) << "step " << step;
-    ASSERT_EQ(counted.obstacle_cells, walked.obstacle_cells) << "step " << step;
+    ASSERT_EQ(tally.drone_cells, walked.drone_cells) << "step " << step;
+    ASSERT_EQ(tally.obstacle_cells, walked.obstacle_cells) << "step " << step;
   }
 }
 

@@ -259,7 +259,7 @@ TEST(Auditor, ACollisionOnATileBorderIsCountedOnce) {
   }
 }
 
-// check_locks from the drones' side and the table's counts: a drone not holding its cell, a cell held by a
+// check_locks from the drones' side and the held tallies: a drone not holding its cell, a cell held by a
 // drone that is not in it, an obstacle marked where there is none, each found; a reported static obstacle
 // marked by the actors is not a violation.
 TEST(Auditor, CheckLocksFindsEveryKindOfViolationWithoutWalkingTheCells) {
@@ -276,17 +276,18 @@ TEST(Auditor, CheckLocksFindsEveryKindOfViolationWithoutWalkingTheCells) {
   world.sense(0, s.starts, flying, true, events);  // reports the obstacle next to drone 0
   ASSERT_EQ(world.reported_statics().size(), 1u);
   lockgrid::LockGrid locks(s.shape());
+  lockgrid::HeldTally held;
   const auto at = [&](const Cell& c) { return s.shape().index_of(c); };
-  ASSERT_TRUE(locks.try_acquire(at(s.starts[0]), 0).acquired);
-  ASSERT_TRUE(locks.try_acquire(at(s.starts[1]), 1).acquired);
-  ASSERT_TRUE(locks.mark_static_obstacle(at(s.static_obstacles[0])).is_free());  // what the actors do
-  EXPECT_EQ(auditor.check_locks(locks, s.starts, flying), 0u);
-  ASSERT_TRUE(locks.try_acquire(at({3, 3, 3}), 0).acquired);  // drone 0 holds a cell it is not in
-  EXPECT_EQ(auditor.check_locks(locks, s.starts, flying), 1u);
-  ASSERT_EQ(locks.release(at(s.starts[1]), 1), lockgrid::ReleaseResult::released);  // drone 1 holds nothing
-  EXPECT_EQ(auditor.check_locks(locks, s.starts, flying), 2u);
-  ASSERT_TRUE(locks.mark_static_obstacle(at({5, 0, 0})).is_free());  // no obstacle there
-  EXPECT_EQ(auditor.check_locks(locks, s.starts, flying), 3u);
+  ASSERT_TRUE(locks.try_acquire(at(s.starts[0]), 0, held).acquired);
+  ASSERT_TRUE(locks.try_acquire(at(s.starts[1]), 1, held).acquired);
+  ASSERT_TRUE(locks.mark_static_obstacle(at(s.static_obstacles[0]), held).is_free());  // what the actors do
+  EXPECT_EQ(auditor.check_locks(locks, held, s.starts, flying), 0u);
+  ASSERT_TRUE(locks.try_acquire(at({3, 3, 3}), 0, held).acquired);  // drone 0 holds a cell it is not in
+  EXPECT_EQ(auditor.check_locks(locks, held, s.starts, flying), 1u);
+  ASSERT_EQ(locks.release(at(s.starts[1]), 1, held), lockgrid::ReleaseResult::released);  // drone 1 holds nothing
+  EXPECT_EQ(auditor.check_locks(locks, held, s.starts, flying), 2u);
+  ASSERT_TRUE(locks.mark_static_obstacle(at({5, 0, 0}), held).is_free());  // no obstacle there
+  EXPECT_EQ(auditor.check_locks(locks, held, s.starts, flying), 3u);
   EXPECT_EQ(auditor.lock_violations(), 6u);
 }
 

@@ -29,11 +29,11 @@ void shuffle_first(std::array<Cell, N>& cells, std::size_t n, Draws& draws) {
 
 }  // namespace
 
-bool Navigator::take_off(DroneState& d) {
+bool Navigator::take_off(DroneState& d, lockgrid::HeldTally& tally) {
   d.best_distance = manhattan(d.position, d.destination);
   if (d.position == d.destination) d.mode = Mode::arrived;
   if (!params_.use_locks) return true;
-  return locks_.try_acquire(locks_.shape().index_of(d.position), d.id).acquired;
+  return locks_.try_acquire(locks_.shape().index_of(d.position), d.id, tally).acquired;
 }
 
 void Navigator::retarget(DroneState& d, const Cell& destination) const {
@@ -52,28 +52,28 @@ bool Navigator::allowed(const DroneState& d, const Cell& c, const cep::HazardSna
   return !(params_.use_hazards && hazards != nullptr && hazards->avoid(d.name, to_cep(c)));  // rules 1-3
 }
 
-bool Navigator::try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) {
+bool Navigator::try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally) {
   if (!allowed(d, c, hazards)) return false;
   // The CAS: fails at once if another drone holds c (its current or next cell) or c is a known obstacle.
-  if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(c), d.id).acquired) return false;
+  if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(c), d.id, tally).acquired) return false;
   d.moving = true;
   d.next = c;
   return true;
 }
 
-void Navigator::mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards) {
+void Navigator::mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally) {
   if (!params_.use_locks || !params_.use_hazards || hazards == nullptr) return;
   // A detected static obstacle becomes a permanent holder of its cell (never from ground truth).
   for (const cep::Hazard& h : hazards->for_drone(d.name)) {
     if (h.kind == cep::HazardKind::static_obstacle && locks_.shape().contains(Cell{h.cell.x, h.cell.y, h.cell.z})) {
-      (void)locks_.mark_static_obstacle(locks_.shape().index_of(Cell{h.cell.x, h.cell.y, h.cell.z}));
+      (void)locks_.mark_static_obstacle(locks_.shape().index_of(Cell{h.cell.x, h.cell.y, h.cell.z}), tally);
     }
   }
 }
 
-StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick) {
+StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick, lockgrid::HeldTally& tally) {
   if (d.mode == Mode::crashed) return {Action::arrived, Reason::none};
-  mark_known_obstacles(d, hazards);
+  mark_known_obstacles(d, hazards, tally);
 
   // 1. Evade a moving obstacle that can enter this cell next.
   bool threatened = false;
@@ -93,7 +93,7 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
   }
   if (d.mode == Mode::arrived) d.mode = Mode::flying;
   Draws draws(d.key, tick);
-  if (d.mode == Mode::backtracking && !threatened) return backtrack_step(d, hazards, draws);
+  if (d.mode == Mode::backtracking && !threatened) return backtrack_step(d, hazards, draws, tally);
 
   // 2. Greedy: the axes that reduce the distance, in random order.
   std::array<Cell, 6> greedy{};
@@ -112,14 +112,14 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
   shuffle_first(greedy, n_greedy, draws);
   shuffle_first(other, n_other, draws);
   for (std::size_t i = 0; i < n_greedy; ++i) {
-    if (try_move(d, greedy[i], hazards)) {
+    if (try_move(d, greedy[i], hazards, tally)) {
       if (threatened) ++d.avoidance_ticks;
       return {Action::move, threatened ? Reason::evade : Reason::greedy};
     }
   }
   // 3. Redirect: another direction.
   for (std::size_t i = 0; i < n_other; ++i) {
-    if (try_move(d, other[i], hazards)) {
+    if (try_move(d, other[i], hazards, tally)) {
       ++d.avoidance_ticks;
       return {Action::move, threatened ? Reason::evade : Reason::redirect};
     }
@@ -151,7 +151,7 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
       for (std::size_t j = i; j > 0 && birds_reaching(ways[j]) < birds_reaching(ways[j - 1]); --j) std::swap(ways[j], ways[j - 1]);
     }
     for (std::size_t i = 0; i < n_ways; ++i) {
-      if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(ways[i]), d.id).acquired) continue;
+      if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(ways[i]), d.id, tally).acquired) continue;
       d.moving = true;
       d.next = ways[i];
       ++d.avoidance_ticks;
@@ -172,7 +172,7 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
   return {Action::hover, Reason::none};
 }
 
-StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws) {
+StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws, lockgrid::HeldTally& tally) {
   ++d.backtrack_tries;
   ++d.avoidance_ticks;
   // Algorithm 3: one of the three axes at random, one cell away from the destination.
@@ -180,7 +180,7 @@ StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* h
   const std::int32_t delta = component(d.destination, axis) - component(d.position, axis);
   const int dir = delta > 0 ? -1 : delta < 0 ? 1 : (draws.below(2) ? 1 : -1);
   StepResult result{Action::hover, Reason::none};
-  if (try_move(d, moved(d.position, axis, dir), hazards)) {
+  if (try_move(d, moved(d.position, axis, dir), hazards, tally)) {
     ++d.backtrack_done;
     result = {Action::move, Reason::backtrack};
   } else {
@@ -194,14 +194,14 @@ StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* h
   return result;
 }
 
-void Navigator::complete_move(DroneState& d) {
+void Navigator::complete_move(DroneState& d, lockgrid::HeldTally& tally) {
   if (!d.moving) return;
   const Cell previous = d.position;
   d.position = d.next;
   d.moving = false;
   ++d.moves;
   if (params_.use_locks &&
-      locks_.release(locks_.shape().index_of(previous), d.id) != lockgrid::ReleaseResult::released) {
+      locks_.release(locks_.shape().index_of(previous), d.id, tally) != lockgrid::ReleaseResult::released) {
     throw lockgrid::ProtocolError("drone " + std::to_string(d.id) + " did not hold the cell " +
                                   lockgrid::to_string(previous) + " it just left");
   }
@@ -224,10 +224,10 @@ void Navigator::complete_move(DroneState& d) {
   }
 }
 
-void Navigator::remove(DroneState& d) {
+void Navigator::remove(DroneState& d, lockgrid::HeldTally& tally) {
   if (params_.use_locks) {
-    (void)locks_.release(locks_.shape().index_of(d.position), d.id);
-    if (d.moving) (void)locks_.release(locks_.shape().index_of(d.next), d.id);
+    (void)locks_.release(locks_.shape().index_of(d.position), d.id, tally);
+    if (d.moving) (void)locks_.release(locks_.shape().index_of(d.next), d.id, tally);
   }
   d.moving = false;
   d.mode = Mode::crashed;

@@ -46,7 +46,7 @@ class ProposedPilot final : public runtime::Pilot {
     return {t.cep_ns, t.sinks_ns, swarm_.events_received(), swarm_.matches(), refused_};
   }
   void audit(runtime::Auditor& auditor, const std::vector<Cell>& positions, const std::vector<bool>& flying) override {
-    if (config_.locks) auditor.check_locks(swarm_.locks(), positions, flying);
+    if (config_.locks) auditor.check_locks(swarm_.locks(), swarm_.held(), positions, flying);
   }
   // The navigator's backtrack episodes and avoidance ticks (redirecting, hovering, evading, backtracking).
   std::vector<runtime::OwnCounts> own_counts(std::size_t drones) const override {

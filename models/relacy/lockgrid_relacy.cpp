@@ -64,8 +64,6 @@ class RelacyAtomic {
   bool compare_exchange_strong(T& expected, T desired, std::memory_order success, std::memory_order failure) {
     return value_($).compare_exchange_strong(expected, desired, to_relacy(success), to_relacy(failure));
   }
-  T fetch_add(T v, std::memory_order mo) { return value_($).fetch_add(v, to_relacy(mo)); }
-  T fetch_sub(T v, std::memory_order mo) { return value_($).fetch_sub(v, to_relacy(mo)); }
 
  private:
   mutable rl::atomic<T> value_;
@@ -106,12 +104,7 @@ struct HandOverModel : rl::test_suite<HandOverModel<Orders>, kDrones> {
     }
   }
 
-  void after() {
-    // Quiescent: the relaxed held counts (lock_grid.hpp, HELD COUNTS) saw every acquire and release: each
-    // drone ends holding exactly its one cell.
-    RL_ASSERT(grid->held_counts().drone_cells == kDrones);
-    delete grid;
-  }
+  void after() { delete grid; }
 
   void thread(unsigned index) {
     const auto d = static_cast<DroneId>(index);

@@ -109,13 +109,13 @@ std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, 
   return crashed;
 }
 
-// From the drones' side and the table's counts (lock_grid.hpp, HELD COUNTS), never walking the cells:
-// each flying drone must hold its own cell; every other drone-held cell the table counts is held by a
-// drone that is not in it. Marked obstacles: only a reported static obstacle can be marked (the actors
+// From the drones' side and the held tallies (lock_grid.hpp, HELD TALLIES), never walking the cells: each
+// flying drone must hold its own cell; every other drone-held cell the tallies count is held by a drone
+// that is not in it. Marked obstacles: only a reported static obstacle can be marked (the actors
 // learn of obstacles from the events alone), so the reported ones not yet seen marked are looked at each
 // tick, and any marked cell the table counts beyond those is an obstacle marked where there is none.
-std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const std::vector<Cell>& drones,
-                                   const std::vector<bool>& flying) {
+std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const lockgrid::HeldTally& held,
+                                   const std::vector<Cell>& drones, const std::vector<bool>& flying) {
   std::uint64_t violations = 0, holding = 0;
   const auto& shape = locks.shape();
   for (std::size_t d = 0; d < drones.size(); ++d) {
@@ -126,8 +126,8 @@ std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const std::v
       ++violations;  // a drone not holding its cell
     }
   }
-  const lockgrid::HeldCounts held = locks.held_counts();
-  if (held.drone_cells > holding) violations += held.drone_cells - holding;  // held by drones elsewhere
+  const auto held_cells = static_cast<std::uint64_t>(std::max<std::int64_t>(0, held.drone_cells));
+  if (held_cells > holding) violations += held_cells - holding;  // held by drones elsewhere
   const std::vector<lockgrid::CellIndex>& reported = world_.reported_statics();
   for (; reported_seen_ < reported.size(); ++reported_seen_) unmarked_.push_back(reported[reported_seen_]);
   std::erase_if(unmarked_, [&](lockgrid::CellIndex i) {
@@ -135,7 +135,8 @@ std::uint64_t Auditor::check_locks(const lockgrid::LockGrid& locks, const std::v
     marked_statics_ += marked ? 1u : 0u;
     return marked;
   });
-  if (held.obstacle_cells > marked_statics_) violations += held.obstacle_cells - marked_statics_;  // marked where there is none
+  const auto marked = static_cast<std::uint64_t>(std::max<std::int64_t>(0, held.obstacle_cells));
+  if (marked > marked_statics_) violations += marked - marked_statics_;  // marked where there is none
   lock_violations_ += violations;
   return violations;
 }

@@ -35,6 +35,13 @@ struct Swarm::Impl {
   std::vector<std::vector<std::size_t>> tiles;  // each tile's active drones, this tick
   internal::DeterministicSchedule schedule;  // deterministic mode
   SwarmPhaseTimes times;
+  // The lock table's held tallies (lockgrid::HeldTally): one per tile for its tasks, each on its own cache
+  // line, and one for the calling thread (takeoff, moved(), remove_drone()).
+  struct alignas(64) TileTally {
+    lockgrid::HeldTally tally;
+  };
+  std::vector<TileTally> tile_tallies;
+  lockgrid::HeldTally own_tally;
 
   static cep::Zone zone_of(const SwarmConfig& c) {
     const std::int32_t m = c.margin;
@@ -63,7 +70,8 @@ struct Swarm::Impl {
         hazards(plan.size()),
         navigator(c.navigation, locks),
         runner(std::max(1u, c.threads)),
-        tiles(tiling.count()) {
+        tiles(tiling.count()),
+        tile_tallies(tiling.count()) {
     for (std::size_t i = 0; i < plan.size(); ++i) {
       stages.push_back(std::make_unique<cep::CepStage>(cep::StageConfig{plan.shard(i).zone, c.tick_ms, c.queue_capacity}));
       sinks.push_back(std::make_unique<cep::PredictionSinks>(*stages.back(), nullptr));
@@ -84,7 +92,7 @@ lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::
   d.position = start;
   d.destination = destination;
   d.key = agents::hash_words(s.config.seed, id);
-  if (!s.navigator.take_off(d)) {
+  if (!s.navigator.take_off(d, s.own_tally)) {
     throw lockgrid::ProtocolError("drone " + std::to_string(id) + ": its start " + lockgrid::to_string(start) + " is held");
   }
   s.drones.push_back(std::move(d));
@@ -127,18 +135,20 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
     // of one level of the schedule in parallel (deterministic_schedule.hpp): first the obstacles every
     // drone knows of are marked, then level after level.
     s.runner.run(s.tiles.size(), [&](std::size_t tile) {
-      for (std::size_t i : s.tiles[tile]) s.navigator.mark_known_obstacles(s.drones[i], snapshot_of(tile));
+      for (std::size_t i : s.tiles[tile]) s.navigator.mark_known_obstacles(s.drones[i], snapshot_of(tile), s.tile_tallies[tile].tally);
     });
     s.schedule.plan(s.config.seed, t, s.drones, s.active, s.locks, s.tiling, s.runner);
     for (std::size_t level = 0; level < s.schedule.levels(); ++level) {
       s.runner.run(s.tiles.size(), [&](std::size_t tile) {
-        s.schedule.for_each(level, tile, [&](std::uint32_t i) { results[i] = s.navigator.step(s.drones[i], snapshot_of(tile), t); });
+        lockgrid::HeldTally& tally = s.tile_tallies[tile].tally;
+        s.schedule.for_each(level, tile, [&](std::uint32_t i) { results[i] = s.navigator.step(s.drones[i], snapshot_of(tile), t, tally); });
       });
     }
   } else {
     // One task per tile; each writes only its drones' states and results.
     s.runner.run(s.tiles.size(), [&](std::size_t tile) {
-      for (std::size_t i : s.tiles[tile]) results[i] = s.navigator.step(s.drones[i], snapshot_of(tile), t);
+      lockgrid::HeldTally& tally = s.tile_tallies[tile].tally;
+      for (std::size_t i : s.tiles[tile]) results[i] = s.navigator.step(s.drones[i], snapshot_of(tile), t, tally);
     });
   }
   for (std::size_t i = 0; i < s.drones.size(); ++i) {
@@ -160,7 +170,7 @@ void Swarm::moved() {
   Impl& s = *impl_;
   const auto started = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < s.drones.size(); ++i) {
-    if (s.active[i] && s.drones[i].moving) s.navigator.complete_move(s.drones[i]);  // release the previous cell
+    if (s.active[i] && s.drones[i].moving) s.navigator.complete_move(s.drones[i], s.own_tally);  // release the previous cell
   }
   s.times.release_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - started).count();
 }
@@ -177,7 +187,7 @@ void Swarm::remove_drone(lockgrid::DroneId d) {
   if (d >= s.drones.size()) throw std::out_of_range("no drone " + std::to_string(d));
   if (!s.active[d]) return;
   s.active[d] = false;
-  s.navigator.remove(s.drones[d]);
+  s.navigator.remove(s.drones[d], s.own_tally);
 }
 
 std::size_t Swarm::size() const noexcept { return impl_->drones.size(); }
@@ -193,5 +203,10 @@ std::uint64_t Swarm::matches() const noexcept {
 }
 const SwarmPhaseTimes& Swarm::phase_times() const noexcept { return impl_->times; }
 unsigned Swarm::max_tile_concurrency() const noexcept { return impl_->runner.max_concurrency(); }
+lockgrid::HeldTally Swarm::held() const noexcept {
+  lockgrid::HeldTally sum = impl_->own_tally;
+  for (const auto& t : impl_->tile_tallies) sum += t.tally;
+  return sum;
+}
 
 }  // namespace swarmgrid::runtime

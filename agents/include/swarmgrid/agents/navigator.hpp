@@ -90,17 +90,19 @@ class Navigator {
  public:
   Navigator(const NavigationParams& params, lockgrid::LockGrid& locks) : params_(params), locks_(locks) {}
 
+  // Every operation on the lock table counts its successes in the caller's `tally` (lockgrid::HeldTally:
+  // one per worker, summed at quiescence, what the auditor checks the table against).
   // Initialises a drone at its start (takeoff): acquires the start cell. Returns false if it is held.
-  bool take_off(DroneState& d);
+  bool take_off(DroneState& d, lockgrid::HeldTally& tally);
   // One non-blocking attempt at tick `tick` (see the file comment). `hazards` may be null (no snapshot yet).
   // Its random choices are Draws(d.key, tick): the same drone state, hazards and lock table give the same
   // step whichever thread runs it.
-  StepResult step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick);
+  StepResult step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick, lockgrid::HeldTally& tally);
   // After the runtime moved the drone to d.next: releases the previous cell. Throws
   // lockgrid::ProtocolError if the drone did not hold it (a bug, never silent).
-  void complete_move(DroneState& d);
+  void complete_move(DroneState& d, lockgrid::HeldTally& tally);
   // A drone that crashed leaves the mission: its cells are released.
-  void remove(DroneState& d);
+  void remove(DroneState& d, lockgrid::HeldTally& tally);
   // A new destination (lifelong flight): the drone flies toward it from where it is, in normal flight,
   // its progress and backtrack bookkeeping restarted. A crashed drone stays crashed.
   void retarget(DroneState& d, const Cell& destination) const;
@@ -108,14 +110,14 @@ class Navigator {
   // A detected static obstacle among the drone's hazards becomes a permanent holder of its cell in the
   // lock table (never from ground truth). step() does it first; the runtime may do it for every drone
   // before any steps (idempotent, and the marked set does not depend on the order).
-  void mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards);
+  void mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
 
   const NavigationParams& params() const noexcept { return params_; }
 
  private:
   bool allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
-  bool try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards);
-  StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws);
+  bool try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
+  StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws, lockgrid::HeldTally& tally);
 
   NavigationParams params_;
   lockgrid::LockGrid& locks_;

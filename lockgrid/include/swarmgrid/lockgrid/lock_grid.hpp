@@ -46,15 +46,13 @@
 // On x86 every one of these is free (lock cmpxchg is a full barrier, plain loads and stores are acquire and
 // release); they matter on ARM and POWER, and models/relacy shows that weakening one is a real bug.
 //
-// HELD COUNTS: the table counts the cells drones hold and the cells marked as obstacles (held_counts()), so
-// that an auditor can check the invariants from the drones' side without walking every cell: if each of n
-// flying drones holds its own cell and the table counts n drone-held cells, no cell is held by a drone that
-// is not in it. The counters are striped by cell range (kCountStripes contiguous ranges, each pair of
-// counters on its own cache line): a worker whose drones lie in one region of the table (a tile, a slab of
-// z: contiguous, since x varies fastest) updates its own lines, and two workers share one only at a tile
-// border. Each success adds or subtracts 1 with a relaxed RMW: the counts carry no data, they are read
-// only at quiescence (held_counts() needs it, like reset()), where the synchronization that ended the
-// concurrent period (a join, a task hand-off) makes every RMW visible, and an RMW never loses an update.
+// HELD TALLIES: try_acquire, release and mark_static_obstacle have overloads that also count their
+// successes in a HeldTally the caller passes (owner.hpp): cells drones took and gave back, cells marked as
+// obstacles. A tally is a plain struct, one per worker (a tile task), never shared, so counting costs an
+// increment in the worker's own cache line and no atomic; summed at quiescence, the tallies of every call
+// since reset() are the cells drones hold and the cells marked. With them an auditor checks the invariants
+// from the drones' side without walking every cell: if each of n flying drones holds its own cell and the
+// tallies say n cells are held, no cell is held by a drone that is not in it.
 //
 // GENERIC OVER ITS ATOMIC TYPE: BasicLockGrid<Atomic, Orders> runs the same code with std::atomic (the
 // product) and with a Relacy atomic (models/relacy), as folly's DeterministicAtomic does; Orders lets the
@@ -63,7 +61,6 @@
 // WHAT IT IS NOT: it does not know coordinates beyond the shape, drones' positions, or obstacles it was not
 // told about; a sharded implementation across processes can provide the same CellLockTable interface.
 
-#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <stdexcept>
@@ -93,18 +90,10 @@ class BasicLockGrid {
  public:
   using Word = Atomic<OwnerWord>;
 
-  static constexpr std::size_t kCountStripes = 64;
-
-  // All cells free. Memory: sizeof(Word) per cell (4 bytes for std::atomic<uint32_t>), plus the held
-  // counts' kCountStripes cache lines.
-  explicit BasicLockGrid(const GridShape& shape)
-      : shape_(shape),
-        cells_(shape.cell_count()),
-        stripe_cells_(std::max<std::uint64_t>(1, (shape.cell_count() + kCountStripes - 1) / kCountStripes)),
-        stripes_(kCountStripes) {
+  // All cells free. Memory: sizeof(Word) per cell (4 bytes for std::atomic<uint32_t>).
+  explicit BasicLockGrid(const GridShape& shape) : shape_(shape), cells_(shape.cell_count()) {
     // Relaxed: quiescent, nobody else can see the table yet; the caller's hand-off of the object publishes it.
     for (auto& w : cells_) w.store(kFreeWord, std::memory_order_relaxed);
-    zero_counts();
   }
 
   BasicLockGrid(const BasicLockGrid&) = delete;
@@ -118,7 +107,6 @@ class BasicLockGrid {
     // Success acq_rel / failure acquire: see MEMORY ORDERINGS above (pairs with the previous holder's
     // release store, publishes d's prior writes to owner() readers; a failure reads the holder's CAS).
     if (at(cell).compare_exchange_strong(expected, word_of(d), Orders::acquire_success, Orders::acquire_failure)) {
-      stripe_of(cell).drones.fetch_add(1, std::memory_order_relaxed);  // relaxed: HELD COUNTS above
       return {true, Owner::drone(d)};
     }
     return {false, Owner{expected}};
@@ -132,7 +120,6 @@ class BasicLockGrid {
     if (w.load(Orders::release_check) != word_of(d)) return ReleaseResult::not_held_by_caller;
     // Release: pairs with the next acquirer's CAS, handing over everything d wrote while holding the cell.
     w.store(kFreeWord, Orders::release_store);
-    stripe_of(cell).drones.fetch_sub(1, std::memory_order_relaxed);  // relaxed: HELD COUNTS above
     return ReleaseResult::released;
   }
 
@@ -154,7 +141,6 @@ class BasicLockGrid {
     OwnerWord expected = kFreeWord;
     // acq_rel / acquire, as for try_acquire: the marker publishes what it recorded about the obstacle.
     if (w.compare_exchange_strong(expected, kObstacleWord, Orders::acquire_success, Orders::acquire_failure)) {
-      stripe_of(cell).obstacles.fetch_add(1, std::memory_order_relaxed);  // relaxed: HELD COUNTS above
       return Owner::free();
     }
     return Owner{expected};
@@ -164,7 +150,6 @@ class BasicLockGrid {
   // synchronization that ends the quiescent period (a join, a barrier, a task hand-off) publishes them.
   void reset() noexcept {
     for (auto& w : cells_) w.store(kFreeWord, std::memory_order_relaxed);  // relaxed: quiescent, see above
-    zero_counts();
   }
 
   // Frees every cell held by a drone, keeping obstacles. Needs quiescence, as reset().
@@ -173,17 +158,23 @@ class BasicLockGrid {
       // relaxed: quiescent (see reset)
       if (w.load(std::memory_order_relaxed) != kObstacleWord) w.store(kFreeWord, std::memory_order_relaxed);
     }
-    for (auto& s : stripes_) s.drones.store(0, std::memory_order_relaxed);  // relaxed: quiescent
   }
 
-  // How many cells drones hold and how many are marked as obstacles. Needs quiescence (HELD COUNTS).
-  HeldCounts held_counts() const noexcept {
-    HeldCounts c;
-    for (const auto& s : stripes_) {
-      c.drone_cells += static_cast<std::uint64_t>(s.drones.load(std::memory_order_relaxed));  // relaxed: quiescent
-      c.obstacle_cells += static_cast<std::uint64_t>(s.obstacles.load(std::memory_order_relaxed));
-    }
-    return c;
+  // The same operations, their successes counted in the caller's tally (HELD TALLIES above).
+  AcquireResult try_acquire(CellIndex cell, DroneId d, HeldTally& tally) {
+    const AcquireResult r = try_acquire(cell, d);
+    tally.drone_cells += r.acquired ? 1 : 0;
+    return r;
+  }
+  [[nodiscard]] ReleaseResult release(CellIndex cell, DroneId d, HeldTally& tally) {
+    const ReleaseResult r = release(cell, d);
+    tally.drone_cells -= r == ReleaseResult::released ? 1 : 0;
+    return r;
+  }
+  Owner mark_static_obstacle(CellIndex cell, HeldTally& tally) {
+    const Owner before = mark_static_obstacle(cell);
+    tally.obstacle_cells += before.is_free() ? 1 : 0;
+    return before;
   }
 
   static constexpr std::size_t bytes_per_cell() noexcept { return sizeof(Word); }
@@ -202,24 +193,9 @@ class BasicLockGrid {
                             shape_.to_string() + " (" + std::to_string(shape_.cell_count()) + " cells)");
   }
 
-  // A cell's counters: those of its range of stripe_cells_ consecutive cells.
-  struct alignas(64) CountStripe {
-    Atomic<std::int64_t> drones;     // cells of the range that drones hold
-    Atomic<std::int64_t> obstacles;  // cells of the range marked as obstacles
-  };
-  CountStripe& stripe_of(CellIndex cell) { return stripes_[cell / stripe_cells_]; }
-  void zero_counts() noexcept {
-    for (auto& s : stripes_) {
-      s.drones.store(0, std::memory_order_relaxed);  // relaxed: quiescent (constructor, reset)
-      s.obstacles.store(0, std::memory_order_relaxed);
-    }
-  }
-
   GridShape shape_;
   std::vector<Word> cells_;  // flat, x fastest: x + X * (y + Y * z)
   CellIndex cell_count_ = static_cast<CellIndex>(cells_.size());
-  std::uint64_t stripe_cells_;
-  std::vector<CountStripe> stripes_;
 };
 
 using LockGrid = BasicLockGrid<>;

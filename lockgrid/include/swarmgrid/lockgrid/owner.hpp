@@ -62,10 +62,17 @@ struct AcquireResult {
   constexpr explicit operator bool() const noexcept { return acquired; }
 };
 
-// How many cells of a table drones hold and how many are marked as obstacles (held_counts()).
-struct HeldCounts {
-  std::uint64_t drone_cells = 0;
-  std::uint64_t obstacle_cells = 0;
+// One worker's count of its successful operations on a lock table (lock_grid.hpp, HELD TALLIES): cells
+// drones acquired minus cells they released, cells marked as obstacles. Summed over the workers at
+// quiescence: the cells drones hold and the cells marked. Keep each worker's on its own cache line.
+struct HeldTally {
+  std::int64_t drone_cells = 0;
+  std::int64_t obstacle_cells = 0;
+  HeldTally& operator+=(const HeldTally& o) noexcept {
+    drone_cells += o.drone_cells;
+    obstacle_cells += o.obstacle_cells;
+    return *this;
+  }
 };
 
 // Result of release. Releasing a cell the caller does not hold changes nothing and says so.

@@ -38,17 +38,30 @@ class StripedMutexLockGrid {
   Owner mark_static_obstacle(CellIndex cell);
   void reset();
   void clear_drones();
-  // As LockGrid::held_counts (quiescent).
-  HeldCounts held_counts() const;
+  // As LockGrid's: the successes counted in the caller's tally.
+  AcquireResult try_acquire(CellIndex cell, DroneId d, HeldTally& tally) {
+    const AcquireResult r = try_acquire(cell, d);
+    tally.drone_cells += r.acquired ? 1 : 0;
+    return r;
+  }
+  [[nodiscard]] ReleaseResult release(CellIndex cell, DroneId d, HeldTally& tally) {
+    const ReleaseResult r = release(cell, d);
+    tally.drone_cells -= r == ReleaseResult::released ? 1 : 0;
+    return r;
+  }
+  Owner mark_static_obstacle(CellIndex cell, HeldTally& tally) {
+    const Owner before = mark_static_obstacle(cell);
+    tally.obstacle_cells += before.is_free() ? 1 : 0;
+    return before;
+  }
 
   static constexpr std::size_t bytes_per_cell() noexcept { return sizeof(OwnerWord); }
 
  private:
   struct alignas(64) Stripe {
     std::mutex mutex;
-    std::uint64_t drones = 0, obstacles = 0;  // the stripe's cells held by drones, marked as obstacles
   };
-  Stripe& stripe(CellIndex cell) const;
+  std::mutex& stripe_of(CellIndex cell) const;
 
   GridShape shape_;
   std::vector<OwnerWord> cells_;                // guarded by stripes_[cell % stripes_.size()]

@@ -13,7 +13,7 @@
 // Lock invariants (when the run uses the lock table): every flying drone holds its own cell, no cell is
 // held by a drone that is not in it (after the tick's moves completed, each drone holds exactly one cell),
 // and no cell is marked as an obstacle where there is none. Checked in O(drones + reported obstacles not
-// yet marked) a tick from the table's held counts, allocating nothing once the lists have grown.
+// yet marked) a tick from the held tallies, allocating nothing once the lists have grown.
 
 #include <cstdint>
 #include <utility>
@@ -42,8 +42,10 @@ class Auditor {
   // the World's tiling (on the runner's workers when given one), a collision on a tile border counted once.
   std::vector<std::size_t> after_drones(const std::vector<Cell>& before, const std::vector<Cell>& after,
                                         const std::vector<bool>& flying, TileRunner* runner = nullptr);
-  // The lock invariants; returns the number of violations found this tick.
-  std::uint64_t check_locks(const lockgrid::LockGrid& locks, const std::vector<Cell>& drones, const std::vector<bool>& flying);
+  // The lock invariants, given what the lock-table operations left held (`held`: the runner's tallies,
+  // lockgrid::HeldTally); returns the number of violations found this tick.
+  std::uint64_t check_locks(const lockgrid::LockGrid& locks, const lockgrid::HeldTally& held, const std::vector<Cell>& drones,
+                            const std::vector<bool>& flying);
   // Records the drone-entity pairs within sensing range this tick: per tile of the World's tiling, on the runner's
   // workers when given one, with the same result.
   void detections(const std::vector<Cell>& drones, const std::vector<bool>& flying, TileRunner* runner = nullptr);

@@ -4,10 +4,12 @@
 //
 // Modes:
 //   concurrent     the actors of a tick run on a oneTBB task_arena of `threads` workers and really race on
-//                  the lock table. Spatial affinity: the zone is cut into `threads` slabs along x, re-bucketed
-//                  every tick as drones move, and each slab's actors run as one task, so they share a worker
-//                  (and its cache) within the tick and CAS traffic between workers stays at the slab
-//                  borders. (oneTBB cannot pin a slab to the same worker from tick to tick.)
+//                  the lock table. Spatial affinity: the zone is cut into tiles (tiles.hpp: slabs of z,
+//                  contiguous in the lock table), the drones bucketed by tile every tick as they move, and
+//                  each tile's actors run as one task, so they share a worker (and its cache) within the
+//                  tick and CAS traffic between workers stays at the tile borders. (oneTBB cannot pin a
+//                  tile to the same worker from tick to tick.) Sensing, the CEP shards and the audit run
+//                  per tile on the same workers.
 //   deterministic  the same actor code, run one actor at a time, each tick in the order of the drones'
 //                  priorities hash(seed, tick, drone), every choice drawn from hash(seed, tick, drone, k)
 //                  (agents/draws.hpp): the same seed gives the same result, bit for bit, whatever

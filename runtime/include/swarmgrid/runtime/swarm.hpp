@@ -94,6 +94,9 @@ class Swarm {
   std::size_t size() const noexcept;
   const agents::DroneState& drone(lockgrid::DroneId d) const;
   const lockgrid::LockGrid& locks() const noexcept;
+  // What the Swarm's lock-table operations left held (lockgrid::HeldTally, summed over its workers): the
+  // cells drones hold and the cells marked as obstacles. Between calls (quiescent).
+  lockgrid::HeldTally held() const noexcept;
   // The CEP shards, one per tile (cep/shards.hpp): how many, and each one's stage.
   std::size_t shards() const noexcept;
   const cep::CepStage& shard(std::size_t i) const;
