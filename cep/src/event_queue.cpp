@@ -6,7 +6,7 @@
 namespace swarmgrid::cep {
 
 EventQueue::EventQueue(std::size_t capacity)
-    : capacity_(capacity), queue_(std::min<std::size_t>(capacity, 1u << 16)), consumer_token_(queue_) {}
+    : capacity_(capacity), queue_(std::min<std::size_t>(capacity, kInitialSlots)), consumer_token_(queue_) {}
 
 std::size_t EventQueue::reserve(std::size_t n) noexcept {
   const auto want = static_cast<std::int64_t>(n);

@@ -69,6 +69,10 @@ class EventQueue {
  private:
   std::size_t reserve(std::size_t n) noexcept;
 
+  // Slots the queue allocates up front (32 bytes each); it grows by blocks beyond them as pushes need. Up
+  // front only what a small swarm's tick needs: a run constructs its queues anew, and touching a large
+  // preallocation cost more than the paper's whole experiment.
+  static constexpr std::size_t kInitialSlots = 1u << 12;
   const std::size_t capacity_;
   moodycamel::ConcurrentQueue<Event> queue_;
   moodycamel::ConsumerToken consumer_token_;
