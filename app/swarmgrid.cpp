@@ -62,11 +62,11 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& regi
   cmd->add_option("--seed", c.seed, "first seed; the runs use seeds S .. S+N-1")->capture_default_str();
   cmd->add_option("--seeds", c.seeds, "number of seeds N")->check(CLI::Range(1u, 100000u))->capture_default_str();
   cmd->add_option("--mode", c.mode,
-                  "deterministic: actors run one at a time in a seeded order (same seed, same result, whatever "
-                  "the threads); concurrent: actors race on the lock table on a oneTBB arena")
+                  "deterministic: the result of one actor at a time by priority hash(seed, tick, drone) (same seed, "
+                  "same result, whatever the threads and tiles); concurrent: actors race on the lock table")
       ->check(CLI::IsMember({"deterministic", "concurrent"}))
       ->capture_default_str();
-  cmd->add_option("--threads", c.threads, "workers of the task arena (concurrent mode)")
+  cmd->add_option("--threads", c.threads, "workers of the task arena, for the tiles of a large zone (runtime/tiles.hpp)")
       ->check(CLI::Range(1u, 1024u))
       ->capture_default_str();
   cmd->add_flag("--real-time", c.real_time, "pace the ticks on the wall clock (50 ms each) instead of back to back");

@@ -1,5 +1,6 @@
 // The whole system: the paper's four experiments fly collision-free to completion in both modes; the
-// deterministic mode repeats bit for bit whatever the thread count; the ablations show what each layer
+// deterministic mode repeats bit for bit whatever the threads and tiles; the auditor counts collisions per
+// pair and once on a tile border and finds every lock violation; the ablations show what each layer
 // prevents; recorded trajectories pass the offline judge and doctored ones fail it; bad scenarios are refused
 // naming the field.
 
