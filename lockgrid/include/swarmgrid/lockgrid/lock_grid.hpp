@@ -66,6 +66,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "swarmgrid/lockgrid/counted_operations.hpp"
 #include "swarmgrid/lockgrid/grid_shape.hpp"
 #include "swarmgrid/lockgrid/owner.hpp"
 
@@ -86,9 +87,13 @@ struct ProtocolOrders {
 };
 
 template <template <class> class Atomic = std::atomic, class Orders = ProtocolOrders>
-class BasicLockGrid {
+class BasicLockGrid : public CountedOperations<BasicLockGrid<Atomic, Orders>> {
  public:
   using Word = Atomic<OwnerWord>;
+  // The counting overloads (HELD TALLIES above), beside the plain operations below.
+  using CountedOperations<BasicLockGrid>::try_acquire;
+  using CountedOperations<BasicLockGrid>::release;
+  using CountedOperations<BasicLockGrid>::mark_static_obstacle;
 
   // All cells free. Memory: sizeof(Word) per cell (4 bytes for std::atomic<uint32_t>).
   explicit BasicLockGrid(const GridShape& shape) : shape_(shape), cells_(shape.cell_count()) {
@@ -158,23 +163,6 @@ class BasicLockGrid {
       // relaxed: quiescent (see reset)
       if (w.load(std::memory_order_relaxed) != kObstacleWord) w.store(kFreeWord, std::memory_order_relaxed);
     }
-  }
-
-  // The same operations, their successes counted in the caller's tally (HELD TALLIES above).
-  AcquireResult try_acquire(CellIndex cell, DroneId d, HeldTally& tally) {
-    const AcquireResult r = try_acquire(cell, d);
-    tally.drone_cells += r.acquired ? 1 : 0;
-    return r;
-  }
-  [[nodiscard]] ReleaseResult release(CellIndex cell, DroneId d, HeldTally& tally) {
-    const ReleaseResult r = release(cell, d);
-    tally.drone_cells -= r == ReleaseResult::released ? 1 : 0;
-    return r;
-  }
-  Owner mark_static_obstacle(CellIndex cell, HeldTally& tally) {
-    const Owner before = mark_static_obstacle(cell);
-    tally.obstacle_cells += before.is_free() ? 1 : 0;
-    return before;
   }
 
   static constexpr std::size_t bytes_per_cell() noexcept { return sizeof(Word); }

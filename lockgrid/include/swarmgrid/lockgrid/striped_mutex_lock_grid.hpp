@@ -20,13 +20,18 @@
 #include <stdexcept>
 #include <vector>
 
+#include "swarmgrid/lockgrid/counted_operations.hpp"
 #include "swarmgrid/lockgrid/grid_shape.hpp"
 #include "swarmgrid/lockgrid/owner.hpp"
 
 namespace swarmgrid::lockgrid {
 
-class StripedMutexLockGrid {
+class StripedMutexLockGrid : public CountedOperations<StripedMutexLockGrid> {
  public:
+  // The counting overloads (lock_grid.hpp, HELD TALLIES), beside the plain operations below.
+  using CountedOperations::try_acquire;
+  using CountedOperations::release;
+  using CountedOperations::mark_static_obstacle;
   static constexpr std::size_t kDefaultStripes = 1024;
 
   explicit StripedMutexLockGrid(const GridShape& shape, std::size_t stripes = kDefaultStripes);
@@ -38,23 +43,6 @@ class StripedMutexLockGrid {
   Owner mark_static_obstacle(CellIndex cell);
   void reset();
   void clear_drones();
-  // As LockGrid's: the successes counted in the caller's tally.
-  AcquireResult try_acquire(CellIndex cell, DroneId d, HeldTally& tally) {
-    const AcquireResult r = try_acquire(cell, d);
-    tally.drone_cells += r.acquired ? 1 : 0;
-    return r;
-  }
-  [[nodiscard]] ReleaseResult release(CellIndex cell, DroneId d, HeldTally& tally) {
-    const ReleaseResult r = release(cell, d);
-    tally.drone_cells -= r == ReleaseResult::released ? 1 : 0;
-    return r;
-  }
-  Owner mark_static_obstacle(CellIndex cell, HeldTally& tally) {
-    const Owner before = mark_static_obstacle(cell);
-    tally.obstacle_cells += before.is_free() ? 1 : 0;
-    return before;
-  }
-
   static constexpr std::size_t bytes_per_cell() noexcept { return sizeof(OwnerWord); }
 
  private:
