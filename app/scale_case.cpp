@@ -96,8 +96,9 @@ nlohmann::json measure_cas(const ScaleCase& c, std::uint64_t ops) {
       seconds[w] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     });
   }
+  // acquire: pairs with the workers' acq_rel increments (the start barrier; no data handed over).
   while (ready.load(std::memory_order_acquire) < workers) std::this_thread::yield();
-  go.store(true, std::memory_order_release);
+  go.store(true, std::memory_order_release);  // release: pairs with the workers' acquire load of `go`
   for (std::thread& t : pool) t.join();
   double slowest = 0;
   for (double t : seconds) slowest = std::max(slowest, t);

@@ -205,6 +205,7 @@ TEST(CepIngestStress, ProducersPushWhileTheStageRunsAndEveryStreamIsConserved) {
     const std::uint64_t before = stage.counters().drained;
     stage.process_tick(t);
     sinks.publish();
+    // acquire: as the loop's condition (a producer still pushing after this tick drained).
     if (stage.counters().drained > before && pushing.load(std::memory_order_acquire) > 0) ++overlapped;
     clock.store(++t, std::memory_order_release);  // release: see the producers' acquire load
   }

@@ -50,15 +50,8 @@ std::vector<std::size_t> Auditor::after_drones(const std::vector<Cell>& before, 
   for (std::size_t d = 0; d < after.size(); ++d) {
     if (flying[d]) by_cell_[tiling.tile_of(after[d].z)].push_back({shape.index_of(after[d]), static_cast<std::uint32_t>(d)});
   }
-  const auto run = [&](const std::function<void(std::size_t)>& f) {
-    if (runner) {
-      runner->run(tiles, f);
-    } else {
-      for (std::size_t t = 0; t < tiles; ++t) f(t);
-    }
-  };
-  run([&](std::size_t t) { std::sort(by_cell_[t].begin(), by_cell_[t].end()); });
-  run([&](std::size_t t) {
+  run_tiles(runner, tiles, [&](std::size_t t) { std::sort(by_cell_[t].begin(), by_cell_[t].end()); });
+  run_tiles(runner, tiles, [&](std::size_t t) {
     TileAudit& audit = tile_audit_[t];
     audit = {};
     const auto& list = by_cell_[t];
@@ -229,11 +222,7 @@ void Auditor::detections(const std::vector<Cell>& drones, const std::vector<bool
       }
     });
   };
-  if (runner) {
-    runner->run(tiles, sweep_tile);
-  } else {
-    for (std::size_t t = 0; t < tiles; ++t) sweep_tile(t);
-  }
+  run_tiles(runner, tiles, sweep_tile);
   for (const Encounters& c : chunk_counts_) {
     encountered_.u2u += c.u2u;
     encountered_.statics += c.statics;

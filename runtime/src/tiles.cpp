@@ -72,7 +72,16 @@ struct TileRunner::Impl {
   std::atomic<unsigned> most{0};
 };
 
+// Relaxed: a count read after run() returned, whose task_group wait ordered every task's update before it.
 unsigned TileRunner::max_concurrency() const noexcept { return std::max(1u, impl_->most.load(std::memory_order_relaxed)); }
+
+void run_tiles(TileRunner* runner, std::size_t n, const std::function<void(std::size_t)>& f) {
+  if (runner) {
+    runner->run(n, f);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) f(i);
+  }
+}
 
 TileRunner::TileRunner(unsigned threads) : threads_(std::max(1u, threads)), impl_(std::make_unique<Impl>(threads_)) {}
 TileRunner::~TileRunner() = default;
@@ -97,10 +106,11 @@ void TileRunner::run(std::size_t n, const std::function<void(std::size_t)>& f) {
         TaskHandOff::closure_read();
         const unsigned now = impl.in_flight.fetch_add(1, std::memory_order_relaxed) + 1;  // relaxed: a count
         unsigned seen = impl.most.load(std::memory_order_relaxed);
+        // Relaxed, success and failure: a maximum of counts, no data handed over through it.
         while (now > seen && !impl.most.compare_exchange_weak(seen, now, std::memory_order_relaxed)) {
         }
         work(tile);
-        impl.in_flight.fetch_sub(1, std::memory_order_relaxed);
+        impl.in_flight.fetch_sub(1, std::memory_order_relaxed);  // relaxed: a count, as the fetch_add
         TaskHandOff::task_ends();
       });
     }

@@ -138,13 +138,6 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
   const std::int64_t time = static_cast<std::int64_t>(tick) * tick_ms_;  // the events' own time property, in ms
   if (scanned_at_.size() < drones.size()) scanned_at_.resize(drones.size(), kNotScanned);
   const std::size_t tiles = tiling_.count();
-  const auto run = [&](const std::function<void(std::size_t)>& f) {
-    if (runner) {
-      runner->run(tiles, f);
-    } else {
-      for (std::size_t t = 0; t < tiles; ++t) f(t);
-    }
-  };
   for (TileScratch& t : scratch_) {
     t.drones.clear();
     t.birds.clear();
@@ -160,7 +153,7 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
   // reported before this tick (read only: a tile's candidates may repeat another's, the merge below keeps
   // the first); the drones' cells marked for the birds' look. Each task writes its own scratch, its own
   // drones' scanned_at_ and the drone_here_ bytes of its drones' cells (one drone per cell).
-  run([&](std::size_t tile) {
+  run_tiles(runner, tiles, [&](std::size_t tile) {
     TileScratch& scratch = scratch_[tile];
     for (const std::uint32_t d : scratch.drones) {
       const Cell& p = drones[d];
@@ -219,10 +212,10 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
       }
       return false;
     };
-    run([&](std::size_t tile) {
+    run_tiles(runner, tiles, [&](std::size_t tile) {
       for (const std::uint32_t b : scratch_[tile].birds) bird_seen_[b] = drone_within_range(birds_[b].position) ? 1 : 0;
     });
-    run([&](std::size_t tile) {
+    run_tiles(runner, tiles, [&](std::size_t tile) {
       for (const std::uint32_t d : scratch_[tile].drones) drone_here_[shape_.index_of(drones[d])] = 0;
     });
   }

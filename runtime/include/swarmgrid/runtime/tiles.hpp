@@ -75,4 +75,7 @@ class TileRunner {
   std::unique_ptr<Impl> impl_;
 };
 
+// f(i) for every i in [0, n): on the runner's workers, or in order on the calling thread without one.
+void run_tiles(TileRunner* runner, std::size_t n, const std::function<void(std::size_t)>& f);
+
 }  // namespace swarmgrid::runtime
