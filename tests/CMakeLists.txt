@@ -9,7 +9,10 @@ swarmgrid_add_gtest(lockgrid_test LABEL unit
 
 swarmgrid_add_gtest(cep_test LABEL unit
   SOURCES cep_epl_test.cpp cep_ingest_test.cpp cep_stage_test.cpp cep_differential_test.cpp cep_prediction_test.cpp cep_sharded_test.cpp
+          cep_event_ring_test.cpp
   LIBS swarmgrid::cep swarmgrid::testsupport)
+# cep_event_ring_test reads the stage's internal ring (cep/src/stage/event_ring.hpp).
+target_include_directories(cep_test PRIVATE ${PROJECT_SOURCE_DIR}/cep/src)
 
 # The same stage suites against the stage whose avx512 kernels run on emulated intrinsics (cep/CMakeLists.txt):
 # the avx512 kernels checked on the AVX2 machines CI runs on.

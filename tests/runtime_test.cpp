@@ -343,6 +343,10 @@ TEST(Scenario, ImpossibleScenariosAreRefusedNamingTheField) {
   Scenario too_close = s;
   too_close.safety.spacing_m = 5;  // below dis_s = 9 m
   refused(too_close, "safety.spacing_m");
+  Scenario two_birds_in_a_cell = s;
+  two_birds_in_a_cell.birds.initial = {{9, 9, 9}, {8, 9, 9}, {9, 9, 9}};
+  two_birds_in_a_cell.birds.count = 3;
+  refused(two_birds_in_a_cell, "moving_obstacles.initial[2]");
   Scenario walled = s;
   walled.static_obstacles.clear();
   walled.starts = {{0, 0, 0}};

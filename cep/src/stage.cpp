@@ -256,7 +256,7 @@ void CepStage::Impl::arrive(const Event& e, const BlockPos& pos, std::size_t k) 
         const Event* tuple[2] = {&me, nullptr};
         if (c.query.where < 0 || evaluate(c.query, c.query.where, tuple) != 0) {
           c.batch.open(1);
-          c.batch.close(&me, nullptr, 0, MatchBuffer::Run::kFirst, 1, 1, 0);
+          c.batch.close(&me, nullptr, MatchBuffer::Run::kFirst, 1, 1, 0);
         }
         break;
       }

@@ -45,12 +45,14 @@ void validate(const Scenario& s, const std::string& source) {
       }
     }
   }
+  std::unordered_set<std::uint64_t> birds;
   for (std::size_t i = 0; i < s.birds.initial.size(); ++i) {
     const Cell& c = s.birds.initial[i];
     const std::string f = "moving_obstacles.initial[" + std::to_string(i) + "]";
     if (!shape.contains(c)) fail(f, "cell " + lockgrid::to_string(c) + " is outside the zone " + shape.to_string());
     if (statics.count(cell_key(c))) fail(f, "cell " + lockgrid::to_string(c) + " is a static obstacle");
     if (starts.count(cell_key(c))) fail(f, "cell " + lockgrid::to_string(c) + " is a drone's start");
+    if (!birds.insert(cell_key(c)).second) fail(f, "cell " + lockgrid::to_string(c) + " is also another bird's (birds never share a cell)");
   }
   if (s.birds.count > s.birds.initial.size()) {
     // The birds drawn from the seed go to cells that are neither a static obstacle, nor a drone's start or

@@ -1,6 +1,8 @@
 #include "swarmgrid/runtime/world.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cassert>
 #include <cstdlib>
 #include <functional>
 
@@ -11,20 +13,18 @@ World::World(const Scenario& s, const Tiling& tiling)
       range_(s.sensing_range),
       tick_ms_(s.tick_ms),
       move_every_(s.birds.move_every),
-      static_(shape_.cell_count(), 0),
-      reported_(shape_.cell_count(), 0),
-      static_name_(shape_.cell_count(), 0),
-      bird_count_(shape_.cell_count(), 0),
-      drone_here_(shape_.cell_count(), 0),
+      cell_(shape_.cell_count(), 0),
+      drone_here_((shape_.cell_count() + 63) / 64, 0),
       tiling_(tiling),
       scratch_(tiling_.count()),
       seed_(s.seed),
       rng_(s.seed ^ 0xB1DDB1DDB1DDull) {
   for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
     const auto c = shape_.index_of(s.static_obstacles[i]);
-    static_[c] = 1;
-    static_name_[c] = static_cast<std::uint32_t>(i);
+    cell_[c] |= kStatic;
+    static_names_.emplace_back(c, static_cast<std::uint32_t>(i));
   }
+  std::sort(static_names_.begin(), static_names_.end());
   for (std::int32_t dz = -range_; dz <= range_; ++dz) {
     for (std::int32_t dy = -range_; dy <= range_; ++dy) {
       for (std::int32_t dx = -range_; dx <= range_; ++dx) {
@@ -50,7 +50,7 @@ World::World(const Scenario& s, const Tiling& tiling)
   std::vector<bool> taken;
   if (s.birds.count > s.birds.initial.size()) {
     taken.assign(shape_.cell_count(), false);
-    for (lockgrid::CellIndex i = 0; i < shape_.cell_count(); ++i) taken[i] = static_[i] != 0;
+    for (lockgrid::CellIndex i = 0; i < shape_.cell_count(); ++i) taken[i] = (cell_[i] & kStatic) != 0;
     for (const Cell& start : s.starts) {
       taken[shape_.index_of(start)] = true;
       for (const Cell& step : lockgrid::kFaceSteps) {
@@ -78,7 +78,7 @@ World::World(const Scenario& s, const Tiling& tiling)
       c = shape_.cell_of(k);
     }
     birds_.push_back({next_bird_name_++, c, static_cast<std::uint32_t>(rng_() % move_every_), false, c});
-    ++bird_count_[shape_.index_of(c)];
+    cell_[shape_.index_of(c)] |= kBird;
   }
 }
 
@@ -110,22 +110,45 @@ void World::step_birds(std::uint32_t tick) {
       if (!taken(b.entry)) {
         b.position = b.entry;
         b.arriving = false;
-        ++bird_count_[shape_.index_of(b.position)];
+        cell_[shape_.index_of(b.position)] |= kBird;
       }
       continue;
     }
     const Cell& step = lockgrid::kFaceSteps[rng_() % lockgrid::kFaceSteps.size()];
     const Cell to{b.position.x + step.x, b.position.y + step.y, b.position.z + step.z};
     if (!shape_.contains(to)) {
-      --bird_count_[shape_.index_of(b.position)];
+      cell_[shape_.index_of(b.position)] &= static_cast<std::uint8_t>(~kBird);
       arrive_from_outside(b);  // it left the zone; a new bird arrives from outside
       continue;
     }
     if (taken(to)) continue;  // never into a static obstacle or another bird
-    --bird_count_[shape_.index_of(b.position)];
+    cell_[shape_.index_of(b.position)] &= static_cast<std::uint8_t>(~kBird);
     b.position = to;
-    ++bird_count_[shape_.index_of(b.position)];
+    cell_[shape_.index_of(b.position)] |= kBird;
   }
+}
+
+std::uint32_t World::static_name(lockgrid::CellIndex c) const {
+  const auto it = std::lower_bound(static_names_.begin(), static_names_.end(), std::pair<lockgrid::CellIndex, std::uint32_t>{c, 0});
+  assert(it != static_names_.end() && it->first == c);
+  return it->second;
+}
+
+// relaxed: a tile task's marks are read by the next pass of tile tasks, after run_tiles has joined this one
+// (its hand-off orders them, tiles.hpp); the atomicity is only for two tiles' cells in one word.
+void World::mark_drone(lockgrid::CellIndex c, bool here) noexcept {
+  std::atomic_ref<std::uint64_t> word(drone_here_[c / 64]);
+  const std::uint64_t bit = std::uint64_t{1} << (c % 64);
+  if (here) {
+    word.fetch_or(bit, std::memory_order_relaxed);
+  } else {
+    word.fetch_and(~bit, std::memory_order_relaxed);
+  }
+}
+
+bool World::drone_here(lockgrid::CellIndex c) noexcept {
+  // relaxed: read in a pass after every mark of this tick (see mark_drone); no tile marks during it.
+  return (std::atomic_ref<std::uint64_t>(drone_here_[c / 64]).load(std::memory_order_relaxed) >> (c % 64)) & 1u;
 }
 
 bool World::box_inside(const Cell& c) const noexcept {
@@ -159,7 +182,7 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
       const Cell& p = drones[d];
       scratch.events.push_back(cep::Event::of(cep::DroneLocEvent{static_cast<cep::NameId>(d), p.x, p.y, p.z, time}, tick));
       if (!sensing_enabled) continue;
-      drone_here_[shape_.index_of(p)] = 1;
+      mark_drone(shape_.index_of(p), true);
       if (scanned_at_[d] == p) continue;  // this box was scanned: nothing in it is unreported
       // A drone that moved by one cell from where its box was scanned has only the face of its new box on
       // that side to scan (the rest lay in the old box); otherwise the whole box. In box order either way.
@@ -185,7 +208,7 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
         } else {
           return;
         }
-        if (static_[i] && !reported_[i]) scratch.candidates.push_back(i);
+        if ((cell_[i] & (kStatic | kReported)) == kStatic) scratch.candidates.push_back(i);
       };
       if (cells) {
         for (const std::uint32_t k : *cells) scan(k);
@@ -202,13 +225,13 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
       if (box_inside(q)) {
         const auto at = static_cast<std::int64_t>(shape_.index_of(q));
         for (const std::int64_t offset : box_offsets_) {
-          if (drone_here_[static_cast<std::size_t>(at + offset)]) return true;
+          if (drone_here(static_cast<lockgrid::CellIndex>(at + offset))) return true;
         }
         return false;
       }
       for (const Cell& step : box_steps_) {
         const Cell c{q.x + step.x, q.y + step.y, q.z + step.z};
-        if (shape_.contains(c) && drone_here_[shape_.index_of(c)]) return true;
+        if (shape_.contains(c) && drone_here(shape_.index_of(c))) return true;
       }
       return false;
     };
@@ -216,7 +239,7 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
       for (const std::uint32_t b : scratch_[tile].birds) bird_seen_[b] = drone_within_range(birds_[b].position) ? 1 : 0;
     });
     run_tiles(runner, tiles, [&](std::size_t tile) {
-      for (const std::uint32_t d : scratch_[tile].drones) drone_here_[shape_.index_of(drones[d])] = 0;
+      for (const std::uint32_t d : scratch_[tile].drones) mark_drone(shape_.index_of(drones[d]), false);
     });
   }
   // Merged in tile order (the stage orders a tick's events by its own rule, stage.hpp): the locations,
@@ -224,11 +247,11 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
   for (const TileScratch& t : scratch_) out.insert(out.end(), t.events.begin(), t.events.end());
   for (const TileScratch& t : scratch_) {
     for (const lockgrid::CellIndex i : t.candidates) {
-      if (reported_[i]) continue;
-      reported_[i] = 1;
+      if (cell_[i] & kReported) continue;
+      cell_[i] |= kReported;
       reported_list_.push_back(i);
       const Cell c = shape_.cell_of(i);
-      out.push_back(cep::Event::of(cep::SObsEvent{static_name_[i], c.x, c.y, c.z}, tick));
+      out.push_back(cep::Event::of(cep::SObsEvent{static_name(i), c.x, c.y, c.z}, tick));
     }
   }
   for (std::size_t b = 0; b < birds_.size(); ++b) {

@@ -27,7 +27,7 @@ void CepStage::Impl::consider(CompiledQuery& c, const Orientation& o, const Even
 void CepStage::Impl::close_found(CompiledQuery& c, const Orientation& o, const Event& me, const WindowStore& other) {
   std::uint32_t* const out = c.batch.open(found_seqs.size());
   std::copy(found_seqs.begin(), found_seqs.end(), out);
-  c.batch.close(&me, other.events_data(), other.mask(), o.run_flags(), found_seqs.size(), found_matches, other.tick_first());
+  c.batch.close(&me, &other.ring(), o.run_flags(), found_seqs.size(), found_matches, other.tick_first());
   found_seqs.clear();
   found_matches = 0;
 }

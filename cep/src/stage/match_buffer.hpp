@@ -10,6 +10,7 @@
 #include <new>
 
 #include "huge_pages.hpp"
+#include "stage/event_ring.hpp"
 
 namespace swarmgrid::cep::internal {
 
@@ -41,13 +42,19 @@ class MatchBuffer {
   }
   // Ends the open run with its first `count` seqs (none: nothing is kept), holding `matches` matches;
   // fresh_from: the other window's first seq of this tick (Run::fresh_from).
-  void close(const Event* me, const Event* ring, std::uint64_t mask, std::uint32_t flags, std::size_t count, std::size_t matches,
+  // ring: the other window's events (null for a one-stream match).
+  void close(const Event* me, const EventRing* ring, std::uint32_t flags, std::size_t count, std::size_t matches,
              std::uint64_t fresh_from) noexcept {
     if (count == 0) return;
     // The header built in place, field by field (a copy of one built beside it was read back as one
     // 32-byte load of four smaller stores, which the CPU cannot forward: a stall per run).
-    new (data_ + used_) Run{me, ring, static_cast<std::uint32_t>(mask), static_cast<std::uint32_t>(count), flags,
-                            static_cast<std::uint32_t>(fresh_from)};
+    new (data_ + used_) Run{me,
+                            ring ? ring->table() : nullptr,
+                            static_cast<std::uint32_t>(count),
+                            flags,
+                            static_cast<std::uint32_t>(fresh_from),
+                            static_cast<std::uint16_t>(ring ? ring->table_mask() : 0),
+                            static_cast<std::uint8_t>(ring ? ring->shift() : 0)};
     used_ += Run::bytes(static_cast<std::uint32_t>(count));
     matches_ += matches;
   }

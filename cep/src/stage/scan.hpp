@@ -45,7 +45,7 @@ template <bool kMirrored, Kernel K>
 #else
   kept = filter_portable(f, list, n);
 #endif
-  a.batch->close(a.me, other.events_data(), other.mask(), a.o->run_flags(), kept.seqs, kept.matches, other.tick_first());
+  a.batch->close(a.me, &other.ring(), a.o->run_flags(), kept.seqs, kept.matches, other.tick_first());
 }
 
 // kTagged: the other window shares its index (share_index; the vector kernels only), and only its tag's

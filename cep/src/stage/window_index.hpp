@@ -92,15 +92,18 @@ class IndexColumns {
       low_ = {};
     }
   }
+  // Growing, the columns take an eighth more than asked, not the vector's double: the index of a large
+  // window is rebuilt every tick at about the same size, into one of two such sets of columns (at 10^6
+  // drones 270 MB each; doubled, the two took 900 MB).
   void resize(std::size_t n) {
     size_ = n;
-    seq_.resize(n + kPad, 0);
+    fit(seq_, n);
     if (narrow_) {
-      low_.resize(n + kPad, 0);
+      fit(low_, n);
     } else {
-      name_.resize(n + kPad, 0);
+      fit(name_, n);
     }
-    cell_.resize(n + kPad, 0);
+    fit(cell_, n);
   }
   // e.cell: the cell and the tag (bits 0-6).
   void set(std::size_t i, const BlockEntry& e) noexcept {
@@ -139,6 +142,12 @@ class IndexColumns {
   }
 
  private:
+  template <class T>
+  static void fit(BigVector<T>& column, std::size_t n) {
+    if (n + kPad > column.capacity()) column.reserve(n + n / 8 + kPad);
+    column.resize(n + kPad, 0);
+  }
+
   std::size_t size_ = 0;
   bool narrow_ = true;
   BigVector<std::uint32_t> seq_;

@@ -2,6 +2,7 @@
 // its spatial index's rebuild in steps (the merge, window_store.cpp).
 #pragma once
 
+#include "stage/event_ring.hpp"
 #include "stage/processing_order.hpp"
 #include "stage/rebuild_copy.hpp"
 #include "stage/window_index.hpp"
@@ -27,8 +28,8 @@ constexpr std::uint64_t kNoRow = std::numeric_limits<std::uint64_t>::max();     
 class WindowStore {
  public:
   WindowStore(StreamType stream, const WindowSpec& spec, std::int64_t ticks, const Zone& zone)
-      : stream_(stream), spec_(spec), ticks_(ticks), grid_(zone), events_(64),
-        replaced_by_(spec.kind == WindowKind::unique ? 64 : 0, kNever), mask_(63) {}
+      : stream_(stream), spec_(spec), ticks_(ticks), grid_(zone),
+        replaced_by_(spec.kind == WindowKind::unique ? 64 : 0, kNever), replaced_mask_(63) {}
 
   StreamType stream() const noexcept { return stream_; }
   const WindowSpec& spec() const noexcept { return spec_; }
@@ -37,12 +38,11 @@ class WindowStore {
   std::uint64_t tail() const noexcept { return tail_; }
   std::uint64_t head() const noexcept { return head_; }
   std::uint64_t tick_first() const noexcept { return tick_first_; }  // the first seq of this tick's arrivals
-  const Event& event(std::uint64_t seq) const noexcept { return events_[seq & mask_]; }
+  const Event& event(std::uint64_t seq) const noexcept { return ring_[seq]; }
   // Unique windows: the seq of the event that replaced this one (kNever if none).
-  std::uint64_t replaced_by(std::uint64_t seq) const noexcept { return replaced_by_[seq & mask_]; }
+  std::uint64_t replaced_by(std::uint64_t seq) const noexcept { return replaced_by_[seq & replaced_mask_]; }
   bool replaced(std::uint64_t seq) const noexcept { return replaced_by(seq) != kNever; }
-  const Event* events_data() const noexcept { return events_.data(); }
-  std::uint64_t mask() const noexcept { return mask_; }
+  const EventRing& ring() const noexcept { return ring_; }
   bool spatial() const noexcept { return !owner().block_start_.empty(); }
   const BlockGrid& grid() const noexcept { return grid_; }
   // The index this window's events are in: its own, or its host's (share_index).
@@ -111,31 +111,26 @@ class WindowStore {
   // Makes room for `incoming` more events without moving any during the tick (matches point into them).
   void reserve(std::size_t incoming) {
     const std::uint64_t need = head_ - tail_ + incoming;
-    if (need <= events_.size()) return;
-    std::size_t cap = events_.size();
+    // The index keeps 32-bit seqs, and the scan 32-bit ring offsets: make_room refuses 2^31 or more.
+    ring_.make_room(tail_, head_, need);
+    if (!unique() || need <= replaced_by_.size()) return;
+    std::size_t cap = replaced_by_.size();
     while (cap < need) cap *= 2;
-    // The index keeps 32-bit seqs, and the scan 32-bit ring offsets.
-    if (cap > (std::uint64_t{1} << 31)) throw std::length_error("CEP stage: a window would hold more than 2^31 events");
-    BigVector<Event> more_events(cap);
-    BigVector<std::uint64_t> more_replaced(unique() ? cap : 0, kNever);
+    BigVector<std::uint64_t> more_replaced(cap, kNever);
     const std::uint64_t new_mask = cap - 1;
-    for (std::uint64_t s = tail_; s < head_; ++s) {
-      more_events[s & new_mask] = events_[s & mask_];
-      if (unique()) more_replaced[s & new_mask] = replaced_by_[s & mask_];
-    }
-    events_ = std::move(more_events);
+    for (std::uint64_t s = tail_; s < head_; ++s) more_replaced[s & new_mask] = replaced_by_[s & replaced_mask_];
     replaced_by_ = std::move(more_replaced);
-    mask_ = new_mask;
+    replaced_mask_ = new_mask;
   }
 
   // Appends e to the ring (not yet to the index: the tick's rebuild, begin_rebuild, does that); returns
   // its seq. Its copy, event(seq), is stable until the next tick's reserve.
   std::uint64_t insert(const Event& e) {
-    assert(head_ - tail_ < events_.size());
     const std::uint64_t seq = head_++;
+    assert(ring_.holds(tail_, seq) && (!unique() || seq - tail_ < replaced_by_.size()));
     if (unique()) replace_previous(e, seq);
-    events_[seq & mask_] = e;
-    if (unique()) replaced_by_[seq & mask_] = kNever;
+    ring_[seq] = e;
+    if (unique()) replaced_by_[seq & replaced_mask_] = kNever;
     ++live_;
     if (unique()) remember(e, seq);
     names_seen_ = std::max<std::uint64_t>(names_seen_, std::uint64_t{e.name} + 1);
@@ -422,7 +417,7 @@ class WindowStore {
 
   // An event's index entry (its cell byte carries this window's tag).
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
-    const Event& e = events_[seq & mask_];
+    const Event& e = ring_[seq];
     return BlockEntry{static_cast<std::uint32_t>(seq), e.name, static_cast<std::uint8_t>(grid_.cell_of(e) | (tag_ << 6))};
   }
 
@@ -437,7 +432,7 @@ class WindowStore {
     if (guest_) std::fill(guest_->row_dropped_.begin(), guest_->row_dropped_.end(), 0);
     const std::uint64_t blocks = grid_.blocks();
     std::fill(block_start_.begin(), block_start_.end(), 0);
-    auto visible = [](const WindowStore& w, std::uint64_t s) { return !w.unique() || w.replaced_by_[s & w.mask_] >= w.tick_first_; };
+    auto visible = [](const WindowStore& w, std::uint64_t s) { return !w.unique() || w.replaced_by_[s & w.replaced_mask_] >= w.tick_first_; };
     const WindowStore* const members[2] = {this, guest_};
     for (const WindowStore* w : members) {
       if (!w) continue;
@@ -477,7 +472,7 @@ class WindowStore {
       previous = it->second;
     }
     if (previous != kNoSeq && previous > tail_ && !replaced(previous - 1)) {
-      replaced_by_[(previous - 1) & mask_] = seq;
+      replaced_by_[(previous - 1) & replaced_mask_] = seq;
       --live_;
     }
   }
@@ -514,9 +509,9 @@ class WindowStore {
   WindowSpec spec_;
   std::int64_t ticks_;
   BlockGrid grid_;
-  BigVector<Event> events_;  // ring, by seq & mask_
-  BigVector<std::uint64_t> replaced_by_;  // ring, parallel to events_; unique windows only (kNever: live)
-  std::uint64_t mask_;
+  EventRing ring_;                        // the events, by seq
+  BigVector<std::uint64_t> replaced_by_;  // a ring by seq & replaced_mask_; unique windows only (kNever: live)
+  std::uint64_t replaced_mask_;
   std::uint64_t tail_ = 0;
   std::uint64_t head_ = 0;
   std::uint64_t tick_first_ = 0;

@@ -246,7 +246,7 @@ class ArrivedMatches {
     }
     // Whether the current position is yielded.
     bool accept() const noexcept {
-      if (!c_.run.ring) return true;
+      if (!c_.run.chunks) return true;
       if (fresh(c_.run, detail::RunCursor::seq_at(c_.at, c_.i))) return true;
       const bool me_a = (c_.run.flags & detail::MatchRun::kMirrored) ? !c_.second : (c_.run.flags & detail::MatchRun::kFirst) != 0;
       return stale_ok(me_a);
@@ -344,7 +344,7 @@ class MatchView {
       if (next == c_.end) return;
       detail::MatchRun r;
       std::memcpy(&r, next, sizeof r);
-      if (!r.ring) return;
+      if (!r.chunks) return;
       for (std::uint32_t k = 0; k < kAhead / 2 && k < r.count; ++k) __builtin_prefetch(RunCursor::event_of(next, r, k));
     }
     // A hint only (no fault, no effect on what is read): the event of the run's k-th seq.

@@ -54,19 +54,19 @@ class World {
   const Tiling& tiling() const noexcept { return tiling_; }
 
   const lockgrid::GridShape& shape() const noexcept { return shape_; }
-  bool is_static(const Cell& c) const { return static_[shape_.index_of(c)] != 0; }
+  bool is_static(const Cell& c) const { return (cell_[shape_.index_of(c)] & kStatic) != 0; }
   // The name of the static obstacle in c (its index in the scenario's list); c must be one.
-  std::uint32_t static_name(const Cell& c) const { return static_name_[shape_.index_of(c)]; }
+  std::uint32_t static_name(const Cell& c) const { return static_name(shape_.index_of(c)); }
   const std::vector<Bird>& birds() const noexcept { return birds_; }
   // The static obstacles reported so far (one SObsEvent each), in the order they were.
   const std::vector<lockgrid::CellIndex>& reported_statics() const noexcept { return reported_list_; }
   // How many birds are in cell c (0 outside the zone: arriving birds wait there).
   std::uint32_t birds_at(const Cell& c) const noexcept {
-    return shape_.contains(c) ? bird_count_[shape_.index_of(c)] : 0u;
+    return shape_.contains(c) && (cell_[shape_.index_of(c)] & kBird) ? 1u : 0u;
   }
   // Lifelong flight: destination k of drone `drone` on this World's static map (the free function above).
   Cell lifelong_destination(std::size_t drone, std::uint64_t k) const {
-    return runtime::lifelong_destination(seed_, drone, k, shape_, [&](lockgrid::CellIndex c) { return static_[c] != 0; });
+    return runtime::lifelong_destination(seed_, drone, k, shape_, [&](lockgrid::CellIndex c) { return (cell_[c] & kStatic) != 0; });
   }
   // Ticks every bird whose turn it is (phase 1 of a tick).
   void step_birds(std::uint32_t tick);
@@ -83,13 +83,22 @@ class World {
   std::int32_t range_;
   std::int64_t tick_ms_;
   std::uint32_t move_every_;
-  std::vector<std::uint8_t> static_;        // per cell: 1 if a static obstacle
-  std::vector<std::uint8_t> reported_;      // per cell: static obstacle already reported
-  std::vector<lockgrid::CellIndex> reported_list_;  // the same cells, in report order
-  std::vector<std::uint32_t> static_name_;  // per cell: the obstacle's name
+  std::uint32_t static_name(lockgrid::CellIndex c) const;
+  // MEMORY: a byte and a bit per cell. cell_ holds what is in a cell: a static obstacle, reported or not,
+  // and a bird (one at most: birds never share a cell). It is written only outside sense()'s parallel
+  // parts (step_birds, and sense()'s serial merge), which read it. drone_here_ is sense()'s scratch, a bit
+  // per cell: set and cleared by the tile tasks, which may share a word at a tile border, so with atomic
+  // read-modify-writes (relaxed: run_tiles orders each pass after the one before, tiles.hpp).
+  static constexpr std::uint8_t kStatic = 1, kReported = 2, kBird = 4;
+  std::vector<std::uint8_t> cell_;
+  std::vector<lockgrid::CellIndex> reported_list_;  // the reported static obstacles' cells, in report order
+  // The static obstacles' names (their index in the scenario's list) by cell, sorted by cell: 8 bytes an
+  // obstacle, not 4 a cell.
+  std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>> static_names_;
   std::vector<Bird> birds_;
-  std::vector<std::uint8_t> bird_count_;    // per cell: birds in it (one at most: birds never share a cell)
-  std::vector<std::uint8_t> drone_here_;    // sense()'s scratch: a flying drone is in the cell
+  std::vector<std::uint64_t> drone_here_;
+  void mark_drone(lockgrid::CellIndex c, bool here) noexcept;
+  bool drone_here(lockgrid::CellIndex c) noexcept;
   // sense(): the sensing box (side 2 range + 1) around a cell whose box lies inside the zone, as offsets in
   // (dz, dy, dx) order: the cells', and their linear indices'.
   std::vector<Cell> box_steps_;

@@ -15,20 +15,23 @@ namespace detail {
 // How the stage hands matches over (stage/match_buffer.hpp writes them, MatchView reads them): a sequence of runs, each
 // one arriving event and the seqs of the events it matched in the other window, instead of a pair of
 // pointers per match. A run is this 32-byte header and `count` 32-bit seqs after it (padded to a multiple
-// of two, so the next header is 8-byte aligned); the event of seq s is ring[s & mask]. An arrival's ~29
+// of two, so the next header is 8-byte aligned); the event of seq s is in the other window's chunk
+// chunks[(s >> shift) & table_mask], at s's low `shift` bits (stage/event_ring.hpp). An arrival's ~29
 // matches at the paper's density cost ~100 bytes so, not 464.
 struct MatchRun {
   static constexpr std::uint32_t kFirst = 1;     // me is the match's a (else its b)
   static constexpr std::uint32_t kMirrored = 2;  // per seq, (me, f) then (f, me); (me, me) once (a self-join's both orientations)
   static constexpr std::size_t kBytes = 32;
   const Event* me;          // the arriving event (its copy in its window)
-  const Event* ring;        // the other window's ring; null for a one-stream match (me alone, count 1, no seq read)
-  std::uint32_t mask;       // the ring's mask
-  std::uint32_t count;      // seqs in the run, at least 1
+  const Event* const* chunks;  // the other window's chunk table; null for a one-stream match (me alone, count 1, no seq read)
+  std::uint32_t count;         // seqs in the run, at least 1
   std::uint32_t flags;
   // The low 32 bits of the first seq the other window gave this tick's arrivals: seq s arrived this tick
   // iff (int32)(s - fresh_from) >= 0 (a window holds fewer than 2^31 events, WindowStore::reserve).
   std::uint32_t fresh_from;
+  std::uint16_t table_mask;    // the chunk table's slots - 1 (at most 2^16 - 1)
+  std::uint8_t shift;          // log2 of a chunk's events
+  std::uint8_t unused = 0;
   static std::size_t bytes(std::uint32_t count) noexcept { return kBytes + 4 * ((static_cast<std::size_t>(count) + 1) & ~std::size_t{1}); }
 };
 static_assert(sizeof(MatchRun) == MatchRun::kBytes);
@@ -49,19 +52,20 @@ struct RunCursor {
     return seq;
   }
   static const Event* event_of(const unsigned char* h, const MatchRun& r, std::uint32_t k) noexcept {
-    return r.ring + (seq_at(h, k) & r.mask);
+    const std::uint32_t s = seq_at(h, k);
+    return r.chunks[(s >> r.shift) & r.table_mask] + (s & ((std::uint32_t{1} << r.shift) - 1));
   }
   const Event* found() const noexcept { return event_of(at, run, i); }
   Match match() const noexcept {
-    if (!run.ring) return {run.me, nullptr};
+    if (!run.chunks) return {run.me, nullptr};
     const Event* f = found();
     if (run.flags & MatchRun::kMirrored) return second ? Match{f, run.me} : Match{run.me, f};
     return run.flags & MatchRun::kFirst ? Match{run.me, f} : Match{f, run.me};
   }
-  // Copies the header at `at` into run (at != end); false if the run has no ring.
+  // Copies the header at `at` into run (at != end); false if the run reads no other window.
   bool read_header() noexcept {
     std::memcpy(&run, at, sizeof run);
-    return run.ring != nullptr;
+    return run.chunks != nullptr;
   }
   // The next position within the run: the second orientation of a mirrored seq (not of (me, me)), else
   // the next seq. False at the run's end, with i == run.count.
