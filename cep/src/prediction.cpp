@@ -80,7 +80,14 @@ void PredictionSinks::publish() {
   snapshot->tick_ = tick_;
   counts_ = {};
   snapshot->begin_.assign(drones + 1, 0);
-  snapshot->hazards_.reserve(pending_.size() * 2);
+  // Room for every hazard the pairs can expand into (a drone's desired next cell, a bird's six reachable
+  // cells), so that the snapshot is allocated once, at its size, instead of doubling into it.
+  std::size_t most_hazards = pending_.size();
+  for (const Pending& p : pending_) {
+    if (p.hazard.kind == HazardKind::drone_current && intents_) most_hazards += 1;
+    if (p.hazard.kind == HazardKind::moving_obstacle) most_hazards += 6;
+  }
+  snapshot->hazards_.reserve(most_hazards);
   pending_.clear();
   for (std::size_t d = 0; d < drones; ++d) {
     snapshot->begin_[d] = static_cast<std::uint32_t>(snapshot->hazards_.size());

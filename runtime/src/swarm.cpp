@@ -110,6 +110,8 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
   // The CEP shards, one per tile, in parallel: the tick's events routed to the shards that watch them,
   // each shard's matches and predictions, the hazards each tile's actors read.
   const auto started = Clock::now();
+  // Last tick's snapshots are let go before the sinks build this tick's, so that one set is alive, not two.
+  for (auto& h : s.hazards) h.reset();
   s.drained.clear();
   s.front.drain(s.drained);
   for (auto& r : s.routed) r.clear();
