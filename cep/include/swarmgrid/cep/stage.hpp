@@ -66,7 +66,8 @@
 // MEMORY: a win:time window over live entities holds at most (entities) x (window length in ticks) events;
 // the SObsEvent window holds one event per detected static obstacle (duplicates are refused), whatever its
 // length; a std:unique(key) window holds one live event per key value (replaced ones are reclaimed by
-// compaction). An event costs 32 bytes (its copy) per window, 8 more in a unique window, and 7 more in each
+// compaction). An event costs 32 bytes (its copy) per window (a window's ring is a power of two up to 2^16
+// events, then chunks of 2^16: stage/event_ring.hpp), 8 more in a unique window, and 7 more in each
 // spatial window's block index (14 while it is rebuilt; 9 and 18 once a name of 2^17 or more entered one of
 // the index's windows), plus 4 bytes per block of 64 cells for the blocks'
 // offsets (the zone's blocks and one layer of empty blocks around them, so that no probe of the paper's
