@@ -54,7 +54,9 @@ void slide(const std::vector<std::uint64_t>& per_tick, std::size_t length) {
     ring.make_room(tail, head, head - tail + per_tick[t]);
     if (chunked_before) {
       for (const auto& [seq, at] : where) {
-        if (seq >= tail) ASSERT_EQ(&ring[seq], at) << "a chunked ring moved seq " << seq << " at tick " << t;
+        if (seq >= tail) {
+          ASSERT_EQ(&ring[seq], at) << "a chunked ring moved seq " << seq << " at tick " << t;
+        }
       }
     }
     std::erase_if(where, [&](const auto& kv) { return kv.first < tail; });

@@ -78,16 +78,16 @@ void PredictionSinks::publish() {
   for (const Pending& p : pending_) sorted_[run_fill_[p.drone]++] = p;
   auto snapshot = std::make_shared<HazardSnapshot>();
   snapshot->tick_ = tick_;
+  // The pairs per rule, and from them room for every hazard they can expand into (a drone's desired next
+  // cell, a bird's six reachable cells), so that the snapshot is allocated once, at its size.
   counts_ = {};
-  snapshot->begin_.assign(drones + 1, 0);
-  // Room for every hazard the pairs can expand into (a drone's desired next cell, a bird's six reachable
-  // cells), so that the snapshot is allocated once, at its size, instead of doubling into it.
-  std::size_t most_hazards = pending_.size();
   for (const Pending& p : pending_) {
-    if (p.hazard.kind == HazardKind::drone_current && intents_) most_hazards += 1;
-    if (p.hazard.kind == HazardKind::moving_obstacle) most_hazards += 6;
+    counts_.drone_pairs += p.hazard.kind == HazardKind::drone_current ? 1 : 0;
+    counts_.static_pairs += p.hazard.kind == HazardKind::static_obstacle ? 1 : 0;
+    counts_.moving_pairs += p.hazard.kind == HazardKind::moving_obstacle ? 1 : 0;
   }
-  snapshot->hazards_.reserve(most_hazards);
+  snapshot->begin_.assign(drones + 1, 0);
+  snapshot->hazards_.reserve(pending_.size() + (intents_ ? counts_.drone_pairs : 0) + 6 * counts_.moving_pairs);
   pending_.clear();
   for (std::size_t d = 0; d < drones; ++d) {
     snapshot->begin_[d] = static_cast<std::uint32_t>(snapshot->hazards_.size());
@@ -108,16 +108,13 @@ void PredictionSinks::publish() {
       snapshot->hazards_.push_back(p.hazard);
       switch (p.hazard.kind) {
         case HazardKind::drone_current:
-          ++counts_.drone_pairs;
           if (intents_) {
             if (auto next = intents_->desired_next(p.hazard.entity)) {
               snapshot->hazards_.push_back({*next, HazardKind::drone_next, p.hazard.entity});
             }
           }
           break;
-        case HazardKind::static_obstacle: ++counts_.static_pairs; break;
         case HazardKind::moving_obstacle: {
-          ++counts_.moving_pairs;
           static constexpr int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
           for (const auto& step : kSteps) {
             const CellXYZ c{p.hazard.cell.x + step[0], p.hazard.cell.y + step[1], p.hazard.cell.z + step[2]};

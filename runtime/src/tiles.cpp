@@ -105,9 +105,9 @@ void TileRunner::run(std::size_t n, const std::function<void(std::size_t)>& f) {
         Impl& impl = *impl_;
         TaskHandOff::closure_read();
         const unsigned now = impl.in_flight.fetch_add(1, std::memory_order_relaxed) + 1;  // relaxed: a count
-        unsigned seen = impl.most.load(std::memory_order_relaxed);
-        // Relaxed, success and failure: a maximum of counts, no data handed over through it.
-        while (now > seen && !impl.most.compare_exchange_weak(seen, now, std::memory_order_relaxed)) {
+        // The most tasks seen at once: a maximum of counts, no data handed over through it.
+        unsigned seen = impl.most.load(std::memory_order_relaxed);  // relaxed: the CAS loop's first guess
+        while (now > seen && !impl.most.compare_exchange_weak(seen, now, std::memory_order_relaxed)) {  // relaxed: as above
         }
         work(tile);
         impl.in_flight.fetch_sub(1, std::memory_order_relaxed);  // relaxed: a count, as the fetch_add

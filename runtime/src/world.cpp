@@ -140,15 +140,16 @@ void World::mark_drone(lockgrid::CellIndex c, bool here) noexcept {
   std::atomic_ref<std::uint64_t> word(drone_here_[c / 64]);
   const std::uint64_t bit = std::uint64_t{1} << (c % 64);
   if (here) {
-    word.fetch_or(bit, std::memory_order_relaxed);
+    word.fetch_or(bit, std::memory_order_relaxed);  // relaxed: atomic for the shared word only, see above
   } else {
-    word.fetch_and(~bit, std::memory_order_relaxed);
+    word.fetch_and(~bit, std::memory_order_relaxed);  // relaxed: as the fetch_or
   }
 }
 
 bool World::drone_here(lockgrid::CellIndex c) noexcept {
-  // relaxed: read in a pass after every mark of this tick (see mark_drone); no tile marks during it.
-  return (std::atomic_ref<std::uint64_t>(drone_here_[c / 64]).load(std::memory_order_relaxed) >> (c % 64)) & 1u;
+  // Relaxed: read in a pass after every mark of this tick (see mark_drone); no tile marks during it.
+  const std::atomic_ref<std::uint64_t> word(drone_here_[c / 64]);
+  return (word.load(std::memory_order_relaxed) >> (c % 64)) & 1u;  // relaxed: see the comment above
 }
 
 bool World::box_inside(const Cell& c) const noexcept {

@@ -6,8 +6,6 @@
 #include <cassert>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
-#include <new>
 #include <stdexcept>
 #include <vector>
 
@@ -39,16 +37,8 @@ class EventRing {
 
   EventRing() { table_.push_back(allocate(kFirstShift)); }
   ~EventRing() { release_all(); }
-  EventRing(const EventRing&) = delete;
+  EventRing(const EventRing&) = delete;  // a window owns its ring in place (the stage holds windows by pointer)
   EventRing& operator=(const EventRing&) = delete;
-  EventRing(EventRing&& o) noexcept { take(o); }
-  EventRing& operator=(EventRing&& o) noexcept {
-    if (this != &o) {
-      release_all();
-      take(o);
-    }
-    return *this;
-  }
 
   Event& operator[](std::uint64_t seq) noexcept { return table_[(seq >> shift_) & table_mask_][seq & chunk_mask()]; }
   const Event& operator[](std::uint64_t seq) const noexcept { return table_[(seq >> shift_) & table_mask_][seq & chunk_mask()]; }
@@ -158,16 +148,6 @@ class EventRing {
     }
     deallocate(spare_, shift_);
     spare_ = nullptr;
-  }
-  void take(EventRing& o) noexcept {
-    table_ = std::move(o.table_);
-    table_mask_ = o.table_mask_;
-    shift_ = o.shift_;
-    first_block_ = o.first_block_;
-    blocks_ = o.blocks_;
-    spare_ = o.spare_;
-    o.table_.clear();
-    o.spare_ = nullptr;
   }
 
   std::vector<Event*> table_;       // chunk pointers by block & table_mask_ (null: no chunk)
