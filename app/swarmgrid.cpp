@@ -2,7 +2,7 @@
 //
 //   swarmgrid experiment paper [--approaches LIST|all] [--seed S] [--seeds N] [--mode M] [--threads T] [--out DIR]
 //   swarmgrid run (--scenario FILE | --experiment N) [--approach A] [--seed S] [--seeds N] [--mode M]
-//                 [--threads T] [--out DIR] [--trajectories FILE] [--no-sensing] [--no-hazards] [--no-locks]
+//                 [--threads T] [--out DIR] [--trajectories FILE] [--no-sensing] [--no-hazards] [--no-locks] [--no-evade]
 //   (both: [--fail-on-collision proposed|any|none] and the approaches' own parameters, such as
 //    --pso-iterations: `swarmgrid approaches` lists them)
 //   swarmgrid validate FILE
@@ -71,7 +71,7 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& regi
       ->capture_default_str();
   cmd->add_flag("--real-time", c.real_time, "pace the ticks on the wall clock (50 ms each) instead of back to back");
   cmd->add_option("--fail-on-collision", c.fail_on,
-                  "exit 3 if a run of `proposed` collides (default), if any run does, or never: the baselines' "
+                  "exit 3 if a run of `proposed` or `guided` collides (default), if any run does, or never: the baselines' "
                   "collisions are what the comparison measures")
       ->check(CLI::IsMember({"proposed", "any", "none"}))
       ->capture_default_str();
@@ -143,6 +143,7 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, cons
             {"sensing", c.sensing},
             {"hazards", c.hazards},
             {"locks", c.locks},
+            {"evade", c.evade},
             {r.m.approach, own}}},
           {"metrics",
            {{"arl", m.arl}, {"llr", m.llr}, {"nc", m.nc}, {"t_ms", m.t_ms}, {"completion", m.completion},
@@ -268,7 +269,8 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   }
   std::uint64_t nc = 0;
   for (const Row& r : rows) {
-    if (c.fail_on == "any" || (c.fail_on == "proposed" && r.m.approach == "proposed")) nc += r.m.nc;
+    const bool ours = r.m.approach == "proposed" || r.m.approach == "guided";
+    if (c.fail_on == "any" || (c.fail_on == "proposed" && ours)) nc += r.m.nc;
   }
   return nc == 0 ? 0 : 3;  // collisions of the system under test fail the command, reported, never hidden
 }
@@ -318,10 +320,11 @@ int main(int argc, char** argv) {
   run->add_option("--approach", run_approach_name, "one of " + listed + " (`swarmgrid approaches`)")
       ->check(CLI::IsMember(names))
       ->capture_default_str();
-  bool no_sensing = false, no_hazards = false, no_locks = false;
+  bool no_sensing = false, no_hazards = false, no_locks = false, no_evade = false;
   run->add_flag("--no-sensing", no_sensing, "ablation: no obstacle is ever reported to the CEP stage");
   run->add_flag("--no-hazards", no_hazards, "ablation: the actors ignore the CEP predictions");
   run->add_flag("--no-locks", no_locks, "ablation: the actors move without the lock table");
+  run->add_flag("--no-evade", no_evade, "ablation: the actors do not evade approaching birds (an addition to the paper's method)");
 
   auto* validate_cmd = app.add_subcommand("validate", "re-check a recorded trajectory for collisions and illegal moves");
   std::string recording;
@@ -353,6 +356,7 @@ int main(int argc, char** argv) {
       config.sensing = !no_sensing;
       config.hazards = !no_hazards;
       config.locks = !no_locks;
+      config.evade = !no_evade;
       std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
       if (!scenario_file.empty()) {
         const Scenario base = load_scenario(scenario_file);

@@ -20,6 +20,7 @@ set(SWARMGRID_CEP_SOURCES
   src/epl.cpp
   src/event_queue.cpp
   src/events.cpp
+  src/known_obstacles.cpp
   src/prediction.cpp
   src/reference.cpp
   src/shards.cpp

@@ -21,7 +21,7 @@ swarmgrid_add_gtest(cep_avx512_emulated_test LABEL unit
   LIBS swarmgrid::cep_avx512_emulated swarmgrid::testsupport)
 
 swarmgrid_add_gtest(agents_test LABEL unit
-  SOURCES agents_test.cpp
+  SOURCES agents_test.cpp agents_routes_test.cpp
   LIBS swarmgrid::agents swarmgrid::testsupport)
 
 swarmgrid_add_gtest(runtime_test LABEL unit

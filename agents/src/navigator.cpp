@@ -29,8 +29,16 @@ void shuffle_first(std::array<Cell, N>& cells, std::size_t n, Draws& draws) {
 
 }  // namespace
 
+std::uint32_t Navigator::to_go(const DroneState& d, const Cell& c) const noexcept {
+  if (guidance_ != nullptr) {
+    // A cell the known obstacles cut off from the destination is kUnreachable: never nearer.
+    if (const DistanceField* f = guidance_->fields->field(d.field)) return f->at(locks_.shape().index_of(c));
+  }
+  return manhattan(c, d.destination);
+}
+
 bool Navigator::take_off(DroneState& d, lockgrid::HeldTally& tally) {
-  d.best_distance = manhattan(d.position, d.destination);
+  d.best_distance = to_go(d, d.position);
   if (d.position == d.destination) d.mode = Mode::arrived;
   if (!params_.use_locks) return true;
   return locks_.try_acquire(locks_.shape().index_of(d.position), d.id, tally).acquired;
@@ -40,7 +48,8 @@ void Navigator::retarget(DroneState& d, const Cell& destination) const {
   d.destination = destination;
   if (d.mode == Mode::crashed) return;
   d.mode = d.position == destination ? Mode::arrived : Mode::flying;
-  d.best_distance = manhattan(d.position, destination);
+  d.best_distance = to_go(d, d.position);
+  d.leg_ticks = 0;
   d.hover_run = 0;
   d.since_progress = 0;
   d.backtrack_done = 0;
@@ -87,6 +96,7 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
   }
   // 0. At the destination the drone stays, unless a bird can enter its cell: then it gets out of the way
   // and comes back (birds ignore drones; waiting there would be a collision).
+  if (guidance_ != nullptr) return guided_step(d, hazards, tick, tally, threatened);
   if (d.position == d.destination && !threatened) {
     d.mode = Mode::arrived;
     return {Action::arrived, Reason::none};
@@ -124,45 +134,19 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
       return {Action::move, threatened ? Reason::evade : Reason::redirect};
     }
   }
-  // 1b. Still threatened and every way out is within some bird's reach: take the way out that the fewest
-  // birds can reach (never a bird's, a drone's or an obstacle's cell), if it is safer than staying.
-  if (threatened) {
-    auto birds_reaching = [&](const Cell& c) {
-      std::uint32_t n = 0;
-      for (const cep::Hazard& h : hazards->for_drone(d.name)) {
-        if (h.cell == to_cep(c) && h.kind == cep::HazardKind::moving_reach) ++n;
-      }
-      return n;
-    };
-    auto blocked_otherwise = [&](const Cell& c) {
-      for (const cep::Hazard& h : hazards->for_drone(d.name)) {
-        if (h.cell == to_cep(c) && h.kind != cep::HazardKind::moving_reach) return true;
-      }
-      return false;
-    };
-    const std::uint32_t here = birds_reaching(d.position);
-    std::array<Cell, 6> ways{};
-    std::size_t n_ways = 0;
-    for (const Cell& step : lockgrid::kFaceSteps) {
-      const Cell c{d.position.x + step.x, d.position.y + step.y, d.position.z + step.z};
-      if (locks_.shape().contains(c) && !blocked_otherwise(c) && birds_reaching(c) < here) ways[n_ways++] = c;
-    }
-    for (std::size_t i = 1; i < n_ways; ++i) {  // fewest birds first (insertion sort: at most six)
-      for (std::size_t j = i; j > 0 && birds_reaching(ways[j]) < birds_reaching(ways[j - 1]); --j) std::swap(ways[j], ways[j - 1]);
-    }
-    for (std::size_t i = 0; i < n_ways; ++i) {
-      if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(ways[i]), d.id, tally).acquired) continue;
-      d.moving = true;
-      d.next = ways[i];
-      ++d.avoidance_ticks;
-      return {Action::move, Reason::evade};
-    }
-  }
-  // 4. Hover; 5. backtrack when hovering too long.
+  // 1b. Still threatened and every way out is within some bird's reach.
+  if (threatened && evade_least_reached(d, hazards, tally)) return {Action::move, Reason::evade};
+  return hover(d, false);
+}
+
+StepResult Navigator::hover(DroneState& d, bool waiting) {
+  // 4. Hover; 5. backtrack when hovering too long (guided: not while a drone it asked to move is making
+  // way, which a chain of them may take a tick a drone to do).
   ++d.hovers;
   ++d.avoidance_ticks;
-  ++d.hover_run;
-  if (d.hover_run >= params_.hover_patience && params_.backtrack_steps > 0) {
+  if (!waiting) ++d.hover_run;
+  const std::uint32_t patience = guidance_ != nullptr ? params_.guided_hover_patience : params_.hover_patience;
+  if (d.hover_run >= patience && params_.backtrack_steps > 0) {
     d.mode = Mode::backtracking;
     ++d.backtrack_episodes;
     d.backtrack_done = 0;
@@ -170,6 +154,42 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
     d.hover_run = 0;
   }
   return {Action::hover, Reason::none};
+}
+
+// Every way out is within some bird's reach: take the way out that the fewest birds can reach (never a
+// bird's, a drone's or an obstacle's cell), if it is safer than staying.
+bool Navigator::evade_least_reached(DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally) {
+  auto birds_reaching = [&](const Cell& c) {
+    std::uint32_t n = 0;
+    for (const cep::Hazard& h : hazards->for_drone(d.name)) {
+      if (h.cell == to_cep(c) && h.kind == cep::HazardKind::moving_reach) ++n;
+    }
+    return n;
+  };
+  auto blocked_otherwise = [&](const Cell& c) {
+    for (const cep::Hazard& h : hazards->for_drone(d.name)) {
+      if (h.cell == to_cep(c) && h.kind != cep::HazardKind::moving_reach) return true;
+    }
+    return false;
+  };
+  const std::uint32_t here = birds_reaching(d.position);
+  std::array<Cell, 6> ways{};
+  std::size_t n_ways = 0;
+  for (const Cell& step : lockgrid::kFaceSteps) {
+    const Cell c{d.position.x + step.x, d.position.y + step.y, d.position.z + step.z};
+    if (locks_.shape().contains(c) && !blocked_otherwise(c) && birds_reaching(c) < here) ways[n_ways++] = c;
+  }
+  for (std::size_t i = 1; i < n_ways; ++i) {  // fewest birds first (insertion sort: at most six)
+    for (std::size_t j = i; j > 0 && birds_reaching(ways[j]) < birds_reaching(ways[j - 1]); --j) std::swap(ways[j], ways[j - 1]);
+  }
+  for (std::size_t i = 0; i < n_ways; ++i) {
+    if (params_.use_locks && !locks_.try_acquire(locks_.shape().index_of(ways[i]), d.id, tally).acquired) continue;
+    d.moving = true;
+    d.next = ways[i];
+    ++d.avoidance_ticks;
+    return true;
+  }
+  return false;
 }
 
 StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws, lockgrid::HeldTally& tally) {
@@ -189,7 +209,7 @@ StepResult Navigator::backtrack_step(DroneState& d, const cep::HazardSnapshot* h
   if (d.backtrack_done >= params_.backtrack_steps || d.backtrack_tries >= params_.backtrack_attempts) {
     d.mode = Mode::flying;  // back to normal flight, exploring from wherever the backtrack led
     d.since_progress = 0;
-    d.best_distance = manhattan(result.action == Action::move ? d.next : d.position, d.destination);
+    d.best_distance = to_go(d, result.action == Action::move ? d.next : d.position);
   }
   return result;
 }
@@ -206,8 +226,8 @@ void Navigator::complete_move(DroneState& d, lockgrid::HeldTally& tally) {
                                   lockgrid::to_string(previous) + " it just left");
   }
   d.hover_run = 0;
-  const std::uint32_t distance = manhattan(d.position, d.destination);
-  if (distance == 0) {
+  const std::uint32_t distance = to_go(d, d.position);
+  if (d.position == d.destination) {
     d.mode = Mode::arrived;
     return;
   }
@@ -215,8 +235,9 @@ void Navigator::complete_move(DroneState& d, lockgrid::HeldTally& tally) {
   if (distance < d.best_distance) {
     d.best_distance = distance;
     d.since_progress = 0;
-  } else if (++d.since_progress >= params_.wander_limit && params_.backtrack_steps > 0) {
-    // Wandering too long without getting closer: backtrack.
+  } else if (++d.since_progress >= params_.wander_limit && params_.backtrack_steps > 0 && guidance_ == nullptr) {
+    // Wandering too long without getting closer: backtrack (not when guided: the distance to go already
+    // leads around what is known, and the moves without progress raise the drone's priority instead).
     d.mode = Mode::backtracking;
     ++d.backtrack_episodes;
     d.backtrack_done = 0;

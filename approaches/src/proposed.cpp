@@ -1,5 +1,6 @@
 // `proposed`: the paper's system (CEP stage, prediction sinks, lock table, UAV actors) through the embedding
-// API, runtime::Swarm: the simulator is one client of it.
+// API, runtime::Swarm: the simulator is one client of it. `guided`: the same system with the guided step
+// (agents/navigator.hpp, GUIDED: distance to go over the known obstacles, giving way drone to drone).
 #include <algorithm>
 #include <optional>
 #include <span>
@@ -16,7 +17,8 @@ using runtime::Cell;
 
 class ProposedPilot final : public runtime::Pilot {
  public:
-  ProposedPilot(const runtime::Scenario& s, const runtime::RunConfig& config) : config_(config), swarm_(swarm_config(s, config)) {
+  ProposedPilot(const runtime::Scenario& s, const runtime::RunConfig& config, bool guided)
+      : config_(config), swarm_(swarm_config(s, config, guided)) {
     for (std::size_t i = 0; i < s.starts.size(); ++i) {
       try {
         swarm_.add_drone(s.starts[i], s.destinations[i]);
@@ -66,7 +68,7 @@ class ProposedPilot final : public runtime::Pilot {
   }
 
  private:
-  static runtime::SwarmConfig swarm_config(const runtime::Scenario& s, const runtime::RunConfig& config) {
+  static runtime::SwarmConfig swarm_config(const runtime::Scenario& s, const runtime::RunConfig& config, bool guided) {
     runtime::SwarmConfig sc;
     sc.x = s.x;
     sc.y = s.y;
@@ -76,6 +78,8 @@ class ProposedPilot final : public runtime::Pilot {
     sc.navigation = s.navigation;
     sc.navigation.use_hazards = config.hazards;
     sc.navigation.use_locks = config.locks;
+    sc.navigation.evade_moving = s.navigation.evade_moving && config.evade;
+    sc.guided = guided;
     sc.mode = config.mode;
     sc.threads = std::max(1u, config.threads);
     sc.tiles = config.tiles;
@@ -93,17 +97,24 @@ class ProposedPilot final : public runtime::Pilot {
 
 class Proposed final : public Approach {
  public:
-  std::string_view name() const noexcept override { return "proposed"; }
+  explicit Proposed(bool guided) : guided_(guided) {}
+  std::string_view name() const noexcept override { return guided_ ? "guided" : "proposed"; }
   std::string_view summary() const noexcept override {
-    return "the paper's system (Ashraf, Majd and Troubitsyna): CEP hazards, CAS lock table, stochastic greedy actors";
+    return guided_ ? "the paper's system with each drone steering by its distance to go over the obstacles known so far, "
+                     "and giving way drone to drone by priority (PIBT's inheritance, decided locally)"
+                   : "the paper's system (Ashraf, Majd and Troubitsyna): CEP hazards, CAS lock table, stochastic greedy actors";
   }
   std::unique_ptr<runtime::Pilot> pilot(const runtime::Scenario& s, const runtime::RunConfig& config) const override {
-    return std::make_unique<ProposedPilot>(s, config);
+    return std::make_unique<ProposedPilot>(s, config, guided_);
   }
+
+ private:
+  bool guided_;
 };
 
 }  // namespace
 
-std::unique_ptr<Approach> make_proposed() { return std::make_unique<Proposed>(); }
+std::unique_ptr<Approach> make_proposed() { return std::make_unique<Proposed>(false); }
+std::unique_ptr<Approach> make_guided() { return std::make_unique<Proposed>(true); }
 
 }  // namespace swarmgrid::approaches

@@ -9,6 +9,7 @@ namespace swarmgrid::approaches {
 
 // Each approach's file defines its factory.
 std::unique_ptr<Approach> make_proposed();
+std::unique_ptr<Approach> make_guided();
 std::unique_ptr<Approach> make_pso();
 std::unique_ptr<Approach> make_ga();
 std::unique_ptr<Approach> make_rrt();
@@ -16,8 +17,9 @@ std::unique_ptr<Approach> make_rrtstar();
 std::unique_ptr<Approach> make_pibt();
 
 Registry::Registry() {
-  // The order of the tables: the paper's system, the offline planners, the central planner.
-  for (auto make : {make_proposed, make_pso, make_ga, make_rrt, make_rrtstar, make_pibt}) approaches_.push_back(make());
+  // The order of the tables: the paper's system and its guided variant, the offline planners, the central
+  // planner.
+  for (auto make : {make_proposed, make_guided, make_pso, make_ga, make_rrt, make_rrtstar, make_pibt}) approaches_.push_back(make());
 }
 
 std::vector<std::string> Registry::names() const {

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <optional>
+#include <utility>
 #include <stdexcept>
 
 #include "swarmgrid/agents/draws.hpp"
+#include "swarmgrid/cep/known_obstacles.hpp"
 #include "swarmgrid/cep/prediction.hpp"
 #include "swarmgrid/cep/shards.hpp"
 #include "swarmgrid/runtime/tiles.hpp"
@@ -24,6 +27,12 @@ struct Swarm::Impl {
   // no separate intent source.
   std::vector<std::unique_ptr<cep::CepStage>> stages;
   std::vector<std::unique_ptr<cep::PredictionSinks>> sinks;
+  std::vector<std::unique_ptr<cep::KnownObstacleFeed>> feeds;  // per shard: the SObsEvents it admitted
+  agents::KnownMap known;
+  std::vector<lockgrid::CellIndex> newly_known;  // this tick
+  std::optional<agents::RouteFields> fields;     // guided
+  std::unique_ptr<agents::GiveWay> give_way;     // guided: made at the first decide(), sized to the drones
+  agents::Guidance guidance;
   std::vector<cep::Event> drained;
   std::vector<std::vector<cep::Event>> routed;  // per shard, this tick
   std::vector<std::shared_ptr<const cep::HazardSnapshot>> hazards;  // per tile, this tick
@@ -67,15 +76,42 @@ struct Swarm::Impl {
         front(c.queue_capacity),
         tiling(Tiling::of(c.z, std::uint64_t{c.x} * c.y, c.tiles, std::max(1u, c.threads))),
         plan(plan_of(c, tiling)),
+        known(locks.shape()),
         hazards(plan.size()),
-        navigator(c.navigation, locks),
+        navigator(c.navigation, locks, c.guided ? &guidance : nullptr),
         runner(std::max(1u, c.threads)),
         tiles(tiling.count()),
         tile_tallies(tiling.count()) {
     for (std::size_t i = 0; i < plan.size(); ++i) {
       stages.push_back(std::make_unique<cep::CepStage>(cep::StageConfig{plan.shard(i).zone, c.tick_ms, c.queue_capacity}));
       sinks.push_back(std::make_unique<cep::PredictionSinks>(*stages.back(), nullptr));
+      feeds.push_back(std::make_unique<cep::KnownObstacleFeed>(*stages.back()));
     }
+    if (c.guided) {
+      fields.emplace(known, c.field_budget);
+      guidance.known = &known;
+      guidance.fields = &*fields;
+    }
+  }
+
+  // The cells the shards were told of in tick t join the known map, and the lock table as obstacles;
+  // guided, the fields are built and repaired for them (in parallel: each field is its own).
+  void learn_obstacles(cep::Tick t) {
+    newly_known.clear();
+    for (const auto& feed : feeds) {
+      for (const cep::CellXYZ& c : feed->fresh(t)) {
+        const lockgrid::Cell cell{c.x, c.y, c.z};
+        if (!locks.shape().contains(cell)) continue;  // in the margin the stage watches
+        const lockgrid::CellIndex i = locks.shape().index_of(cell);
+        if (!known.add(i)) continue;
+        newly_known.push_back(i);
+        if (config.navigation.use_locks) (void)locks.mark_static_obstacle(i, own_tally);
+      }
+    }
+    if (!fields) return;
+    fields->prepare(newly_known);
+    runner.run(fields->size(), [&](std::size_t i) { fields->update_one(i); });
+    fields->finish();
   }
 };
 
@@ -92,7 +128,9 @@ lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::
   d.position = start;
   d.destination = destination;
   d.key = agents::hash_words(s.config.seed, id);
+  if (s.fields) d.field = s.fields->acquire(s.locks.shape().index_of(destination));
   if (!s.navigator.take_off(d, s.own_tally)) {
+    if (s.fields) s.fields->release(d.field);
     throw lockgrid::ProtocolError("drone " + std::to_string(id) + ": its start " + lockgrid::to_string(start) + " is held");
   }
   s.drones.push_back(std::move(d));
@@ -119,6 +157,11 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
   s.runner.run(s.stages.size(), [&](std::size_t i) { s.stages[i]->process_tick(t, s.routed[i]); });
   const auto processed = Clock::now();
   s.runner.run(s.stages.size(), [&](std::size_t i) { s.sinks[i]->publish(); });
+  s.learn_obstacles(t);
+  if (s.config.guided && (!s.give_way || s.give_way->size() < s.drones.size())) {
+    s.give_way = std::make_unique<agents::GiveWay>(s.drones.size());
+    s.guidance.give_way = s.give_way.get();
+  }
   const auto published = Clock::now();
   s.times.cep_ns += ns(processed - started);
   s.times.sinks_ns += ns(published - processed);
@@ -180,7 +223,13 @@ void Swarm::moved() {
 void Swarm::set_destination(lockgrid::DroneId d, const lockgrid::Cell& destination) {
   Impl& s = *impl_;
   if (d >= s.drones.size()) throw std::out_of_range("no drone " + std::to_string(d));
-  (void)s.locks.shape().index_of(destination);  // throws for a cell outside the zone
+  const lockgrid::CellIndex target = s.locks.shape().index_of(destination);  // throws for a cell outside the zone
+  if (s.fields) {
+    // The new field first, so that a destination shared with the old one keeps its field.
+    const std::uint32_t slot = s.fields->acquire(target);
+    s.fields->release(s.drones[d].field);
+    s.drones[d].field = slot;
+  }
   s.navigator.retarget(s.drones[d], destination);
 }
 
@@ -190,6 +239,7 @@ void Swarm::remove_drone(lockgrid::DroneId d) {
   if (!s.active[d]) return;
   s.active[d] = false;
   s.navigator.remove(s.drones[d], s.own_tally);
+  if (s.fields) s.fields->release(std::exchange(s.drones[d].field, agents::RouteFields::kNoField));
 }
 
 std::size_t Swarm::size() const noexcept { return impl_->drones.size(); }
@@ -205,6 +255,9 @@ std::uint64_t Swarm::matches() const noexcept {
 }
 const SwarmPhaseTimes& Swarm::phase_times() const noexcept { return impl_->times; }
 unsigned Swarm::max_tile_concurrency() const noexcept { return impl_->runner.max_concurrency(); }
+const agents::KnownMap& Swarm::known_obstacles() const noexcept { return impl_->known; }
+agents::RouteFields::Counts Swarm::field_counts() const noexcept { return impl_->fields ? impl_->fields->counts() : agents::RouteFields::Counts{}; }
+std::uint64_t Swarm::field_bytes() const noexcept { return impl_->fields ? impl_->fields->bytes() : 0; }
 lockgrid::HeldTally Swarm::held() const noexcept {
   lockgrid::HeldTally sum = impl_->own_tally;
   for (const auto& t : impl_->tile_tallies) sum += t.tally;

@@ -22,6 +22,19 @@
 // A successful attempt leaves the drone holding two cells (current and next); the runtime moves it and
 // then calls complete_move, which releases the previous cell (the lock protocol, lockgrid/).
 //
+// GUIDED (the `guided` approach, when constructed with a Guidance): the same step with two changes, in
+// guided_step.cpp. The drone steers by its distance to go over the known obstacles (route_fields.hpp:
+// shortest paths over every static obstacle the swarm has been told of, unknown cells taken as free), not by
+// the Manhattan distance: it takes the nearest free cell that is nearer its destination, by distance then
+// at random. And it gives way (give_way.hpp): when its nearest such cell is held by a drone of lower
+// priority it asks that drone to move and hovers; a drone asked by a higher priority than its own moves
+// out of the way (to its nearest free cell, farther or not), even from its destination, or passes the
+// request on to the holder of its nearest cell. Priority, as PIBT's: the older leg first (the tick the
+// drone took off or was given its destination: a drone that has waited longest outranks the others, and
+// none starves), then its key; 0 at its destination. Hazards (rules 1-3), evasion, hover and backtrack are as above, the lock table the only
+// source of drone-drone safety; a drone threatened by a bird and boxed in takes the way the fewest birds
+// reach (1b), like any other.
+//
 // The Navigator reads only what the drone knows: its own state, its hazards (sensed obstacles and drones,
 // through the CEP) and the lock table. It never sees the World.
 //
@@ -31,6 +44,9 @@
 #include <cstdint>
 
 #include "swarmgrid/agents/draws.hpp"
+#include "swarmgrid/agents/give_way.hpp"
+#include "swarmgrid/agents/known_map.hpp"
+#include "swarmgrid/agents/route_fields.hpp"
 #include "swarmgrid/cep/prediction.hpp"
 #include "swarmgrid/lockgrid/lock_grid.hpp"
 
@@ -49,6 +65,9 @@ struct NavigationParams {
   bool use_hazards = true;               // ablation: false ignores the CEP predictions
   bool use_locks = true;                 // ablation: false moves without the lock table
   bool evade_moving = true;              // step 1 above (a variant's choice; `proposed` keeps it on)
+  std::uint32_t guided_hover_patience = 12;  // guided: hover ticks in a row before backtracking. Its way is
+                                             // the shortest known one, so it waits for it to clear (its
+                                             // priority rising meanwhile) rather than leave it soon
 };
 
 enum class Mode : std::uint8_t { flying, backtracking, arrived, crashed };
@@ -75,6 +94,11 @@ struct DroneState {
   std::uint64_t hovers = 0;
   std::uint64_t backtrack_episodes = 0;
   std::uint64_t avoidance_ticks = 0;  // ticks redirecting, hovering, evading or backtracking (CAT)
+  // Guided: the slot of its destination's distance field (route_fields.hpp), kNoField for none.
+  std::uint32_t field = RouteFields::kNoField;
+  // Guided: the steps taken on this leg (since takeoff or the last new destination): tick - leg_ticks is
+  // when the leg began, its priority's base.
+  std::uint32_t leg_ticks = 0;
   // Its random choices: the k-th at tick t is hash(key, t, k) (draws.hpp), key = hash(seed, drone).
   std::uint64_t key = 0;
 };
@@ -86,9 +110,19 @@ struct StepResult {
 
 std::uint32_t manhattan(const Cell& a, const Cell& b) noexcept;
 
+// What the guided step reads beside the lock table and the hazards; owned by the runtime, and written by it
+// only between steps (known map, fields) or through GiveWay's atomics.
+struct Guidance {
+  const KnownMap* known = nullptr;
+  const RouteFields* fields = nullptr;
+  GiveWay* give_way = nullptr;
+};
+
 class Navigator {
  public:
-  Navigator(const NavigationParams& params, lockgrid::LockGrid& locks) : params_(params), locks_(locks) {}
+  // `guidance` null: the paper's step (`proposed`); otherwise the guided one (see GUIDED above).
+  Navigator(const NavigationParams& params, lockgrid::LockGrid& locks, const Guidance* guidance = nullptr)
+      : params_(params), locks_(locks), guidance_(guidance) {}
 
   // Every operation on the lock table counts its successes in the caller's `tally` (lockgrid::HeldTally:
   // one per worker, summed at quiescence, what the auditor checks the table against).
@@ -113,14 +147,25 @@ class Navigator {
   void mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
 
   const NavigationParams& params() const noexcept { return params_; }
+  // The drone's distance to go from c: over the known map when guided and its field is built, the
+  // Manhattan distance otherwise.
+  std::uint32_t to_go(const DroneState& d, const Cell& c) const noexcept;
+  // Guided: the priority of d (see GUIDED above) at distance to go `here`, at tick `tick`.
+  static std::uint32_t priority_of(const DroneState& d, std::uint32_t here, std::uint64_t tick) noexcept;
 
  private:
+  StepResult guided_step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick, lockgrid::HeldTally& tally, bool threatened);
+  StepResult hover(DroneState& d, bool waiting);
+  bool evade_least_reached(DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
   bool allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
+  // Guided: c is none of the drone's obstacle hazards (rules 2 and 3; rule 1's too without the lock table).
+  bool obstacle_free(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
   bool try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
   StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws, lockgrid::HeldTally& tally);
 
   NavigationParams params_;
   lockgrid::LockGrid& locks_;
+  const Guidance* guidance_;
 };
 
 }  // namespace swarmgrid::agents

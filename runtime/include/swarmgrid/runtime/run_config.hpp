@@ -35,6 +35,7 @@ struct RunConfig {
   bool sensing = true;   // false: no SObsEvent / MObsEvent reaches the CEP stage
   bool hazards = true;   // false: the actors ignore the CEP predictions
   bool locks = true;     // false: the actors move without the lock table
+  bool evade = true;     // false: the actors do not evade approaching birds (beyond the paper's text)
   std::ostream* trajectories = nullptr;  // JSON lines, one per tick: every entity's position (recording.hpp)
   // Clock: simulated time by default (ticks back to back); real_time paces each tick on the wall clock at
   // the scenario's tick_ms (the paper's 50 ms). T counts compute only, never the waiting.

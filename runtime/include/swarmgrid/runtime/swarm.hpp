@@ -17,6 +17,8 @@
 //
 // What the Swarm knows of the world is what it was told: obstacles only through the events; drones are
 // assumed to execute the moves they were given (their positions are the Swarm's, not read back from events).
+// Every static obstacle reported (every SObsEvent the shards admit, cep::KnownObstacleFeed) joins the
+// known-obstacle map (agents::KnownMap), which never forgets, and is marked in the lock table as it does.
 //
 // THREAD SAFETY: events() producers may push from any threads, concurrently with decide(). decide(),
 // moved(), add_drone() and remove_drone() are called from one thread, in that order per tick.
@@ -47,13 +49,18 @@ struct SwarmConfig {
   // The ingest queue's bound: at least the events of one tick (a DroneLocEvent per drone, an MObsEvent
   // per bird in range, an SObsEvent per static obstacle first seen), or pushes are refused.
   std::size_t queue_capacity = 1u << 20;
+  // The `guided` step (agents/navigator.hpp, GUIDED): distance fields over the known map and giving way.
+  bool guided = false;
+  // Guided: the distance fields' memory (4 bytes a cell, one field per destination in use); a destination
+  // past it is steered to by the Manhattan distance.
+  std::uint64_t field_budget = std::uint64_t{1} << 30;
 };
 
 // Where decide() and moved() spend their time, nanoseconds summed over the ticks (steady_clock, read four
 // times a tick).
 struct SwarmPhaseTimes {
   double cep_ns = 0;     // CepStage::process_tick: drain, admit, windows, matches (the sinks' calls included)
-  double sinks_ns = 0;   // PredictionSinks::publish: the hazard snapshot
+  double sinks_ns = 0;   // PredictionSinks::publish: the hazard snapshot; the known map and its fields
   double actors_ns = 0;  // the actors' steps (decide, lock) and the decisions
   double release_ns = 0; // moved(): the previous cells released
 };
@@ -107,6 +114,11 @@ class Swarm {
   const SwarmPhaseTimes& phase_times() const noexcept;
   // The most tile tasks seen running at once (TileRunner::max_concurrency): 1 on a serial schedule.
   unsigned max_tile_concurrency() const noexcept;
+  // The static obstacles known so far (see above).
+  const agents::KnownMap& known_obstacles() const noexcept;
+  // Guided: the distance fields' totals (agents::RouteFields::Counts; zero otherwise) and their bytes.
+  agents::RouteFields::Counts field_counts() const noexcept;
+  std::uint64_t field_bytes() const noexcept;
 
  private:
   struct Impl;
