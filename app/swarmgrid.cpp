@@ -1,11 +1,12 @@
 // swarmgrid: the command line.
 //
 //   swarmgrid experiment paper [--approaches LIST|all] [--seed S] [--seeds N] [--mode M] [--threads T] [--out DIR]
-//   swarmgrid run (--scenario FILE | --experiment N) [--approach A] [--seed S] [--seeds N] [--mode M]
+//   swarmgrid run (--scenario FILE | --experiment N | --map F.map --scen F.scen --agents N [--height H]
+//                 [--known-map] [--result FILE]) [--approach A] [--seed S] [--seeds N] [--mode M]
 //                 [--threads T] [--out DIR] [--trajectories FILE] [--no-sensing] [--no-hazards] [--no-locks] [--no-evade]
 //   (both: [--fail-on-collision proposed|any|none] and the approaches' own parameters, such as
 //    --pso-iterations: `swarmgrid approaches` lists them)
-//   swarmgrid validate FILE
+//   swarmgrid validate FILE [--map F.map]   a recording (--trajectories) or a MAPF result file (--result)
 //   swarmgrid approaches                  the approaches of the registry, their summaries and parameters
 //   swarmgrid scale [--drones LIST] [--threads LIST] [--ticks N] ...   the throughput scaling run (scale_command.hpp)
 //
@@ -22,10 +23,12 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <unistd.h>
 
+#include "mapf_options.hpp"
 #include "outputs.hpp"
 #include "scale_command.hpp"
 #include "swarmgrid/approaches/registry.hpp"
@@ -207,10 +210,15 @@ void print_approaches(const Registry& registry) {
 }
 
 int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>>& experiments, const Common& c,
-            RunConfig config, const std::string& trajectories, const std::vector<std::string>& approaches, const Registry& registry) {
+            RunConfig config, const std::string& trajectories, const std::vector<std::string>& approaches, const Registry& registry,
+            const swarmgrid::app::MapfOptions* mapf = nullptr) {
   std::vector<Row> rows;
   nlohmann::json runs = nlohmann::json::array();
   Outputs outputs(c.out);
+  // A MAPF result file (--result): one run, written under a temporary name and renamed with the rest.
+  const bool result = mapf != nullptr && !mapf->result.empty();
+  Outputs result_output(result ? fs::path(mapf->result).parent_path().string() : std::string());
+  if (result && approaches.size() * experiments.size() * c.seeds != 1) throw std::invalid_argument("--result writes one run: use --seeds 1");
   std::ofstream traj;
   fs::path traj_tmp;
   struct RemoveUnlessRenamed {  // a failed run leaves no partial recording behind
@@ -238,7 +246,19 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
         write_recording_header(traj, s, name);
         config.trajectories = &traj;
       }
-      Row row{name, swarmgrid::approaches::run(registry.find(approach), s, config)};
+      std::optional<swarmgrid::app::MapfRecorder> recorder;
+      RunConfig run_config = config;
+      if (result) {
+        recorder.emplace(s, *mapf, approach);
+        recorder->attach(run_config);
+      }
+      Row row{name, swarmgrid::approaches::run(registry.find(approach), s, run_config)};
+      if (recorder) {
+        auto out = result_output.open(fs::path(mapf->result).filename().string());
+        recorder->write(out, row.m.t_ms);
+        out.close();
+        if (!out) throw std::runtime_error(mapf->result + ": cannot write");
+      }
       runs.push_back(json_of(row, s, config, registry));
       rows.push_back(std::move(row));
       ++done;
@@ -261,6 +281,10 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
     json.close();
     outputs.commit();
     std::printf("wrote %s/runs.csv and %s/runs.json\n", c.out.c_str(), c.out.c_str());
+  }
+  if (result) {
+    result_output.commit();
+    std::printf("wrote %s\n", mapf->result.c_str());
   }
   if (traj.is_open()) {
     traj.close();
@@ -311,6 +335,8 @@ int main(int argc, char** argv) {
   auto* scen_opt = run->add_option("--scenario", scenario_file, "scenario file (JSON, docs/scenario.md)")->check(CLI::ExistingFile);
   auto* exp_opt = run->add_option("--experiment", experiment_no, "one of the paper's experiments, 1 to 4")->check(CLI::Range(1, 4));
   scen_opt->excludes(exp_opt);
+  swarmgrid::app::MapfOptions mapf;
+  swarmgrid::app::add_mapf_options(run, mapf, {scen_opt, exp_opt});
   Common run_common;
   add_common(run, run_common, 1, registry);
   run->add_option("--out", run_common.out, "directory for runs.csv and runs.json (none: print only)");
@@ -328,7 +354,9 @@ int main(int argc, char** argv) {
 
   auto* validate_cmd = app.add_subcommand("validate", "re-check a recorded trajectory for collisions and illegal moves");
   std::string recording;
-  validate_cmd->add_option("file", recording, "a file written by --trajectories")->required()->check(CLI::ExistingFile);
+  validate_cmd->add_option("file", recording, "a file written by --trajectories, or a MAPF result file (--result)")->required()->check(CLI::ExistingFile);
+  std::string result_map;
+  validate_cmd->add_option("--map", result_map, "a MAPF result's map (default: its map_file=, beside the result)")->check(CLI::ExistingFile);
 
   auto* approaches_cmd = app.add_subcommand("approaches", "list the approaches: name (as in runs.csv), what each is, its parameters");
 
@@ -351,14 +379,23 @@ int main(int argc, char** argv) {
       return run_all(set, exp_common, config_of(exp_common), "", approaches, registry);
     }
     if (*run) {
-      if (scenario_file.empty() && experiment_no == 0) throw CLI::RequiredError("--scenario or --experiment");
+      if (scenario_file.empty() && experiment_no == 0 && !swarmgrid::app::mapf_asked(mapf)) {
+        throw CLI::RequiredError("--scenario, --experiment or --map");
+      }
       RunConfig config = config_of(run_common);
       config.sensing = !no_sensing;
       config.hazards = !no_hazards;
       config.locks = !no_locks;
       config.evade = !no_evade;
       std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
-      if (!scenario_file.empty()) {
+      if (swarmgrid::app::mapf_asked(mapf)) {
+        const Scenario base = swarmgrid::app::mapf_scenario(mapf);
+        set.emplace_back(base.name, [base](std::uint64_t seed) {
+          Scenario s = base;
+          s.seed = seed;
+          return s;
+        });
+      } else if (!scenario_file.empty()) {
         const Scenario base = load_scenario(scenario_file);
         const bool seeded = run_common.seeds > 1 || run->count("--seed") > 0;
         set.emplace_back(base.name, [base, seeded](std::uint64_t seed) {
@@ -369,7 +406,7 @@ int main(int argc, char** argv) {
       } else {
         set.emplace_back(std::to_string(experiment_no), [experiment_no](std::uint64_t seed) { return paper_experiment(experiment_no, seed); });
       }
-      return run_all(set, run_common, config, trajectories, {run_approach_name}, registry);
+      return run_all(set, run_common, config, trajectories, {run_approach_name}, registry, &mapf);
     }
     if (*scale_cmd) return swarmgrid::app::run_scale(scale_options, registry);
     if (*approaches_cmd) {
@@ -378,6 +415,9 @@ int main(int argc, char** argv) {
     }
     std::ifstream in(recording);
     if (!in) throw std::runtime_error(recording + ": cannot read the recording");
+    if (in.peek() == 'a') {  // "agents=": a MAPF result file
+      return validate_mapf_result(in, recording, result_map, std::cout) == 0 ? 0 : 4;
+    }
     const RecordingCheck check = validate_recording(in, recording, std::cout);
     return check.problems == 0 ? 0 : 4;
   } catch (const CLI::Error& e) {

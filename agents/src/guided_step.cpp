@@ -49,13 +49,20 @@ StepResult Navigator::guided_step(DroneState& d, const cep::HazardSnapshot* haza
   const std::uint32_t here = to_go(d, d.position);
   std::uint32_t priority = priority_of(d, here, tick);
   ++d.leg_ticks;
-  // A request that outranks the drone: it inherits the request's priority and must leave its cell.
+  // A request that outranks the drone: it inherits the request's priority and must leave its cell, for
+  // as long as it remembers the request (GiveWay::kYieldTicks) or until it has moved.
   bool asked = false;
   std::uint8_t asker = 0;
   if (way != nullptr) {
-    if (const auto request = way->take(d.id, t); request && request->priority > priority) {
-      priority = request->priority;
-      asker = request->face;
+    GiveWay::Yielding& yielding = way->yielding(d.id);
+    if (const auto request = way->take(d.id, t); request && request->priority > priority &&
+                                                 (!yielding.active || t > yielding.until || request->priority >= yielding.request.priority)) {
+      yielding = {*request, t + GiveWay::kYieldTicks - 1, true};
+    }
+    if (yielding.active && (t > yielding.until || yielding.request.priority <= priority)) yielding.active = false;
+    if (yielding.active) {
+      priority = yielding.request.priority;
+      asker = yielding.request.face;
       asked = true;
     }
     way->publish(d.id, priority);
@@ -109,6 +116,7 @@ StepResult Navigator::guided_step(DroneState& d, const cep::HazardSnapshot* haza
     }
     d.moving = true;
     d.next = k.cell;
+    if (way != nullptr) way->yielding(d.id).active = false;  // it made way (or went its own)
     return true;
   };
   // 2. Nearer: the nearest free cell; failing that, the nearest holder that ranks lower is asked to move
@@ -120,11 +128,7 @@ StepResult Navigator::guided_step(DroneState& d, const cep::HazardSnapshot* haza
       return {Action::move, threatened ? Reason::evade : Reason::greedy};
     }
   }
-  bool waiting = false;  // it asked a drone to move: a push under way, not a reason to backtrack
-  if (pushable != kNone && !asked && !threatened) {
-    way->ask(pushable, priority, t, pushed_from);
-    waiting = true;
-  }
+  if (pushable != kNone && !asked && !threatened) way->ask(pushable, priority, t, pushed_from);
   // 3. Asked or threatened: any other cell, nearest first. A drone giving way and boxed in by drones passes
   // the request on to the nearest holder that ranks below it (PIBT's chain, one drone a step).
   if (asked || threatened) {
@@ -134,13 +138,10 @@ StepResult Navigator::guided_step(DroneState& d, const cep::HazardSnapshot* haza
         return {Action::move, threatened ? Reason::evade : Reason::redirect};
       }
     }
-    if (asked && pushable != kNone) {
-      way->ask(pushable, priority, t, pushed_from);
-      waiting = true;
-    }
+    if (asked && pushable != kNone) way->ask(pushable, priority, t, pushed_from);
     if (threatened && evade_least_reached(d, hazards, tally)) return {Action::move, Reason::evade};
   }
-  return hover(d, waiting);
+  return hover(d);
 }
 
 }  // namespace swarmgrid::agents

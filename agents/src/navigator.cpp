@@ -136,15 +136,16 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
   }
   // 1b. Still threatened and every way out is within some bird's reach.
   if (threatened && evade_least_reached(d, hazards, tally)) return {Action::move, Reason::evade};
-  return hover(d, false);
+  return hover(d);
 }
 
-StepResult Navigator::hover(DroneState& d, bool waiting) {
-  // 4. Hover; 5. backtrack when hovering too long (guided: not while a drone it asked to move is making
-  // way, which a chain of them may take a tick a drone to do).
+StepResult Navigator::hover(DroneState& d) {
+  // 4. Hover; 5. backtrack when hovering too long (guided: after its own patience; the ticks it waits for
+  // a drone it asked to move count too, so that two drones that ask each other in vain, as in a swap in a
+  // dead end, part at last).
   ++d.hovers;
   ++d.avoidance_ticks;
-  if (!waiting) ++d.hover_run;
+  ++d.hover_run;
   const std::uint32_t patience = guidance_ != nullptr ? params_.guided_hover_patience : params_.hover_patience;
   if (d.hover_run >= patience && params_.backtrack_steps > 0) {
     d.mode = Mode::backtracking;

@@ -43,7 +43,7 @@ Scenario load_scenario(const std::string& path) {
     for (const auto& [key, value] : j.items()) {
       static const std::unordered_set<std::string> known = {"name", "zone", "safety", "sensing_range", "drones",
                                                             "static_obstacles", "moving_obstacles", "avoidance",
-                                                            "seed", "max_ticks", "tick_ms", "lifelong"};
+                                                            "seed", "max_ticks", "tick_ms", "lifelong", "known_map"};
       if (!known.count(key)) throw ScenarioError(key + ": unknown field");
       (void)value;
     }
@@ -103,6 +103,7 @@ Scenario load_scenario(const std::string& path) {
     read(j, "max_ticks", s.max_ticks, "");
     read(j, "tick_ms", s.tick_ms, "");
     read(j, "lifelong", s.lifelong, "");
+    read(j, "known_map", s.known_map, "");
   } catch (const ScenarioError& e) {
     throw ScenarioError(path + ": " + e.what());
   }

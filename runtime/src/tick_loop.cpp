@@ -147,6 +147,7 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
     }
     if (phases) lap(&TickPhaseTimes::audit_ns, measured);
     if (config.trajectories) write_recording_tick(*config.trajectories, tick, positions, shown, world);
+    if (config.on_tick) config.on_tick(tick, positions);
   }
   const auto finished = Clock::now();
   if (phases) {

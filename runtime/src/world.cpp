@@ -18,6 +18,7 @@ World::World(const Scenario& s, const Tiling& tiling)
       tiling_(tiling),
       scratch_(tiling_.count()),
       seed_(s.seed),
+      known_map_(s.known_map),
       rng_(s.seed ^ 0xB1DDB1DDB1DDull) {
   for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
     const auto c = shape_.index_of(s.static_obstacles[i]);
@@ -253,6 +254,15 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
       reported_list_.push_back(i);
       const Cell c = shape_.cell_of(i);
       out.push_back(cep::Event::of(cep::SObsEvent{static_name(i), c.x, c.y, c.z}, tick));
+    }
+  }
+  if (known_map_ && tick == 0 && sensing_enabled) {
+    for (const auto& [i, name] : static_names_) {  // by cell
+      if (cell_[i] & kReported) continue;
+      cell_[i] |= kReported;
+      reported_list_.push_back(i);
+      const Cell c = shape_.cell_of(i);
+      out.push_back(cep::Event::of(cep::SObsEvent{name, c.x, c.y, c.z}, tick));
     }
   }
   for (std::size_t b = 0; b < birds_.size(); ++b) {

@@ -41,13 +41,17 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <vector>
 
 namespace swarmgrid::agents {
 
 class GiveWay {
  public:
   explicit GiveWay(std::size_t drones)
-      : mail_(std::make_unique<std::atomic<std::uint64_t>[]>(drones)), priority_(std::make_unique<std::atomic<std::uint32_t>[]>(drones)), size_(drones) {
+      : mail_(std::make_unique<std::atomic<std::uint64_t>[]>(drones)),
+        priority_(std::make_unique<std::atomic<std::uint32_t>[]>(drones)),
+        yielding_(drones),
+        size_(drones) {
     for (std::size_t i = 0; i < drones; ++i) {
       // Relaxed: quiescent, before any step; the runtime's hand-off publishes the object.
       mail_[i].store(0, std::memory_order_relaxed);
@@ -82,6 +86,17 @@ class GiveWay {
     return Request{static_cast<std::uint32_t>(w >> 32), static_cast<std::uint8_t>((w >> 1) & 7u)};
   }
 
+  // The request a drone is giving way to, remembered by the drone itself for kYieldTicks ticks or until it
+  // has moved: a chain whose askers pause (a tick's order, a backtrack) does not fall apart before its last
+  // drone has made room. Read and written only by drone d's own step (no sharing).
+  static constexpr std::uint32_t kYieldTicks = 4;
+  struct Yielding {
+    Request request;
+    std::uint32_t until = 0;  // the last tick it holds
+    bool active = false;
+  };
+  Yielding& yielding(std::uint32_t d) noexcept { return yielding_[d]; }
+
   static std::uint64_t word(std::uint32_t priority, std::uint32_t tick, std::uint8_t face) noexcept {
     return std::uint64_t{priority} << 32 | std::uint64_t{tick & 0xFFFFu} << 16 | std::uint64_t{face & 7u} << 1 | 1u;
   }
@@ -95,6 +110,7 @@ class GiveWay {
  private:
   std::unique_ptr<std::atomic<std::uint64_t>[]> mail_;
   std::unique_ptr<std::atomic<std::uint32_t>[]> priority_;
+  std::vector<Yielding> yielding_;
   std::size_t size_;
 };
 

@@ -155,7 +155,7 @@ class Navigator {
 
  private:
   StepResult guided_step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick, lockgrid::HeldTally& tally, bool threatened);
-  StepResult hover(DroneState& d, bool waiting);
+  StepResult hover(DroneState& d);
   bool evade_least_reached(DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
   bool allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
   // Guided: c is none of the drone's obstacle hazards (rules 2 and 3; rule 1's too without the lock table).

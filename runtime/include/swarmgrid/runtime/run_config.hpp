@@ -17,11 +17,17 @@
 // An approach that plans centrally or offline runs deterministically on one thread whatever the mode.
 
 #include <cstdint>
+#include <functional>
 #include <ostream>
+#include <vector>
+
+#include "swarmgrid/lockgrid/grid_shape.hpp"
 
 #include "swarmgrid/runtime/phase_times.hpp"
 
 namespace swarmgrid::runtime {
+
+using lockgrid::Cell;
 
 enum class RunMode : std::uint8_t { deterministic, concurrent };
 const char* to_string(RunMode m) noexcept;
@@ -37,6 +43,8 @@ struct RunConfig {
   bool locks = true;     // false: the actors move without the lock table
   bool evade = true;     // false: the actors do not evade approaching birds (beyond the paper's text)
   std::ostream* trajectories = nullptr;  // JSON lines, one per tick: every entity's position (recording.hpp)
+  // Called at the end of every tick with the drones' cells after it (a MAPF result's timestep t + 1).
+  std::function<void(std::uint32_t tick, const std::vector<Cell>& positions)> on_tick;
   // Clock: simulated time by default (ticks back to back); real_time paces each tick on the wall clock at
   // the scenario's tick_ms (the paper's 50 ms). T counts compute only, never the waiting.
   bool real_time = false;

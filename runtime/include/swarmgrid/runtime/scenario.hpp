@@ -49,6 +49,9 @@ struct Scenario {
   // ever arrives for good: completion and the route metrics (ARL, LLR, lower bounds) do not apply;
   // TickPhaseTimes::arrivals counts the destinations reached.
   bool lifelong = false;
+  // The map known at takeoff (MAPF's setting, `--known-map`): every static obstacle is reported as an
+  // SObsEvent at tick 0, so that the drones still learn the map only from events, all of it at once.
+  bool known_map = false;
 
   lockgrid::GridShape shape() const { return lockgrid::GridShape(x, y, z); }
 };

@@ -73,6 +73,7 @@ class World {
   // Phase 2: the events of this tick, given the drones still flying and where they truly are.
   // Computed per tile (tiles.hpp), on the runner's workers when given one; the events are the same
   // whatever the runner: the locations in tile order, each new static obstacle once, the birds in range.
+  // With Scenario::known_map, tick 0 reports every static obstacle (in cell order) after those sensed.
   void sense(std::uint32_t tick, const std::vector<Cell>& drone_positions, const std::vector<bool>& flying,
              bool sensing_enabled, std::vector<cep::Event>& out, TileRunner* runner = nullptr);
 
@@ -122,6 +123,7 @@ class World {
   std::vector<TileScratch> scratch_;
   std::vector<std::uint8_t> bird_seen_;
   std::uint64_t seed_;
+  bool known_map_ = false;
   std::uint32_t next_bird_name_ = 0;
   std::mt19937_64 rng_;                     // the birds' own random stream
 };
