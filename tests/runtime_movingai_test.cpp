@@ -142,7 +142,9 @@ TEST(Guided, OnTheStructuredScenariosEveryDroneArrivesCollisionFree) {
         const RunMetrics m = approaches::run_approach("guided", s, c);
         EXPECT_EQ(m.nc, 0u) << "U2UC " << m.u2uc << " SOC " << m.soc << " MOC " << m.moc;
         EXPECT_EQ(m.lock_violations, 0u);
-        if (mode == RunMode::deterministic) EXPECT_EQ(m.completion, 1.0);
+        if (mode == RunMode::deterministic) {
+          EXPECT_EQ(m.completion, 1.0);
+        }
       }
     }
   }

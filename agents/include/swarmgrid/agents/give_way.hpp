@@ -23,10 +23,11 @@
 // asker's way and have to give way again at the next cell.
 // Word: priority << 32 | (tick mod 2^16) << 16 | face << 1 | 1 (zero: empty).
 //
-// INVARIANTS: (1) between two takes, the mailbox holds the highest fresh request asked since the first
-// (every ask is a read-modify-write of the latest word, and keeps the higher); (2) nothing here writes the
-// lock table, so drone-drone safety is the lock table's alone (models/spin/give_way.pml checks both with
-// the lock protocol beside it).
+// INVARIANTS: (1) between two takes, the mailbox holds the highest request installed since the first (an
+// ask installs its request by a CAS from the word it read, and only over a lower or stale one; an ask that
+// reads one as high or higher installs nothing, its request covered by that one); (2) nothing here writes
+// the lock table, so drone-drone safety is the lock table's alone. models/spin/give_way.pml checks both, with
+// the lock protocol beside it, on every interleaving of three drones (models/spin/check.sh).
 //
 // MEMORY ORDERS: relaxed, all of them. The word is the whole message: the occupant acts on the priority
 // and the stamp it reads and on the lock table, whose operations carry their own orderings; nothing written
