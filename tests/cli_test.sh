@@ -28,7 +28,7 @@ expect unknown_approach 2 "bogus" -- "${swarmgrid[@]}" experiment paper --approa
 
 # `swarmgrid approaches` lists the registry: every name the command line accepts, with its own flags.
 expect approaches_listed 0 "rrtstar-iterations" -- "${swarmgrid[@]}" approaches
-for name in proposed pso ga rrt rrtstar pibt; do
+for name in proposed guided pso ga rrt rrtstar pibt; do
   grep -q "^$name " "$work/out" || { echo "FAIL approaches_listed: $name missing"; failures=$((failures + 1)); }
 done
 
@@ -47,6 +47,20 @@ fi
 expect baseline_collisions_measured 0 "rrt" -- "${swarmgrid[@]}" run --experiment 1 --approach rrt --trajectories "$work/rrt.jsonl"
 expect baseline_collisions_fail_on_any 3 "" -- "${swarmgrid[@]}" run --experiment 1 --approach rrt --fail-on-collision any
 expect recording_with_collisions 4 "problem" -- "${swarmgrid[@]}" validate "$work/rrt.jsonl"
+
+# MovingAI in and out: a run of a .map / .scen instance written as a MAPF result that `validate` accepts;
+# a malformed map or scenario exits 2 naming the file, line (and column) and leaves no result behind.
+data="$(cd "$(dirname "$0")/.." && pwd)/data/movingai"
+expect mapf_result 0 "wrote" -- "${swarmgrid[@]}" run --map "$data/random-32-32-20.map" --scen "$data/random-32-32-20-random-2.scen" --agents 20 --approach guided --known-map --result "$work/mapf/r.txt"
+grep -q '^solver=guided$' "$work/mapf/r.txt" && grep -q '^solution=$' "$work/mapf/r.txt" || { echo "FAIL mapf_result: not a result file"; failures=$((failures + 1)); }
+expect mapf_result_valid 0 "0 problems" -- "${swarmgrid[@]}" validate "$work/mapf/r.txt" --map "$data/random-32-32-20.map"
+sed 's/^1:(\([0-9]*\),/1:(9\1,/' "$work/mapf/r.txt" > "$work/mapf/bad.txt"
+expect mapf_result_doctored 4 "jumps" -- "${swarmgrid[@]}" validate "$work/mapf/bad.txt" --map "$data/random-32-32-20.map"
+printf 'type octile\nheight 2\nwidth 3\nmap\n..@\n.#.\n' > "$work/bad.map"
+expect mapf_bad_map 2 "bad.map:6:2: column 2: '#' is not a map cell" -- "${swarmgrid[@]}" run --map "$work/bad.map" --scen "$data/random-32-32-20-random-1.scen" --agents 2 --result "$work/mapf_bad/r.txt"
+[[ -e $work/mapf_bad/r.txt ]] && { echo "FAIL mapf_bad_map: left a result behind"; failures=$((failures + 1)); }
+expect mapf_scen_for_another_map 2 "random-1.scen:2: the scenario is for a 64 x 64 map, maze-32-32-2.map is 32 x 32" -- "${swarmgrid[@]}" run --map "$data/maze-32-32-2.map" --scen "$data/room-64-64-8-random-1.scen" --agents 2
+expect mapf_needs_scen 2 "--scen" -- "${swarmgrid[@]}" run --map "$data/maze-32-32-2.map" --agents 2
 
 # `swarmgrid scale`: each case in a child process, its row in scale.csv and scale.json; bad input refused.
 expect scale_rows 0 "ns per drone-tick" -- "${swarmgrid[@]}" scale --drones 300,1200 --threads 1,2 --ticks 4 --warmup 2 --cas-ops 2000 --out "$work/scale"

@@ -144,6 +144,7 @@ Scenario movingai_scenario(const GridMap2D& map, const std::vector<MapfAgent>& a
   s.y = map.height;
   s.z = height;
   s.known_map = known_map;
+  s.all_at_once = true;
   for (std::uint32_t z = 0; z < height; ++z) {
     for (std::uint32_t y = 0; y < map.height; ++y) {
       for (std::uint32_t x = 0; x < map.width; ++x) {

@@ -62,7 +62,7 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   auto done = [&] {
     if (s.lifelong) return false;
     for (std::size_t i = 0; i < n; ++i) {
-      if (flying[i] && arrived_at[i] < 0) return false;
+      if (flying[i] && (arrived_at[i] < 0 || (s.all_at_once && positions[i] != destinations[i]))) return false;
     }
     return true;
   };

@@ -13,7 +13,7 @@
 //
 // AS A SCENARIO: a zone W x H x `height` layers, each blocked cell extruded through every layer, agents
 // on z = 0; no birds; max_ticks ten times the largest shortest-path length; `known_map` as asked
-// (Scenario::known_map).
+// (Scenario::known_map); the run ends when every agent is at its goal at once (Scenario::all_at_once).
 
 #include <cstdint>
 #include <istream>

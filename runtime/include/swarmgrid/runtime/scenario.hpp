@@ -52,6 +52,9 @@ struct Scenario {
   // The map known at takeoff (MAPF's setting, `--known-map`): every static obstacle is reported as an
   // SObsEvent at tick 0, so that the drones still learn the map only from events, all of it at once.
   bool known_map = false;
+  // MAPF's end (MovingAI instances): the run ends when every drone is at its destination at once, not when
+  // each has arrived once (a drone that gave way from its destination must be back).
+  bool all_at_once = false;
 
   lockgrid::GridShape shape() const { return lockgrid::GridShape(x, y, z); }
 };
