@@ -5,6 +5,9 @@ target_link_libraries(bench_lockgrid PRIVATE swarmgrid::lockgrid benchmark::benc
 add_executable(bench_cep bench_cep.cpp)
 target_link_libraries(bench_cep PRIVATE swarmgrid::cep benchmark::benchmark swarmgrid::warnings)
 
+add_executable(bench_agents bench_agents.cpp)
+target_link_libraries(bench_agents PRIVATE swarmgrid::agents benchmark::benchmark swarmgrid::warnings)
+
 add_executable(bench_runtime bench_runtime.cpp)
 target_link_libraries(bench_runtime PRIVATE swarmgrid::approaches benchmark::benchmark swarmgrid::warnings)
 

@@ -22,14 +22,21 @@ constexpr std::uint8_t opposite(std::uint8_t face) noexcept { return face ^ 1u; 
 
 }  // namespace
 
-bool Navigator::obstacle_free(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const {
-  if (!params_.use_hazards || hazards == nullptr) return true;
+Navigator::Obstruction Navigator::obstruction(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const {
+  if (!params_.use_hazards || hazards == nullptr) return Obstruction::none;
   const cep::CellXYZ cell{c.x, c.y, c.z};
+  Obstruction found = Obstruction::none;
   for (const cep::Hazard& h : hazards->for_drone(d.name)) {
+    if (h.cell != cell) continue;
     const bool drone = h.kind == cep::HazardKind::drone_current || h.kind == cep::HazardKind::drone_next;
-    if (h.cell == cell && (!drone || !params_.use_locks)) return false;
+    if (drone && params_.use_locks) continue;  // the lock table decides, and names the holder
+    if (h.kind == cep::HazardKind::moving_obstacle || h.kind == cep::HazardKind::moving_reach) {
+      found = Obstruction::bird;
+    } else {
+      return Obstruction::other;
+    }
   }
-  return true;
+  return found;
 }
 
 std::uint32_t Navigator::priority_of(const DroneState& d, std::uint32_t here, std::uint64_t tick) noexcept {
@@ -101,9 +108,13 @@ StepResult Navigator::guided_step(DroneState& d, const cep::HazardSnapshot* haza
   // asker of a drone giving way ranks as high as the priority it inherited, so it is never pushed back).
   constexpr DroneId kNone = lockgrid::kMaxDrones;  // no drone has this id
   DroneId pushable = kNone;
-  std::uint8_t pushed_from = 0;  // the face of the pushed drone's cell that this drone is behind
+  std::uint8_t pushed_from = 0;
+  bool bird_in_the_way = false;  // a nearer cell is a bird's or within its reach: it moves on by itself  // the face of the pushed drone's cell that this drone is behind
   const auto take = [&](const Candidate& k) {
-    if (!obstacle_free(d, k.cell, hazards)) return false;
+    if (const Obstruction o = obstruction(d, k.cell, hazards); o != Obstruction::none) {
+      if (o == Obstruction::bird && k.to_go < here) bird_in_the_way = true;
+      return false;
+    }
     if (params_.use_locks) {
       const lockgrid::AcquireResult r = locks_.try_acquire(k.index, d.id, tally);
       if (!r.acquired) {
@@ -141,7 +152,7 @@ StepResult Navigator::guided_step(DroneState& d, const cep::HazardSnapshot* haza
     if (asked && pushable != kNone) way->ask(pushable, priority, t, pushed_from);
     if (threatened && evade_least_reached(d, hazards, tally)) return {Action::move, Reason::evade};
   }
-  return hover(d);
+  return hover(d, bird_in_the_way);
 }
 
 }  // namespace swarmgrid::agents

@@ -136,16 +136,17 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
   }
   // 1b. Still threatened and every way out is within some bird's reach.
   if (threatened && evade_least_reached(d, hazards, tally)) return {Action::move, Reason::evade};
-  return hover(d);
+  return hover(d, false);
 }
 
-StepResult Navigator::hover(DroneState& d) {
-  // 4. Hover; 5. backtrack when hovering too long (guided: after its own patience; the ticks it waits for
-  // a drone it asked to move count too, so that two drones that ask each other in vain, as in a swap in a
-  // dead end, part at last).
+StepResult Navigator::hover(DroneState& d, bool bird_in_the_way) {
+  // 4. Hover; 5. backtrack when hovering too long. Guided, after its own patience, counting the ticks it
+  // waits for drones (those it asked to move included, so that two drones that ask each other in vain, as
+  // in a swap in a dead end, part at last) but not those it waits for a bird to pass on its way: the bird
+  // moves on by itself, and the way is still the shortest.
   ++d.hovers;
   ++d.avoidance_ticks;
-  ++d.hover_run;
+  if (!(guidance_ != nullptr && bird_in_the_way)) ++d.hover_run;
   const std::uint32_t patience = guidance_ != nullptr ? params_.guided_hover_patience : params_.hover_patience;
   if (d.hover_run >= patience && params_.backtrack_steps > 0) {
     d.mode = Mode::backtracking;

@@ -65,9 +65,8 @@ struct NavigationParams {
   bool use_hazards = true;               // ablation: false ignores the CEP predictions
   bool use_locks = true;                 // ablation: false moves without the lock table
   bool evade_moving = true;              // step 1 above (a variant's choice; `proposed` keeps it on)
-  std::uint32_t guided_hover_patience = 12;  // guided: hover ticks in a row before backtracking. Its way is
-                                             // the shortest known one, so it waits for it to clear (its
-                                             // priority rising meanwhile) rather than leave it soon
+  std::uint32_t guided_hover_patience = 6;  // guided: hover ticks in a row before backtracking, those it
+                                            // waits for a bird on its way not counted (Navigator::hover)
 };
 
 enum class Mode : std::uint8_t { flying, backtracking, arrived, crashed };
@@ -155,11 +154,13 @@ class Navigator {
 
  private:
   StepResult guided_step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick, lockgrid::HeldTally& tally, bool threatened);
-  StepResult hover(DroneState& d);
+  StepResult hover(DroneState& d, bool bird_in_the_way);
   bool evade_least_reached(DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
   bool allowed(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
-  // Guided: c is none of the drone's obstacle hazards (rules 2 and 3; rule 1's too without the lock table).
-  bool obstacle_free(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
+  // Guided: what of the drone's hazards stands in c: rules 2 and 3 (rule 1's too without the lock table;
+  // with it, the lock table decides); a bird (its cell or reach) only if nothing else does.
+  enum class Obstruction : std::uint8_t { none, bird, other };
+  Obstruction obstruction(const DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards) const;
   bool try_move(DroneState& d, const Cell& c, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
   StepResult backtrack_step(DroneState& d, const cep::HazardSnapshot* hazards, Draws& draws, lockgrid::HeldTally& tally);
 
