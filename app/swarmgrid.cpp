@@ -22,6 +22,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -58,6 +59,7 @@ struct Common {
   std::string out;
   bool real_time = false;
   std::string fail_on = "proposed";
+  std::uint64_t max_memory_mib = kDefaultMaxMemory >> 20;
 };
 
 void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& registry) {
@@ -72,9 +74,12 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& regi
   cmd->add_option("--threads", c.threads, "workers of the task arena, for the tiles of a large zone (runtime/tiles.hpp)")
       ->check(CLI::Range(1u, 1024u))
       ->capture_default_str();
+  cmd->add_option("--max-memory", c.max_memory_mib, "refuse a scenario whose run would need more than this many MiB (the estimate of docs/scenario.md)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 30))
+      ->capture_default_str();
   cmd->add_flag("--real-time", c.real_time, "pace the ticks on the wall clock (50 ms each) instead of back to back");
   cmd->add_option("--fail-on-collision", c.fail_on,
-                  "exit 3 if a run of `proposed` or `guided` collides (default), if any run does, or never: the baselines' "
+                  "exit 3 if a run of `proposed` or `guided` collides (default), if any run does, or never (a lock violation always does): the baselines' "
                   "collisions are what the comparison measures")
       ->check(CLI::IsMember({"proposed", "any", "none"}))
       ->capture_default_str();
@@ -219,6 +224,9 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   const bool result = mapf != nullptr && !mapf->result.empty();
   Outputs result_output(result ? fs::path(mapf->result).parent_path().string() : std::string());
   if (result && approaches.size() * experiments.size() * c.seeds != 1) throw std::invalid_argument("--result writes one run: use --seeds 1");
+  if (c.seed > std::numeric_limits<std::uint64_t>::max() - (c.seeds - 1)) {
+    throw std::invalid_argument("--seed " + std::to_string(c.seed) + " with --seeds " + std::to_string(c.seeds) + ": the last seed would exceed 2^64 - 1");
+  }
   std::ofstream traj;
   fs::path traj_tmp;
   struct RemoveUnlessRenamed {  // a failed run leaves no partial recording behind
@@ -241,7 +249,7 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   for (const auto& [name, make] : experiments) {
     for (std::uint64_t seed = c.seed; seed < c.seed + c.seeds; ++seed) {
       const Scenario s = make(seed);
-      validate(s, s.name);
+      validate(s, s.name, c.max_memory_mib << 20);
       if (traj.is_open()) {
         write_recording_header(traj, s, name);
         config.trajectories = &traj;
@@ -295,6 +303,7 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   for (const Row& r : rows) {
     const bool ours = r.m.approach == "proposed" || r.m.approach == "guided";
     if (c.fail_on == "any" || (c.fail_on == "proposed" && ours)) nc += r.m.nc;
+    nc += r.m.lock_violations;  // a broken lock invariant fails the command whatever --fail-on-collision says
   }
   return nc == 0 ? 0 : 3;  // collisions of the system under test fail the command, reported, never hidden
 }
@@ -396,7 +405,7 @@ int main(int argc, char** argv) {
           return s;
         });
       } else if (!scenario_file.empty()) {
-        const Scenario base = load_scenario(scenario_file);
+        const Scenario base = load_scenario(scenario_file, run_common.max_memory_mib << 20);
         const bool seeded = run_common.seeds > 1 || run->count("--seed") > 0;
         set.emplace_back(base.name, [base, seeded](std::uint64_t seed) {
           Scenario s = base;

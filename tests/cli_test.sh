@@ -23,6 +23,7 @@ expect() {  # expect NAME WANT_RC PATTERN -- command...
 }
 
 expect bad_flag_value 2 "--rrtstar-iterations" -- "${swarmgrid[@]}" run --experiment 1 --rrtstar-iterations 0
+expect seed_overflow 2 "the last seed would exceed 2^64 - 1" -- "${swarmgrid[@]}" run --experiment 1 --seed 18446744073709551615 --seeds 2
 expect unknown_approach 2 "bogus" -- "${swarmgrid[@]}" experiment paper --approaches pso,bogus --out "$work/none"
 [[ -e $work/none ]] && { echo "FAIL unknown_approach: left $work/none behind"; failures=$((failures + 1)); }
 

@@ -415,6 +415,45 @@ TEST(Scenario, FilesAreReadAndMalformedOnesNamed) {
   std::remove(path.c_str());
 }
 
+// Small files that ask for a lot, numbers that would wrap or truncate, fields of the wrong type: each is
+// refused before anything is allocated, with the file, the field and the reason.
+TEST(Scenario, HostileFieldsAreRefusedWithTheFieldAndTheReason) {
+  const std::string path = ::testing::TempDir() + "swarmgrid_hostile_test.json";
+  const auto error_of = [&](const std::string& json) {
+    {
+      std::ofstream f(path);
+      f << json;
+    }
+    try {
+      (void)load_scenario(path);
+    } catch (const ScenarioError& e) {
+      const std::string what = e.what();
+      return what.substr(0, path.size()) == path ? what.substr(path.size() + 2) : what;
+    }
+    return std::string("(accepted)");
+  };
+  const std::string drone = R"("drones": [{"start": [0, 0, 0], "destination": [1, 0, 0]}])";
+  EXPECT_EQ(error_of(R"({"zone": [4294967295, 4294967295, 1], )" + drone + "}"), "zone: more cells than a 32-bit cell index holds");
+  EXPECT_EQ(error_of(R"({"zone": [65535, 65535, 1], )" + drone + "}"),
+            "zone: the run needs about 81917 MiB (4294836225 cells, 1 drones, 0 birds), more than the 8192 MiB allowed (--max-memory)");
+  EXPECT_EQ(error_of(R"({"zone": [4294967296, 1, 1], )" + drone + "}"), "zone[0]: must be an integer from 1 to 4294967295");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "max_ticks": -1, )" + drone + "}"), "max_ticks: must be an integer from 0 to 4294967295");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "seed": 1.5, )" + drone + "}"), "seed: must be an integer from 0 to 18446744073709551615");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "sensing_range": 1000000, )" + drone + "}"),
+            "sensing_range: must be from 1 to 32 cells (a drone scans (2 R + 1)^3 cells)");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "sensing_range": 4294967296, )" + drone + "}"),
+            "sensing_range: must be an integer from -2147483648 to 2147483647");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "lifelong": "yes", )" + drone + "}"), "lifelong: must be true or false");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "name": 7, )" + drone + "}"), "name: must be a string");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "moving_obstacles": {"count": -3}, )" + drone + "}"),
+            "moving_obstacles.count: must be an integer from 0 to 4294967295");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "moving_obstacles": [1, 2], )" + drone + "}"), "moving_obstacles: an object {count, move_every, initial}");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "safety": {"spacing_m": "ten"}, )" + drone + "}"), "safety.spacing_m: must be a number");
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "drones": [{"start": [0, 0, 4294967296], "destination": [1, 0, 0]}]})"),
+            "drones[0].start: a cell is an array of three integers [x, y, z]");
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace swarmgrid::runtime
 

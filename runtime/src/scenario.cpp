@@ -8,7 +8,13 @@
 
 namespace swarmgrid::runtime {
 
-void validate(const Scenario& s, const std::string& source) {
+std::uint64_t memory_estimate(const Scenario& s) {
+  const std::uint64_t cells = std::uint64_t{s.x} * s.y * s.z;
+  return cells * kBytesPerCell + s.starts.size() * kBytesPerDrone + std::uint64_t{s.birds.count} * kBytesPerBird +
+         s.static_obstacles.size() * kBytesPerStatic;
+}
+
+void validate(const Scenario& s, const std::string& source, std::uint64_t max_memory) {
   auto fail = [&](const std::string& field, const std::string& why) {
     throw ScenarioError(source + ": " + field + ": " + why);
   };
@@ -17,7 +23,15 @@ void validate(const Scenario& s, const std::string& source) {
   const lockgrid::GridShape shape = s.shape();
   if (s.starts.empty()) fail("drones", "there must be at least one drone");
   if (s.starts.size() != s.destinations.size()) fail("drones", "every drone needs a start and a destination");
-  if (s.sensing_range < 1) fail("sensing_range", "must be at least 1 cell");
+  if (s.sensing_range < 1 || s.sensing_range > kMaxSensingRange) {
+    fail("sensing_range", "must be from 1 to " + std::to_string(kMaxSensingRange) + " cells (a drone scans (2 R + 1)^3 cells)");
+  }
+  // What the run will allocate, checked before anything is (validation's own static map included).
+  if (const std::uint64_t need = memory_estimate(s); need > max_memory) {
+    fail("zone", "the run needs about " + std::to_string(need >> 20) + " MiB (" + std::to_string(std::uint64_t{s.x} * s.y * s.z) + " cells, " +
+                     std::to_string(s.starts.size()) + " drones, " + std::to_string(s.birds.count) + " birds), more than the " +
+                     std::to_string(max_memory >> 20) + " MiB allowed (--max-memory)");
+  }
   if (s.tick_ms <= 0) fail("tick_ms", "must be positive");
   if (s.max_ticks == 0) fail("max_ticks", "must be positive");
   if (s.birds.move_every == 0) fail("moving_obstacles.move_every", "must be at least 1 tick");

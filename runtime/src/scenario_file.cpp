@@ -1,5 +1,8 @@
 // A scenario file (JSON, docs/scenario.md), read and validated (scenario.hpp, load_scenario).
+#include <cmath>
 #include <fstream>
+#include <limits>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 #include <unordered_set>
 
@@ -10,25 +13,51 @@ namespace swarmgrid::runtime {
 namespace {
 
 Cell cell_from_json(const nlohmann::json& j, const std::string& field) {
-  if (!j.is_array() || j.size() != 3 || !j[0].is_number_integer() || !j[1].is_number_integer() || !j[2].is_number_integer()) {
+  const auto coordinate = [&](const nlohmann::json& v) {
+    return v.is_number_integer() && (v.is_number_unsigned() ? v.get<std::uint64_t>() <= 0x7FFFFFFFull
+                                                            : v.get<std::int64_t>() >= -0x80000000ll && v.get<std::int64_t>() <= 0x7FFFFFFFll);
+  };
+  if (!j.is_array() || j.size() != 3 || !coordinate(j[0]) || !coordinate(j[1]) || !coordinate(j[2])) {
     throw ScenarioError(field + ": a cell is an array of three integers [x, y, z]");
   }
   return Cell{j[0].get<std::int32_t>(), j[1].get<std::int32_t>(), j[2].get<std::int32_t>()};
 }
 
+// A field of type T, checked before it is converted: a boolean, a finite number, a string, or an integer
+// within T's range (never wrapped or truncated). The message names the field and what it must be.
 template <class T>
 void read(const nlohmann::json& j, const char* key, T& out, const std::string& where) {
   if (!j.contains(key)) return;
-  try {
-    out = j.at(key).get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw ScenarioError(where + key + ": has the wrong type");
+  const nlohmann::json& v = j.at(key);
+  const std::string field = where + key;
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!v.is_boolean()) throw ScenarioError(field + ": must be true or false");
+    out = v.get<bool>();
+  } else if constexpr (std::is_integral_v<T>) {
+    using Limits = std::numeric_limits<T>;
+    const std::string range = "must be an integer from " + std::to_string(Limits::min()) + " to " + std::to_string(Limits::max());
+    if (!v.is_number_integer()) throw ScenarioError(field + ": " + range);
+    if (v.is_number_unsigned()) {
+      if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(Limits::max())) throw ScenarioError(field + ": " + range);
+    } else {
+      const std::int64_t i = v.get<std::int64_t>();
+      if (i < static_cast<std::int64_t>(Limits::min()) || (i > 0 && static_cast<std::uint64_t>(i) > static_cast<std::uint64_t>(Limits::max()))) {
+        throw ScenarioError(field + ": " + range);
+      }
+    }
+    out = v.get<T>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) throw ScenarioError(field + ": must be a number");
+    out = v.get<T>();
+  } else {
+    if (!v.is_string()) throw ScenarioError(field + ": must be a string");
+    out = v.get<T>();
   }
 }
 
 }  // namespace
 
-Scenario load_scenario(const std::string& path) {
+Scenario load_scenario(const std::string& path, std::uint64_t max_memory) {
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot read the scenario file");
   nlohmann::json j;
@@ -52,8 +81,8 @@ Scenario load_scenario(const std::string& path) {
     const auto& zone = j.at("zone");
     if (!zone.is_array() || zone.size() != 3) throw ScenarioError("zone: an array of three positive integers [X, Y, Z]");
     for (std::size_t i = 0; i < 3; ++i) {
-      if (!zone[i].is_number_integer() || zone[i].get<std::int64_t>() <= 0) {
-        throw ScenarioError("zone[" + std::to_string(i) + "]: must be a positive integer");
+      if (!zone[i].is_number_integer() || zone[i].get<std::int64_t>() <= 0 || zone[i].get<std::uint64_t>() > 0xFFFFFFFFull) {
+        throw ScenarioError("zone[" + std::to_string(i) + "]: must be an integer from 1 to 4294967295");
       }
     }
     s.x = zone[0].get<std::uint32_t>();
@@ -61,6 +90,7 @@ Scenario load_scenario(const std::string& path) {
     s.z = zone[2].get<std::uint32_t>();
     if (j.contains("safety")) {
       const auto& f = j.at("safety");
+      if (!f.is_object()) throw ScenarioError("safety: an object of the paper's eq. 1 quantities");
       read(f, "spacing_m", s.safety.spacing_m, "safety.");
       read(f, "max_speed_mps", s.safety.max_speed_mps, "safety.");
       read(f, "comm_latency_s", s.safety.comm_latency_s, "safety.");
@@ -72,7 +102,7 @@ Scenario load_scenario(const std::string& path) {
     const auto& drones = j.at("drones");
     for (std::size_t i = 0; i < drones.size(); ++i) {
       const std::string f = "drones[" + std::to_string(i) + "]";
-      if (!drones[i].contains("start") || !drones[i].contains("destination")) throw ScenarioError(f + ": needs start and destination");
+      if (!drones[i].is_object() || !drones[i].contains("start") || !drones[i].contains("destination")) throw ScenarioError(f + ": needs start and destination");
       s.starts.push_back(cell_from_json(drones[i].at("start"), f + ".start"));
       s.destinations.push_back(cell_from_json(drones[i].at("destination"), f + ".destination"));
     }
@@ -83,9 +113,11 @@ Scenario load_scenario(const std::string& path) {
     }
     if (j.contains("moving_obstacles")) {
       const auto& mo = j.at("moving_obstacles");
+      if (!mo.is_object()) throw ScenarioError("moving_obstacles: an object {count, move_every, initial}");
       read(mo, "count", s.birds.count, "moving_obstacles.");
       read(mo, "move_every", s.birds.move_every, "moving_obstacles.");
       if (mo.contains("initial")) {
+        if (!mo.at("initial").is_array()) throw ScenarioError("moving_obstacles.initial: an array of cells");
         for (std::size_t i = 0; i < mo.at("initial").size(); ++i) {
           s.birds.initial.push_back(cell_from_json(mo.at("initial")[i], "moving_obstacles.initial[" + std::to_string(i) + "]"));
         }
@@ -94,6 +126,7 @@ Scenario load_scenario(const std::string& path) {
     }
     if (j.contains("avoidance")) {
       const auto& a = j.at("avoidance");
+      if (!a.is_object()) throw ScenarioError("avoidance: an object of Algorithms 2 and 3's parameters");
       read(a, "hover_patience", s.navigation.hover_patience, "avoidance.");
       read(a, "wander_limit", s.navigation.wander_limit, "avoidance.");
       read(a, "backtrack_steps", s.navigation.backtrack_steps, "avoidance.");
@@ -108,7 +141,7 @@ Scenario load_scenario(const std::string& path) {
     throw ScenarioError(path + ": " + e.what());
   }
   if (s.name.empty()) s.name = path;
-  validate(s, path);
+  validate(s, path, max_memory);
   return s;
 }
 

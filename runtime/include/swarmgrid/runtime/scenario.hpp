@@ -70,13 +70,23 @@ class ScenarioError : public std::runtime_error {
 // redrawn from the same seed stream). Throws std::out_of_range for another number.
 Scenario paper_experiment(int experiment, std::uint64_t seed);
 
+// What a run of s allocates, roughly, from its sizes alone: per cell the lock table (4 bytes), the World
+// (1.1), the static map and its searches (13) and the CEP stage's block offsets (~1); per drone its actor,
+// its events in the CEP windows, index and hazards and the tick loop's and auditor's records (~3 KB, as
+// measured at 10^6 drones: docs/scaling.md); per bird and per static obstacle their reports and records.
+inline constexpr std::uint64_t kBytesPerCell = 20, kBytesPerDrone = 3072, kBytesPerBird = 1024, kBytesPerStatic = 64;
+std::uint64_t memory_estimate(const Scenario& s);
+inline constexpr std::uint64_t kDefaultMaxMemory = std::uint64_t{8} << 30;
+inline constexpr std::int32_t kMaxSensingRange = 32;
+
 // Checks everything a run relies on; throws ScenarioError naming `source`, the field and the reason:
+// sizes first (the memory estimate against max_memory, the sensing range at most kMaxSensingRange), then
 // cells inside the zone, unique starts and destinations, none on a static obstacle, every destination
 // reachable from its start on the static map, eq. 1, positive counts and ticks.
-void validate(const Scenario& s, const std::string& source = "scenario");
+void validate(const Scenario& s, const std::string& source = "scenario", std::uint64_t max_memory = kDefaultMaxMemory);
 
 // Reads a scenario file (JSON, docs/scenario.md) and validates it.
-Scenario load_scenario(const std::string& path);
+Scenario load_scenario(const std::string& path, std::uint64_t max_memory = kDefaultMaxMemory);
 
 // The static map of a scenario, built once: which cells are free, which free cells are connected to each
 // other (one flood fill), and shortest path lengths on it (A* with the Manhattan distance, which never
