@@ -38,8 +38,12 @@ def main():
         axes[0][col].set_ylabel("success rate")
         axes[1][col].set_ylabel("sum of costs / lower bound")
         axes[1][col].set_xlabel("agents")
+        ticks = sorted({int(r["agents"]) for r in rows if r["map"] == m})
         for ax in (axes[0][col], axes[1][col]):
             ax.set_xscale("log")
+            ax.set_xticks(ticks)
+            ax.set_xticklabels([str(t) for t in ticks])
+            ax.minorticks_off()
             ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()
