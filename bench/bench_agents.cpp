@@ -31,10 +31,11 @@ std::vector<CellIndex> obstacles(const GridShape& shape) {
   return cells;
 }
 
-void BM_RepairPerObstacle(benchmark::State& state) {
-  const GridShape shape = shape_of(state);
-  const std::vector<CellIndex> cells = obstacles(shape);
-  std::uint64_t changed = 0, repaired = 0;
+// Runs `per_obstacle(known, field, cell)` for each cell of `cells` in turn, over a fresh map and the field
+// of cell 0, timed from the first obstacle on; returns the obstacles done.
+template <class F>
+std::uint64_t block_each(benchmark::State& state, const GridShape& shape, const std::vector<CellIndex>& cells, F per_obstacle) {
+  std::uint64_t done = 0;
   for (auto _ : state) {
     state.PauseTiming();
     KnownMap known(shape);
@@ -42,12 +43,22 @@ void BM_RepairPerObstacle(benchmark::State& state) {
     state.ResumeTiming();
     for (const CellIndex c : cells) {
       known.add(c);
-      const CellIndex one[] = {c};
-      changed += field.block(known, one);
+      per_obstacle(known, field, c);
     }
-    repaired += cells.size();
+    done += cells.size();
     benchmark::DoNotOptimize(field.at(static_cast<CellIndex>(shape.cell_count() - 1)));
   }
+  return done;
+}
+
+void BM_RepairPerObstacle(benchmark::State& state) {
+  const GridShape shape = shape_of(state);
+  const std::vector<CellIndex> cells = obstacles(shape);
+  std::uint64_t changed = 0;
+  const std::uint64_t repaired = block_each(state, shape, cells, [&](const KnownMap& known, DistanceField& field, CellIndex c) {
+    const CellIndex one[] = {c};
+    changed += field.block(known, one);
+  });
   state.counters["ns_per_obstacle"] = benchmark::Counter(static_cast<double>(repaired), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["cells_changed_per_obstacle"] = static_cast<double>(changed) / static_cast<double>(repaired);
 }
@@ -58,19 +69,7 @@ void BM_SearchPerObstacle(benchmark::State& state) {
   const GridShape shape = shape_of(state);
   std::vector<CellIndex> cells = obstacles(shape);
   cells.resize(std::min<std::size_t>(cells.size(), 200));  // 200 searches are enough to time one
-  std::uint64_t searched = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    KnownMap known(shape);
-    DistanceField field(known, 0);
-    state.ResumeTiming();
-    for (const CellIndex c : cells) {
-      known.add(c);
-      field.rebuild(known);
-    }
-    searched += cells.size();
-    benchmark::DoNotOptimize(field.at(static_cast<CellIndex>(shape.cell_count() - 1)));
-  }
+  const std::uint64_t searched = block_each(state, shape, cells, [](const KnownMap& known, DistanceField& field, CellIndex) { field.rebuild(known); });
   state.counters["ns_per_obstacle"] = benchmark::Counter(static_cast<double>(searched), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SearchPerObstacle)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);

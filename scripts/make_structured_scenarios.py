@@ -29,17 +29,24 @@ def pick(rng, cells, n):
     return rng.sample(cells, n)
 
 
+def crossing(seed, zone, walls, west_of, east_of, n):
+    """n drones each way between the cells with x < west_of and those with x > east_of: starts and
+    destinations (the westerners' destinations in the east, the easterners' in the west)."""
+    rng = random.Random(seed)
+    west = free_cells(zone, walls, lambda x, y, z: x < west_of)
+    east = free_cells(zone, walls, lambda x, y, z: x > east_of)
+    ws, wd = pick(rng, west, n), pick(rng, west, n)
+    es, ed = pick(rng, east, n), pick(rng, east, n)
+    return ws + es, ed + wd
+
+
 def wall_with_gaps():
     # 20 x 20 x 6, split at x = 10 by a wall with three one-cell gaps; 40 drones cross it, 20 each way.
     zone = (20, 20, 6)
     gaps = {(10, 3, 1), (10, 10, 4), (10, 16, 2)}
     walls = {(10, y, z) for y in range(20) for z in range(6)} - gaps
-    rng = random.Random(1)
-    west = free_cells(zone, walls, lambda x, y, z: x < 8)
-    east = free_cells(zone, walls, lambda x, y, z: x > 12)
-    ws, wd = pick(rng, west, 20), pick(rng, west, 20)
-    es, ed = pick(rng, east, 20), pick(rng, east, 20)
-    return scenario("a wall with three gaps", zone, walls, ws + es, ed + wd, 4, 3000)
+    starts, destinations = crossing(1, zone, walls, 8, 12, 20)
+    return scenario("a wall with three gaps", zone, walls, starts, destinations, 4, 3000)
 
 
 def corridor():
@@ -48,12 +55,8 @@ def corridor():
     zone = (31, 9, 3)
     bore = {(x, y, z) for x in range(10, 21) for y in (4, 5) for z in (0, 1)}
     walls = {(x, y, z) for x in range(10, 21) for y in range(9) for z in range(3)} - bore
-    rng = random.Random(2)
-    west = free_cells(zone, walls, lambda x, y, z: x < 8)
-    east = free_cells(zone, walls, lambda x, y, z: x > 22)
-    ws, wd = pick(rng, west, 8), pick(rng, west, 8)
-    es, ed = pick(rng, east, 8), pick(rng, east, 8)
-    return scenario("two halls and a corridor", zone, walls, ws + es, ed + wd, 0, 3000)
+    starts, destinations = crossing(2, zone, walls, 8, 22, 8)
+    return scenario("two halls and a corridor", zone, walls, starts, destinations, 0, 3000)
 
 
 def rooms():
