@@ -94,9 +94,9 @@ StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, st
       }
     }
   }
+  if (guidance_ != nullptr) return guided_step(d, hazards, tick, tally, threatened);  // GUIDED (navigator.hpp)
   // 0. At the destination the drone stays, unless a bird can enter its cell: then it gets out of the way
   // and comes back (birds ignore drones; waiting there would be a collision).
-  if (guidance_ != nullptr) return guided_step(d, hazards, tick, tally, threatened);
   if (d.position == d.destination && !threatened) {
     d.mode = Mode::arrived;
     return {Action::arrived, Reason::none};

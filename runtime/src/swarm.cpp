@@ -94,8 +94,9 @@ struct Swarm::Impl {
     }
   }
 
-  // The cells the shards were told of in tick t join the known map, and the lock table as obstacles;
-  // guided, the fields are built and repaired for them (in parallel: each field is its own).
+  // The cells the shards were told of in tick t join the known map, and the lock table as obstacles (not
+  // under the ablations that ignore the predictions or the lock table); guided, the distance fields are
+  // repaired for them (in parallel: each field is its own).
   void learn_obstacles(cep::Tick t) {
     newly_known.clear();
     for (const auto& feed : feeds) {
@@ -105,7 +106,7 @@ struct Swarm::Impl {
         const lockgrid::CellIndex i = locks.shape().index_of(cell);
         if (!known.add(i)) continue;
         newly_known.push_back(i);
-        if (config.navigation.use_locks) (void)locks.mark_static_obstacle(i, own_tally);
+        if (config.navigation.use_locks && config.navigation.use_hazards) (void)locks.mark_static_obstacle(i, own_tally);
       }
     }
     if (!fields) return;

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's navigation, one UAV actor step at a time (Sections 3.2-3.4, Algorithms 2 and 3): the
-// approach called `proposed`.
+// approach called `proposed`; and its variant `guided` (GUIDED below).
 //
 // A STEP (Navigator::step) is one non-blocking attempt that returns; it never waits or spins:
 //   0. An arrived drone stays, holding its cell (DESIGN.md "Arrival").
