@@ -247,6 +247,15 @@ void Navigator::complete_move(DroneState& d, lockgrid::HeldTally& tally) {
   }
 }
 
+void Navigator::abort_move(DroneState& d, lockgrid::HeldTally& tally) {
+  if (!d.moving) return;
+  d.moving = false;
+  if (params_.use_locks && locks_.release(locks_.shape().index_of(d.next), d.id, tally) != lockgrid::ReleaseResult::released) {
+    throw lockgrid::ProtocolError("drone " + std::to_string(d.id) + " did not hold the next cell " + lockgrid::to_string(d.next) +
+                                  " of the move that did not happen");
+  }
+}
+
 void Navigator::remove(DroneState& d, lockgrid::HeldTally& tally) {
   if (params_.use_locks) {
     (void)locks_.release(locks_.shape().index_of(d.position), d.id, tally);

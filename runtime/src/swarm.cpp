@@ -30,6 +30,9 @@ struct Swarm::Impl {
   std::vector<std::unique_ptr<cep::KnownObstacleFeed>> feeds;  // per shard: the SObsEvents it admitted
   agents::KnownMap known;
   std::vector<lockgrid::CellIndex> newly_known;  // this tick
+  bool awaiting_moved = false;                   // decide() returned; moved() not called yet
+  cep::Tick decided_tick = 0;
+  std::uint64_t stalls = 0;
   std::optional<agents::RouteFields> fields;     // guided
   std::unique_ptr<agents::GiveWay> give_way;     // guided: made at the first decide(), sized to the drones
   agents::Guidance guidance;
@@ -144,6 +147,19 @@ cep::EventQueue& Swarm::events() noexcept { return impl_->front; }
 
 std::span<const Decision> Swarm::decide(cep::Tick t) {
   Impl& s = *impl_;
+  if (s.awaiting_moved) {
+    std::string who = "no drone had a move";
+    for (const agents::DroneState& d : s.drones) {
+      if (d.moving) {
+        who = "drone " + std::to_string(d.id) + " still holds its next cell " + lockgrid::to_string(d.next) + " as well as " + lockgrid::to_string(d.position);
+        break;
+      }
+    }
+    throw std::logic_error("Swarm::decide(" + std::to_string(t) + "): the decisions of tick " + std::to_string(s.decided_tick) +
+                           " were not confirmed with moved(): " + who);
+  }
+  s.awaiting_moved = true;
+  s.decided_tick = t;
   using Clock = std::chrono::steady_clock;
   const auto ns = [](Clock::duration d) { return std::chrono::duration<double, std::nano>(d).count(); };
   // The CEP shards, one per tile, in parallel: the tick's events routed to the shards that watch them,
@@ -214,12 +230,43 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
 
 void Swarm::moved() {
   Impl& s = *impl_;
+  s.awaiting_moved = false;
   const auto started = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < s.drones.size(); ++i) {
     if (s.active[i] && s.drones[i].moving) s.navigator.complete_move(s.drones[i], s.own_tally);  // release the previous cell
   }
   s.times.release_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - started).count();
 }
+
+void Swarm::moved(std::span<const lockgrid::Cell> positions) {
+  Impl& s = *impl_;
+  if (positions.size() != s.drones.size()) {
+    throw std::logic_error("Swarm::moved: " + std::to_string(positions.size()) + " positions for " + std::to_string(s.drones.size()) + " drones");
+  }
+  // Every report checked before anything changes.
+  for (std::size_t i = 0; i < s.drones.size(); ++i) {
+    const agents::DroneState& d = s.drones[i];
+    if (!s.active[i] || positions[i] == d.position || (d.moving && positions[i] == d.next)) continue;
+    throw std::logic_error("Swarm::moved: drone " + std::to_string(i) + " is reported at " + lockgrid::to_string(positions[i]) +
+                           (d.moving ? ", neither its next cell " + lockgrid::to_string(d.next) + " nor" : ", not") + " its cell " +
+                           lockgrid::to_string(d.position));
+  }
+  s.awaiting_moved = false;
+  const auto started = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < s.drones.size(); ++i) {
+    agents::DroneState& d = s.drones[i];
+    if (!s.active[i] || !d.moving) continue;
+    if (positions[i] == d.next) {
+      s.navigator.complete_move(d, s.own_tally);  // moved: release the previous cell
+    } else {
+      s.navigator.abort_move(d, s.own_tally);  // still at its cell: keep it, release the next one
+      ++s.stalls;
+    }
+  }
+  s.times.release_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - started).count();
+}
+
+std::uint64_t Swarm::stalls() const noexcept { return impl_->stalls; }
 
 void Swarm::set_destination(lockgrid::DroneId d, const lockgrid::Cell& destination) {
   Impl& s = *impl_;

@@ -134,6 +134,9 @@ class Navigator {
   // After the runtime moved the drone to d.next: releases the previous cell. Throws
   // lockgrid::ProtocolError if the drone did not hold it (a bug, never silent).
   void complete_move(DroneState& d, lockgrid::HeldTally& tally);
+  // The runtime found the drone still at its cell after a decided move (a stall): it keeps its cell, and
+  // the next one is released. Throws lockgrid::ProtocolError if it did not hold the next cell.
+  void abort_move(DroneState& d, lockgrid::HeldTally& tally);
   // A drone that crashed leaves the mission: its cells are released.
   void remove(DroneState& d, lockgrid::HeldTally& tally);
   // A new destination (lifelong flight): the drone flies toward it from where it is, in normal flight,

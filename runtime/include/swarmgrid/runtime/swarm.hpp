@@ -12,7 +12,12 @@
 //      concurrent mode the actors race on the lock table; in deterministic mode they step as if one at a
 //      time by priority hash(seed, t, drone), the result the same for any threads and tiles;
 //   3. the program executes the moves (flies the drones there) and calls moved(), which releases the cells
-//      the drones left (the lock protocol: acquire next, move, release previous).
+//      the drones left (the lock protocol: acquire next, move, release previous); or moved(positions) with
+//      where each drone is now, read back: a drone found at its previous cell (a stall, a gust) keeps it
+//      and its next cell is released instead.
+// MISUSE is a std::logic_error naming the drone, never a silently broken invariant: decide() again before
+// moved(), a drone reported neither at its decided next cell nor at its previous one, an unknown drone id
+// (std::out_of_range).
 // A drone that crashed or leaves the mission is taken out with remove_drone().
 //
 // What the Swarm knows of the world is what it was told: obstacles only through the events; drones are
@@ -91,6 +96,12 @@ class Swarm {
   std::span<const Decision> decide(cep::Tick t);
   // The moves of the last decide() were executed: releases the cells the drones left.
   void moved();
+  // The same, with each drone's cell now, by drone id (removed drones' entries are not read): a drone at
+  // its next cell moved, one at its previous cell did not (its next cell is released); anywhere else is
+  // a std::logic_error naming it, thrown before anything changed.
+  void moved(std::span<const lockgrid::Cell> positions);
+  // Moves decided but found not to have happened (moved(positions)), since construction.
+  std::uint64_t stalls() const noexcept;
   // The drone leaves the mission (crashed, landed elsewhere): its cells are released.
   void remove_drone(lockgrid::DroneId d);
   // A new destination for drone d (lifelong flight: it arrived and is given the next one): it flies again
