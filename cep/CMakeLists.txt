@@ -18,6 +18,7 @@ set(SWARMGRID_CEP_STAGE_SOURCES
   src/stage/tasks.cpp)
 set(SWARMGRID_CEP_SOURCES
   src/epl.cpp
+  src/epl_evaluate.cpp
   src/event_queue.cpp
   src/events.cpp
   src/known_obstacles.cpp

@@ -9,6 +9,9 @@
 // a violation (two agents in one cell, or a swap: each would enter the other's still-occupied cell). Every
 // agent also counts the cells it holds (never more than two) and its moves (every case asserts that moves
 // happened, so a case where nobody moves cannot pass, except the ones whose property is that nobody can).
+// Which agents moved during the race depends on the OS scheduler as much as on the protocol, so the
+// fraction of agents that move is asserted on rounds of one attempt per agent in turn after the race (the
+// protocol's liveness under a fair schedule), not on the race itself.
 //
 // Workload: SWARMGRID_STRESS_SCALE (see tests/support/swarmgrid/testing/seed.hpp). At scale 1 each case does
 // about 2*10^5 attempts; SWARMGRID_STRESS_SCALE=500 runs about 10^8 attempts per large case.
@@ -46,7 +49,8 @@ struct StressCase {
   bool moves_possible = true;        // false: the property is that nobody can move (a head-on swap)
   bool obstacle_marker_thread = false;
   // The protocol is wait-free per operation but not starvation-free (an agent may lose every race for
-  // a free cell), so a case asserts that at least this fraction of its agents moved, not all of them.
+  // a free cell), so a case asserts that at least this fraction of its agents moved in the fair rounds,
+  // not all of them.
   double min_moving_fraction = 0.95;
 };
 
@@ -106,45 +110,46 @@ void run_case(const StressCase& c) {
   std::atomic<bool> agents_done{false};
   SpinBarrier barrier(c.threads + (c.obstacle_marker_thread ? 1 : 0));
 
+  // One attempt of agent a (the protocol: acquire next, move, release previous), counted in s.
+  auto step = [&](std::uint32_t a, std::mt19937_64& rng, AgentStats& s) {
+    ++s.attempts;
+    const CellIndex current = position[a];
+    const auto next_cell = c.shape.neighbour(c.shape.cell_of(current), kFaceSteps[rng() % kFaceSteps.size()]);
+    if (!next_cell) return;  // the zone's boundary: hover this round
+    const CellIndex next = c.shape.index_of(*next_cell);
+    const AcquireResult r = table.try_acquire(next, a);
+    if (!r.acquired) {
+      if (r.holder.is_free() || r.holder.is(a)) {
+        violations.report("agent " + std::to_string(a) + " was refused cell " + std::to_string(next) +
+                          " but the table named holder " + to_string(r.holder));
+      }
+      ++(r.holder.is_obstacle() ? s.refused_by_obstacle : s.refused_by_drone);
+      return;  // hover: keep the current cell, try again next round
+    }
+    // Now holding two cells: current and next.
+    if (!table.owner(current).is(a) || !table.owner(next).is(a)) {
+      violations.report("agent " + std::to_string(a) + " does not own both its current and next cell");
+    }
+    // Move: enter next (must be empty), then leave current. acq_rel: the counters form the checker's own
+    // happens-before chain between successive occupants of a cell, independent of the table's orderings.
+    const std::int32_t before = occupancy[next].fetch_add(1, std::memory_order_acq_rel);
+    if (before != 0) {
+      violations.report("agent " + std::to_string(a) + " entered cell " + std::to_string(next) + " holding " +
+                        std::to_string(before) + " other agent(s)");  // vertex or swap collision
+    }
+    occupancy[current].fetch_sub(1, std::memory_order_acq_rel);  // acq_rel: see the fetch_add above
+    if (table.release(current, a) != ReleaseResult::released) {
+      violations.report("agent " + std::to_string(a) + " could not release its previous cell " +
+                        std::to_string(current));
+    }
+    position[a] = next;
+    ++s.moves;
+  };
   auto worker = [&](std::uint32_t t) {
     std::mt19937_64 rng(seed ^ (0x9E3779B97F4A7C15ull * (t + 1)));
     barrier.arrive_and_wait();
     for (std::uint64_t round = 0; round < attempts; ++round) {
-      for (std::uint32_t a = t; a < c.agents; a += c.threads) {
-        AgentStats& s = stats[a];
-        ++s.attempts;
-        const CellIndex current = position[a];
-        const auto next_cell = c.shape.neighbour(c.shape.cell_of(current), kFaceSteps[rng() % kFaceSteps.size()]);
-        if (!next_cell) continue;  // the zone's boundary: hover this round
-        const CellIndex next = c.shape.index_of(*next_cell);
-        const AcquireResult r = table.try_acquire(next, a);
-        if (!r.acquired) {
-          if (r.holder.is_free() || r.holder.is(a)) {
-            violations.report("agent " + std::to_string(a) + " was refused cell " + std::to_string(next) +
-                              " but the table named holder " + to_string(r.holder));
-          }
-          ++(r.holder.is_obstacle() ? s.refused_by_obstacle : s.refused_by_drone);
-          continue;  // hover: keep the current cell, try again next round
-        }
-        // Now holding two cells: current and next.
-        if (!table.owner(current).is(a) || !table.owner(next).is(a)) {
-          violations.report("agent " + std::to_string(a) + " does not own both its current and next cell");
-        }
-        // Move: enter next (must be empty), then leave current. acq_rel: the counters form the checker's own
-        // happens-before chain between successive occupants of a cell, independent of the table's orderings.
-        const std::int32_t before = occupancy[next].fetch_add(1, std::memory_order_acq_rel);
-        if (before != 0) {
-          violations.report("agent " + std::to_string(a) + " entered cell " + std::to_string(next) + " holding " +
-                            std::to_string(before) + " other agent(s)");  // vertex or swap collision
-        }
-        occupancy[current].fetch_sub(1, std::memory_order_acq_rel);  // acq_rel: see the fetch_add above
-        if (table.release(current, a) != ReleaseResult::released) {
-          violations.report("agent " + std::to_string(a) + " could not release its previous cell " +
-                            std::to_string(current));
-        }
-        position[a] = next;
-        ++s.moves;
-      }
+      for (std::uint32_t a = t; a < c.agents; a += c.threads) step(a, rng, stats[a]);
     }
   };
 
@@ -209,8 +214,21 @@ void run_case(const StressCase& c) {
   }
   if (c.moves_possible) {
     ASSERT_GT(total_moves, 0u);
-    ASSERT_GE(agents_that_moved, static_cast<std::uint32_t>(std::ceil(c.min_moving_fraction * c.agents)))
-        << agents_that_moved << " of " << c.agents << " agents moved in " << attempts << " attempts each";
+    // Liveness under a fair schedule: which agents moved while the threads raced depends on the OS
+    // scheduler too (under load, one thread may spend all its attempts while its neighbours are descheduled
+    // and the free cells lie elsewhere), so the fraction is checked on rounds of one attempt per agent in
+    // turn, after the race: every agent with a free neighbour somewhere in the rounds gets to take it.
+    std::mt19937_64 rng(seed ^ 0xFA1Full);
+    std::vector<AgentStats> fair(c.agents);
+    for (std::uint64_t round = 0; round < attempts; ++round) {
+      for (std::uint32_t a = 0; a < c.agents; ++a) step(a, rng, fair[a]);
+    }
+    std::uint32_t moved_fairly = 0;
+    for (const AgentStats& f : fair) moved_fairly += f.moves > 0 ? 1 : 0;
+    ASSERT_EQ(violations.count.load(std::memory_order_relaxed), 0u) << violations.first;  // relaxed: one thread now
+    ASSERT_GE(moved_fairly, static_cast<std::uint32_t>(std::ceil(c.min_moving_fraction * c.agents)))
+        << moved_fairly << " of " << c.agents << " agents moved in " << attempts << " fair rounds (" << agents_that_moved
+        << " while the threads raced)";
   }
   ::testing::Test::RecordProperty("attempts", std::to_string(total_attempts));
   ::testing::Test::RecordProperty("moves", std::to_string(total_moves));

@@ -54,6 +54,10 @@ const char* const kQueries[] = {
     // arrivals are matched, so a bird's probe finds no drone and a drone's finds the birds of 20 ticks.
     "select A.droneName from DroneLocEvent.win:time(50 msec) A, MObsEvent.win:time(1 sec) O "
     "where A.x in [O.x-2:O.x+2] and A.y in [O.y-2:O.y+2] and A.z in [O.z-2:O.z+2] and (A.x = O.x or A.y = O.y or A.z = O.z)",
+    // Ranges written high bound first, which Esper swaps (each bound keeping its bracket): the spatial
+    // compiler's box and the reference's evaluation must agree on it.
+    "select A.droneName from DroneLocEvent.win:time(1 sec) A, DroneLocEvent.win:time(1 sec) B "
+    "where A.droneName != B.droneName and A.x in [B.x+1:B.x-1] and A.y in [B.y+2:B.y-2) and A.z = B.z",
 };
 
 // Two queries of Listing 3's shape over a 2-second birds' window and the static obstacles' window: on a

@@ -158,6 +158,53 @@ TEST(Epl, EveryBracketFormOfInIsParsedAsEsperDefinesIt) {
   }
 }
 
+// Esper's own spellings: 'as' before a stream's alias, fractional durations; and a range whose low bound
+// exceeds its high bound, which Esper swaps (3 in [4:2] is true), each bound keeping its own bracket.
+TEST(Epl, EsperSpellingsOfAliasesDurationsAndReversedRangesAreReadAsEsperReadsThem) {
+  const Query q = parse_epl("select A.x from DroneLocEvent.win:time(5.5 sec) as A, MObsEvent.win:time(0.25 min) B where A.x = B.x");
+  EXPECT_EQ(q.streams[0].alias, "A");
+  EXPECT_EQ(q.streams[0].window.duration_ms, 5500);
+  EXPECT_EQ(q.streams[1].window.duration_ms, 15000);
+  EXPECT_EQ(parse_error("select A.x from DroneLocEvent.win:time(1.0005 sec) A").message(),
+            "the window 1.0005 sec is not a whole number of milliseconds");
+  struct Case {
+    const char* range;
+    int x;
+    bool inside;
+  };
+  for (const Case c : {Case{"[4:2]", 3, true}, Case{"[4:2]", 2, true}, Case{"[4:2]", 4, true}, Case{"[4:2]", 5, false},
+                       Case{"[4:2)", 2, false}, Case{"[4:2)", 4, true}, Case{"(4:2]", 2, true}, Case{"(4:2]", 4, false}}) {
+    const Query r = parse_epl(std::string("select A.x from DroneLocEvent.win:time(1 sec) A where A.x in ") + c.range);
+    Event e;
+    e.x = c.x;
+    const Event* tuple[2] = {&e, nullptr};
+    EXPECT_EQ(evaluate(r, r.where, tuple) != 0, c.inside) << c.x << " in " << c.range;
+  }
+}
+
+// What the subset leaves out is named as such, not misread; nesting and durations are bounded.
+TEST(Epl, WhatTheSubsetLeavesOutIsRefusedByNameAndHostileQueriesAreBounded) {
+  EXPECT_EQ(parse_error("select irstream A.x from DroneLocEvent.win:time(1 sec) A").message(),
+            "'select irstream' is not in the EPL subset (only the insert stream of matches is)");
+  EXPECT_EQ(parse_error("select A.x from DroneLocEvent.win:time(1 sec) A where A.x = 1 having A.x > 0").message(),
+            "'having' is not in the EPL subset (select, from, where only)");
+  EXPECT_EQ(parse_error("select A.x from DroneLocEvent.win:length(5) A").message(), "unknown window 'win:length' (supported: win:time, std:unique)");
+  EXPECT_EQ(parse_error("select A.x from DroneLocEvent#time(1 sec) A").message(),
+            "'#' (as in '#time') is not in the EPL subset: a window is win:time(N unit) or std:unique(property)");
+  EXPECT_EQ(parse_error("select A.x from DroneLocEvent.win:time(9223372036854775 hour) A").message(),
+            "the window is too long (more than 2^63 - 1 ms)");
+  const std::string deep = "select A.x from DroneLocEvent.win:time(1 sec) A where " + std::string(100000, '(') + "A.x = 1" + std::string(100000, ')');
+  EXPECT_EQ(parse_error(deep).message(), "the expression is nested more than 64 deep");
+  EXPECT_EQ(parse_error("select A.x from DroneLocEvent.win:time(1 sec) A where " + std::string(5000, '-') + "A.x = 1").message(),
+            "the expression is nested more than 64 deep");
+  EXPECT_EQ(parse_error("select A.x from DroneLocEvent.win:time(1 sec) A where " + [] {
+              std::string s;
+              for (int i = 0; i < 5000; ++i) s += "not ";
+              return s;
+            }() + "A.x = 1").message(),
+            "the expression is nested more than 64 deep");
+}
+
 TEST(Epl, ReadingAMissingFileNamesIt) {
   try {
     (void)parse_epl_file("/nonexistent/q.epl");

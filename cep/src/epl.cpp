@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 namespace swarmgrid::cep {
 
@@ -68,6 +69,9 @@ class Parser {
 
   Query parse() {
     expect_keyword("select");
+    for (const char* kw : {"irstream", "rstream", "istream", "distinct"}) {
+      if (is_keyword(peek(), kw)) fail(peek().pos, "'select " + std::string(kw) + "' is not in the EPL subset (only the insert stream of matches is)");
+    }
     do {
       const Token& first = peek();
       if (first.kind == Tok::ident && iequals(first.text, "from") && !q_.select.empty()) {
@@ -94,6 +98,9 @@ class Parser {
       next();
       where_pos_ = peek().pos;
       q_.where = expression();
+    }
+    for (const char* kw : {"having", "group", "order", "output", "limit"}) {
+      if (is_keyword(peek(), kw)) fail(peek().pos, "'" + std::string(kw) + "' is not in the EPL subset (select, from, where only)");
     }
     if (peek().kind != Tok::end) fail(peek().pos, "unexpected '" + std::string(peek().text) + "' after the query");
     resolve();
@@ -166,6 +173,7 @@ class Parser {
             if (two('=')) { t.kind = Tok::ge; i += 2; }
             else { t.kind = Tok::gt; ++i; }
             break;
+          case '#': throw_at(t.pos, "'#' (as in '#time') is not in the EPL subset: a window is win:time(N unit) or std:unique(property)");
           default: {
             const auto byte = static_cast<unsigned char>(c);
             char shown[8];
@@ -238,6 +246,12 @@ class Parser {
     expect(Tok::lparen, "'(' after the window name");
     if (iequals(ns.text, "win") && iequals(view.text, "time")) {
       const Token& n = expect(Tok::integer, "a window length");
+      // A fraction, as Esper writes it ("5.5 sec"): the digits after the point, read as text.
+      std::string_view fraction;
+      if (peek().kind == Tok::dot && peek(1).kind == Tok::integer && peek(1).pos.offset == n.pos.offset + n.text.size() + 1) {
+        next();
+        fraction = next().text;
+      }
       const Token& unit = expect(Tok::ident, "a time unit (msec, sec, min, hour)");
       struct Unit {
         std::string_view name;
@@ -251,8 +265,23 @@ class Parser {
         if (iequals(unit.text, u.name)) ms_per_unit = u.ms;
       }
       if (ms_per_unit == 0) fail(unit.pos, "unknown time unit '" + std::string(unit.text) + "' (msec, sec, min, hour)");
-      if (n.value <= 0) fail(n.pos, "a time window must be longer than zero");
-      item.window = {WindowKind::time, n.value * ms_per_unit, Property::name};
+      // Checked arithmetic: whole milliseconds, within 2^63 - 1 (the longest window, 292 million years).
+      std::int64_t ms = 0;
+      if (__builtin_mul_overflow(n.value, ms_per_unit, &ms)) fail(n.pos, "the window is too long (more than 2^63 - 1 ms)");
+      std::int64_t scale = 1, frac = 0;
+      for (const char digit : fraction) {
+        if (__builtin_mul_overflow(scale, 10, &scale) || __builtin_mul_overflow(frac, 10, &frac)) fail(n.pos, "too many digits after the point");
+        frac += digit - '0';
+      }
+      if (!fraction.empty()) {
+        std::int64_t part = 0;
+        if (__builtin_mul_overflow(frac, ms_per_unit, &part) || part % scale != 0) {
+          fail(n.pos, "the window " + std::string(n.text) + "." + std::string(fraction) + " " + std::string(unit.text) + " is not a whole number of milliseconds");
+        }
+        if (__builtin_add_overflow(ms, part / scale, &ms)) fail(n.pos, "the window is too long (more than 2^63 - 1 ms)");
+      }
+      if (ms <= 0) fail(n.pos, "a time window must be longer than zero");
+      item.window = {WindowKind::time, ms, Property::name};
     } else if (iequals(ns.text, "std") && iequals(view.text, "unique")) {
       const Token& key = expect(Tok::ident, "the property that keys the unique window");
       const auto prop = find_property(item.stream, key.text);
@@ -265,6 +294,7 @@ class Parser {
                        "' (supported: win:time, std:unique)");
     }
     expect(Tok::rparen, "')' after the window's parameters");
+    if (is_keyword(peek(), "as")) next();  // Esper's optional 'as' before the alias
     const Token& alias = expect(Tok::ident, "an alias for the stream");
     for (const auto& other : q_.streams) {
       if (other.alias == alias.text) fail(alias.pos, "alias '" + std::string(alias.text) + "' is used twice");
@@ -278,7 +308,19 @@ class Parser {
     q_.nodes.push_back(n);
     return static_cast<std::int32_t>(q_.nodes.size() - 1);
   }
-  std::int32_t expression() { return disjunction(); }
+  // Nesting (parentheses, 'not', unary '-') is bounded, so that a hostile query cannot exhaust the stack.
+  static constexpr int kMaxDepth = 64;
+  struct Nested {
+    Parser& p;
+    explicit Nested(Parser& parser, SourcePos pos) : p(parser) {
+      if (++p.depth_ > kMaxDepth) p.fail(pos, "the expression is nested more than " + std::to_string(kMaxDepth) + " deep");
+    }
+    ~Nested() { --p.depth_; }
+  };
+  std::int32_t expression() {
+    const Nested guard(*this, peek().pos);
+    return disjunction();
+  }
   std::int32_t disjunction() {
     std::int32_t left = conjunction();
     while (is_keyword(peek(), "or")) {
@@ -305,6 +347,7 @@ class Parser {
   }
   std::int32_t negation() {
     if (is_keyword(peek(), "not")) {
+      const Nested guard(*this, peek().pos);
       ExprNode n;
       n.kind = ExprKind::logical_not;
       n.pos = next().pos;
@@ -372,6 +415,7 @@ class Parser {
   }
   std::int32_t unary() {
     if (peek().kind == Tok::minus) {
+      const Nested guard(*this, peek().pos);
       ExprNode n;
       n.kind = ExprKind::negate;
       n.pos = next().pos;
@@ -525,6 +569,7 @@ class Parser {
   std::string_view text_;
   std::vector<Token> tokens_;
   std::size_t at_ = 0;
+  int depth_ = 0;  // Nested's count
   std::size_t previous_end_ = 0;
   SourcePos previous_comma_;
   SourcePos where_pos_;
@@ -542,33 +587,6 @@ Query parse_epl_file(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return parse_epl(s.str(), path);
-}
-
-std::int64_t evaluate(const Query& q, std::int32_t i, const Event* const* tuple) noexcept {
-  const ExprNode& n = q.nodes[static_cast<std::size_t>(i)];
-  switch (n.kind) {
-    case ExprKind::integer: return n.value;
-    case ExprKind::property: return tuple[n.alias] ? property_value(*tuple[n.alias], n.property) : 0;
-    case ExprKind::negate: return -evaluate(q, n.a, tuple);
-    case ExprKind::add: return evaluate(q, n.a, tuple) + evaluate(q, n.b, tuple);
-    case ExprKind::subtract: return evaluate(q, n.a, tuple) - evaluate(q, n.b, tuple);
-    case ExprKind::equal: return evaluate(q, n.a, tuple) == evaluate(q, n.b, tuple);
-    case ExprKind::not_equal: return evaluate(q, n.a, tuple) != evaluate(q, n.b, tuple);
-    case ExprKind::less: return evaluate(q, n.a, tuple) < evaluate(q, n.b, tuple);
-    case ExprKind::less_equal: return evaluate(q, n.a, tuple) <= evaluate(q, n.b, tuple);
-    case ExprKind::greater: return evaluate(q, n.a, tuple) > evaluate(q, n.b, tuple);
-    case ExprKind::greater_equal: return evaluate(q, n.a, tuple) >= evaluate(q, n.b, tuple);
-    case ExprKind::in_range: {
-      const std::int64_t v = evaluate(q, n.a, tuple);
-      const std::int64_t lo = evaluate(q, n.b, tuple);
-      const std::int64_t hi = evaluate(q, n.c, tuple);
-      return (n.low_inclusive ? v >= lo : v > lo) && (n.high_inclusive ? v <= hi : v < hi);
-    }
-    case ExprKind::logical_and: return evaluate(q, n.a, tuple) && evaluate(q, n.b, tuple);
-    case ExprKind::logical_or: return evaluate(q, n.a, tuple) || evaluate(q, n.b, tuple);
-    case ExprKind::logical_not: return !evaluate(q, n.a, tuple);
-  }
-  return 0;
 }
 
 }  // namespace swarmgrid::cep

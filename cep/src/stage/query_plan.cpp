@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <utility>
 #include <string>
 
 namespace swarmgrid::cep::internal {
@@ -121,8 +122,15 @@ std::optional<Bound> bound_of(const Query& q, std::int32_t i) {
     p = linear(q, n.a);
     lo = linear(q, n.b);
     hi = linear(q, n.c);
-    lo_adjust = n.low_inclusive ? 0 : 1;
-    hi_adjust = n.high_inclusive ? 0 : -1;
+    bool lo_in = n.low_inclusive, hi_in = n.high_inclusive;
+    // A low bound above the high one is swapped, as Esper (and the evaluator) do, each bound keeping its
+    // own bracket: on the same alias and axis the order is the offsets' (both bounds move together).
+    if (lo && hi && lo->alias == hi->alias && lo->axis == hi->axis && lo->k > hi->k) {
+      std::swap(lo, hi);
+      std::swap(lo_in, hi_in);
+    }
+    lo_adjust = lo_in ? 0 : 1;
+    hi_adjust = hi_in ? 0 : -1;
   } else if (n.kind == ExprKind::equal) {
     p = linear(q, n.a);
     lo = hi = linear(q, n.b);

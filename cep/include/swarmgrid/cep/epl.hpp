@@ -3,17 +3,22 @@
 //
 //   query      := 'select' item (',' item)* 'from' stream (',' stream)* ['where' expr]
 //   item       := expr ['as' IDENT]
-//   stream     := STREAM '.' window IDENT                 -- the alias
-//   window     := 'win' ':' 'time' '(' INT unit ')'       -- sliding time window
+//   stream     := STREAM '.' window ['as'] IDENT          -- the alias
+//   window     := 'win' ':' 'time' '(' INT ['.' DIGITS] unit ')'   -- sliding time window, whole ms
 //               | 'std' ':' 'unique' '(' IDENT ')'         -- latest event per value of a property
 //   unit       := msec | millisecond(s) | sec | second(s) | min | minute(s) | hour(s)
 //   expr       := or ;  or := and ('or' and)* ;  and := not ('and' not)* ;  not := 'not' not | cmp
 //   cmp        := sum [('=' | '!=' | '<>' | '<' | '<=' | '>' | '>=') sum | 'in' range]
-//   range      := ('[' | '(') sum ':' sum (']' | ')')      -- '[' / ']' inclusive, '(' / ')' exclusive
+//   range      := ('[' | '(') sum ':' sum (']' | ')')      -- '[' / ']' inclusive, '(' / ')' exclusive; a low
+//                                                          -- bound above the high one is swapped, as Esper
+//                                                          -- does, each bound keeping its bracket
 //   sum        := unary (('+' | '-') unary)* ;  unary := '-' unary | primary
 //   primary    := INT | ALIAS '.' PROPERTY | '(' expr ')'
 //
 // Keywords are case-insensitive, as in Esper; stream, alias and property names are case-sensitive.
+// Not in the subset, and refused by name: `select irstream | rstream | istream | distinct`, `having`,
+// `group by`, `order by`, `output`, `limit`, `#` views, windows other than win:time and std:unique.
+// Bounded: nesting (parentheses, `not`, unary `-`) at 64 deep; literals and window lengths in int64 ms.
 // Types: integer (x, y, z, time, literals), name (droneName, obstacleName) and boolean. '+' and '-' take
 // integers; '=' and '!=' compare two integers or two names; '<', 'in' and the others take integers;
 // 'and', 'or', 'not' and the where clause take booleans; a select item may be any non-boolean value.
