@@ -45,10 +45,9 @@ void MapfRecorder::attach(runtime::RunConfig& config) {
   config.on_tick = [this](std::uint32_t, const std::vector<runtime::Cell>& positions) { run_.steps.push_back(positions); };
 }
 
-void MapfRecorder::write(std::ostream& out, double comp_time_ms) const {
-  runtime::MapfRun r = run_;
-  r.comp_time_ms = comp_time_ms;
-  runtime::write_mapf_result(out, r);
+void MapfRecorder::write(std::ostream& out, double comp_time_ms) {
+  run_.comp_time_ms = comp_time_ms;
+  runtime::write_mapf_result(out, run_);
 }
 
 }  // namespace swarmgrid::app

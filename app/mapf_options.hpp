@@ -33,7 +33,7 @@ class MapfRecorder {
  public:
   MapfRecorder(const runtime::Scenario& s, const MapfOptions& o, std::string solver);
   void attach(runtime::RunConfig& config);
-  void write(std::ostream& out, double comp_time_ms) const;
+  void write(std::ostream& out, double comp_time_ms);
 
  private:
   runtime::MapfRun run_;

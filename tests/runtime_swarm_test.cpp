@@ -93,5 +93,22 @@ TEST(SwarmApi, ADroneReportedNeitherAtItsNextNorAtItsPreviousCellIsRefusedAndNot
   EXPECT_EQ(logic_error_of([&] { f.swarm.set_destination(2, {1, 1, 0}); }), "no drone 2");
 }
 
+// A static obstacle reported far from every drone joins the known map and holds its cell in the lock
+// table at once (rule 2 alone would make it a hazard only for drones next to it), and stays there.
+TEST(SwarmApi, AReportedObstacleIsKnownAndLockedWhereverTheDronesAre) {
+  TwoDrones f;
+  const Cell far{3, 2, 0};
+  auto p = f.swarm.events().make_producer();
+  p.push(cep::Event::of(cep::SObsEvent{7, far.x, far.y, far.z}, 0));
+  for (cep::Tick t = 0; t < 5; ++t) {
+    (void)f.decide(t);
+    f.swarm.moved();
+    for (std::size_t d = 0; d < f.at.size(); ++d) f.at[d] = f.swarm.drone(static_cast<lockgrid::DroneId>(d)).position;
+    EXPECT_TRUE(f.swarm.known_obstacles().blocked(f.swarm.locks().shape().index_of(far))) << "tick " << t;
+    EXPECT_TRUE(f.owner(far).is_obstacle()) << "tick " << t;
+  }
+  EXPECT_EQ(f.swarm.known_obstacles().count(), 1u);
+}
+
 }  // namespace
 }  // namespace swarmgrid::runtime

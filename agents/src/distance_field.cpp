@@ -20,8 +20,7 @@ std::vector<std::uint8_t>& affected_marks(std::uint64_t cells) {
 
 }  // namespace
 
-DistanceField::DistanceField(const KnownMap& known, lockgrid::CellIndex destination)
-    : shape_(known.shape()), destination_(destination), dist_(known.shape().cell_count(), kUnreachable) {
+DistanceField::DistanceField(const KnownMap& known, lockgrid::CellIndex destination) : shape_(known.shape()), destination_(destination) {
   rebuild(known);
 }
 
@@ -39,24 +38,8 @@ int DistanceField::neighbours(lockgrid::CellIndex i, lockgrid::CellIndex (&out)[
 }
 
 void DistanceField::rebuild(const KnownMap& known) {
-  std::fill(dist_.begin(), dist_.end(), kUnreachable);
-  if (known.blocked(destination_)) return;
-  std::vector<lockgrid::CellIndex> frontier{destination_}, next;
-  dist_[destination_] = 0;
-  lockgrid::CellIndex nb[6];
-  for (std::uint32_t d = 1; !frontier.empty(); ++d) {
-    next.clear();
-    for (const lockgrid::CellIndex u : frontier) {
-      const int n = neighbours(u, nb);
-      for (int k = 0; k < n; ++k) {
-        if (dist_[nb[k]] == kUnreachable && !known.blocked(nb[k])) {
-          dist_[nb[k]] = d;
-          next.push_back(nb[k]);
-        }
-      }
-    }
-    std::swap(frontier, next);
-  }
+  lockgrid::bfs_distances_where(shape_, [&](std::size_t i) { return known.blocked(static_cast<lockgrid::CellIndex>(i)); },
+                                shape_.cell_of(destination_), dist_);
 }
 
 std::size_t DistanceField::block(const KnownMap& known, std::span<const lockgrid::CellIndex> cells) {

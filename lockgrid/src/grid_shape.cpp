@@ -58,39 +58,7 @@ std::string to_string(Owner o) {
 
 void bfs_distances(const GridShape& shape, const std::vector<std::uint8_t>& blocked, const Cell& from,
                    std::vector<std::uint32_t>& dist, std::optional<Cell> stop_at) {
-  const CellIndex start = shape.index_of(from);
-  dist.assign(shape.cell_count(), kUnreachable);
-  if (blocked[start]) return;
-  const auto X = static_cast<std::int32_t>(shape.x()), Y = static_cast<std::int32_t>(shape.y()),
-             Z = static_cast<std::int32_t>(shape.z());
-  const std::int64_t sy = X, sz = static_cast<std::int64_t>(X) * Y;
-  const std::int64_t goal = stop_at && shape.contains(*stop_at) ? static_cast<std::int64_t>(shape.index_of(*stop_at)) : -1;
-  // The queue holds cells in the order found; a cell's index is recomputed from its coordinates, and a
-  // neighbour's from the strides, so that no step divides or range-checks twice.
-  std::vector<Cell> queue;
-  queue.reserve(256);
-  queue.push_back(from);
-  dist[start] = 0;
-  for (std::size_t head = 0; head < queue.size(); ++head) {
-    const Cell c = queue[head];
-    const std::int64_t i = c.x + sy * c.y + sz * c.z;
-    if (i == goal) return;
-    const std::uint32_t next = dist[static_cast<std::size_t>(i)] + 1;
-    auto visit = [&](bool inside, std::int64_t k, Cell n) {
-      if (!inside) return;
-      const auto u = static_cast<std::size_t>(k);
-      if (blocked[u] || dist[u] != kUnreachable) return;
-      dist[u] = next;
-      queue.push_back(n);
-    };
-    // The order of kFaceSteps: +x, -x, +y, -y, +z, -z.
-    visit(c.x + 1 < X, i + 1, {c.x + 1, c.y, c.z});
-    visit(c.x > 0, i - 1, {c.x - 1, c.y, c.z});
-    visit(c.y + 1 < Y, i + sy, {c.x, c.y + 1, c.z});
-    visit(c.y > 0, i - sy, {c.x, c.y - 1, c.z});
-    visit(c.z + 1 < Z, i + sz, {c.x, c.y, c.z + 1});
-    visit(c.z > 0, i - sz, {c.x, c.y, c.z - 1});
-  }
+  bfs_distances_where(shape, [&](std::size_t i) { return blocked[i] != 0; }, from, dist, stop_at);
 }
 
 }  // namespace swarmgrid::lockgrid

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "swarmgrid/runtime/movingai.hpp"
+#include "mapf_cost.hpp"
 
 namespace swarmgrid::runtime {
 
@@ -141,13 +142,7 @@ std::size_t validate_mapf_result(std::istream& in, const std::string& path, cons
   std::int64_t soc = 0, makespan = 0;
   bool all_there = !steps.empty() && steps.back().size() == agents;
   for (std::size_t a = 0; a < agents && a < goals.size(); ++a) {
-    std::int64_t cost = 0;
-    for (std::size_t t = steps.size(); t-- > 0;) {
-      if (steps[t].size() == agents && steps[t][a] != goals[a]) {
-        cost = static_cast<std::int64_t>(t) + 1;
-        break;
-      }
-    }
+    const std::int64_t cost = internal::mapf_cost(steps, a, goals[a]);
     if (all_there && steps.back()[a] != goals[a]) all_there = false;
     soc += cost;
     makespan = std::max(makespan, cost);

@@ -1,6 +1,8 @@
 // MovingAI maps and scenarios read into a Scenario, and a run written as a MAPF result (movingai.hpp).
 #include "swarmgrid/runtime/movingai.hpp"
 
+#include "mapf_cost.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <filesystem>
@@ -173,13 +175,7 @@ void write_mapf_result(std::ostream& out, const MapfRun& run) {
   std::int64_t soc = 0, makespan = 0, lb_soc = 0, lb_makespan = 0;
   bool solved = !run.steps.empty();
   for (std::size_t a = 0; a < n; ++a) {
-    std::int64_t cost = 0;  // the first timestep from which the agent stays at its goal
-    for (std::size_t t = run.steps.size(); t-- > 0;) {
-      if (run.steps[t][a] != run.goals[a]) {
-        cost = static_cast<std::int64_t>(t) + 1;
-        break;
-      }
-    }
+    const std::int64_t cost = internal::mapf_cost(run.steps, a, run.goals[a]);
     if (run.steps.empty() || run.steps.back()[a] != run.goals[a]) solved = false;
     soc += cost;
     makespan = std::max(makespan, cost);

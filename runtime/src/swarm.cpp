@@ -112,7 +112,7 @@ struct Swarm::Impl {
         if (config.navigation.use_locks && config.navigation.use_hazards) (void)locks.mark_static_obstacle(i, own_tally);
       }
     }
-    if (!fields) return;
+    if (!fields || newly_known.empty()) return;  // most ticks: nothing new, no field to visit
     fields->prepare(newly_known);
     runner.run(fields->size(), [&](std::size_t i) { fields->update_one(i); });
     fields->finish();
@@ -304,8 +304,6 @@ std::uint64_t Swarm::matches() const noexcept {
 const SwarmPhaseTimes& Swarm::phase_times() const noexcept { return impl_->times; }
 unsigned Swarm::max_tile_concurrency() const noexcept { return impl_->runner.max_concurrency(); }
 const agents::KnownMap& Swarm::known_obstacles() const noexcept { return impl_->known; }
-agents::RouteFields::Counts Swarm::field_counts() const noexcept { return impl_->fields ? impl_->fields->counts() : agents::RouteFields::Counts{}; }
-std::uint64_t Swarm::field_bytes() const noexcept { return impl_->fields ? impl_->fields->bytes() : 0; }
 lockgrid::HeldTally Swarm::held() const noexcept {
   lockgrid::HeldTally sum = impl_->own_tally;
   for (const auto& t : impl_->tile_tallies) sum += t.tally;

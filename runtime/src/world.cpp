@@ -247,23 +247,19 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
   // Merged in tile order (the stage orders a tick's events by its own rule, stage.hpp): the locations,
   // each static obstacle once (the first tile to see it reports it), the birds in range.
   for (const TileScratch& t : scratch_) out.insert(out.end(), t.events.begin(), t.events.end());
+  // A static obstacle's one report: marked reported, listed, its SObsEvent out.
+  const auto report = [&](lockgrid::CellIndex i, std::uint32_t name) {
+    if (cell_[i] & kReported) return;
+    cell_[i] |= kReported;
+    reported_list_.push_back(i);
+    const Cell c = shape_.cell_of(i);
+    out.push_back(cep::Event::of(cep::SObsEvent{name, c.x, c.y, c.z}, tick));
+  };
   for (const TileScratch& t : scratch_) {
-    for (const lockgrid::CellIndex i : t.candidates) {
-      if (cell_[i] & kReported) continue;
-      cell_[i] |= kReported;
-      reported_list_.push_back(i);
-      const Cell c = shape_.cell_of(i);
-      out.push_back(cep::Event::of(cep::SObsEvent{static_name(i), c.x, c.y, c.z}, tick));
-    }
+    for (const lockgrid::CellIndex i : t.candidates) report(i, static_name(i));
   }
   if (known_map_ && tick == 0 && sensing_enabled) {
-    for (const auto& [i, name] : static_names_) {  // by cell
-      if (cell_[i] & kReported) continue;
-      cell_[i] |= kReported;
-      reported_list_.push_back(i);
-      const Cell c = shape_.cell_of(i);
-      out.push_back(cep::Event::of(cep::SObsEvent{name, c.x, c.y, c.z}, tick));
-    }
+    for (const auto& [i, name] : static_names_) report(i, name);  // by cell
   }
   for (std::size_t b = 0; b < birds_.size(); ++b) {
     if (!bird_seen_[b]) continue;

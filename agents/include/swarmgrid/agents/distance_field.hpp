@@ -41,12 +41,11 @@ class DistanceField {
 
   lockgrid::CellIndex destination() const noexcept { return destination_; }
   std::uint32_t at(lockgrid::CellIndex i) const noexcept { return dist_[i]; }
-  // Full breadth-first search over `known` (the construction does one).
+  // Full breadth-first search over `known` (lockgrid::bfs_distances_where; the construction does one).
   void rebuild(const KnownMap& known);
   // The cells in `cells` are now blocked in `known` (already added there): repairs the distances they
   // change. Returns the number of cells whose distance changed.
   std::size_t block(const KnownMap& known, std::span<const lockgrid::CellIndex> cells);
-  std::size_t bytes() const noexcept { return dist_.capacity() * sizeof(std::uint32_t); }
 
  private:
   // The face neighbours of i inside the zone, written to out; returns how many.

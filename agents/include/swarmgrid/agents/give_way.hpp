@@ -51,15 +51,13 @@ class GiveWay {
   explicit GiveWay(std::size_t drones)
       : mail_(std::make_unique<std::atomic<std::uint64_t>[]>(drones)),
         priority_(std::make_unique<std::atomic<std::uint32_t>[]>(drones)),
-        yielding_(drones),
-        size_(drones) {
+        yielding_(drones) {
     for (std::size_t i = 0; i < drones; ++i) {
-      // Relaxed: quiescent, before any step; the runtime's hand-off publishes the object.
-      mail_[i].store(0, std::memory_order_relaxed);
-      priority_[i].store(0, std::memory_order_relaxed);
+      mail_[i].store(0, std::memory_order_relaxed);      // relaxed: before any step; the runtime's hand-off publishes it
+      priority_[i].store(0, std::memory_order_relaxed);  // relaxed: as the mailbox above
     }
   }
-  std::size_t size() const noexcept { return size_; }
+  std::size_t size() const noexcept { return yielding_.size(); }
 
   void publish(std::uint32_t d, std::uint32_t priority) noexcept {
     priority_[d].store(priority, std::memory_order_relaxed);  // relaxed: the word is the message (above)
@@ -111,8 +109,7 @@ class GiveWay {
  private:
   std::unique_ptr<std::atomic<std::uint64_t>[]> mail_;
   std::unique_ptr<std::atomic<std::uint32_t>[]> priority_;
-  std::vector<Yielding> yielding_;
-  std::size_t size_;
+  std::vector<Yielding> yielding_;  // one per drone: its size is the drones'
 };
 
 }  // namespace swarmgrid::agents

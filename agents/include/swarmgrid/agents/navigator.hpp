@@ -31,9 +31,9 @@
 // out of the way (to its nearest free cell, farther or not), even from its destination, or passes the
 // request on to the holder of its nearest cell. Priority, as PIBT's: the older leg first (the tick the
 // drone took off or was given its destination: a drone that has waited longest outranks the others, and
-// none starves), then its key; 0 at its destination. Hazards (rules 1-3), evasion, hover and backtrack are as above, the lock table the only
-// source of drone-drone safety; a drone threatened by a bird and boxed in takes the way the fewest birds
-// reach (1b), like any other.
+// none starves), then its key; 0 at its destination. Hazards (rules 1-3), evasion, hover and backtrack
+// are as above, the lock table the only source of drone-drone safety; a drone threatened by a bird and
+// boxed in takes the way the fewest birds reach (1b), like any other.
 //
 // The Navigator reads only what the drone knows: its own state, its hazards (sensed obstacles and drones,
 // through the CEP) and the lock table. It never sees the World.
@@ -149,8 +149,8 @@ class Navigator {
   void mark_known_obstacles(const DroneState& d, const cep::HazardSnapshot* hazards, lockgrid::HeldTally& tally);
 
   const NavigationParams& params() const noexcept { return params_; }
-  // The drone's distance to go from c: over the known map when guided and its field is built, the
-  // Manhattan distance otherwise.
+  // The drone's distance to go from c: over the known map when guided and its destination has a field
+  // (RouteFields::acquire), the Manhattan distance otherwise.
   std::uint32_t to_go(const DroneState& d, const Cell& c) const noexcept;
   // Guided: the priority of d (see GUIDED above) at distance to go `here`, at tick `tick`.
   static std::uint32_t priority_of(const DroneState& d, std::uint32_t here, std::uint64_t tick) noexcept;

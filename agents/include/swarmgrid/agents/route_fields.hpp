@@ -4,8 +4,8 @@
 //
 // A drone holds a slot for its destination (acquire) and gives it back when it has a new one (release); a
 // field whose last drone let go is freed. A destination whose field would exceed the budget gets no slot
-// (kNoField): its drones steer by the Manhattan distance, as `proposed` does, which the navigator says
-// in its counts (the budget is what bounds the memory per destination: 4 bytes a cell, a field).
+// (kNoField, counted in counts().refused): its drones steer by the Manhattan distance, as `proposed`
+// does (the budget is what bounds the memory per destination: 4 bytes a cell, a field).
 //
 // A field is searched when its destination is first acquired, over the map as it is then. PER TICK,
 // between the actors' steps, the fields are repaired for the newly known obstacles: prepare(newly_blocked),
@@ -50,7 +50,6 @@ class RouteFields {
   };
   Counts counts() const noexcept { return counts_; }
   std::uint64_t bytes() const noexcept { return bytes_; }
-  std::size_t live() const noexcept { return by_destination_.size(); }
 
  private:
   struct Slot {

@@ -127,9 +127,6 @@ class Swarm {
   unsigned max_tile_concurrency() const noexcept;
   // The static obstacles known so far (see above).
   const agents::KnownMap& known_obstacles() const noexcept;
-  // Guided: the distance fields' totals (agents::RouteFields::Counts; zero otherwise) and their bytes.
-  agents::RouteFields::Counts field_counts() const noexcept;
-  std::uint64_t field_bytes() const noexcept;
 
  private:
   struct Impl;
