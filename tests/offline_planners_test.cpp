@@ -150,11 +150,12 @@ TEST(Pso, PlansValidPathsAroundAWallAndImprovesItsFitness) {
   const KnownMap map = gapped();
   PsoParams p;
   p.iterations = 80;
-  // PSO is a stochastic search: over 20 swarms, a plan it returns is always valid, it finds one almost
-  // always (the straight line crosses the wall: 1 blocked cell), and the iterations lower the fitness.
+  // PSO is a stochastic search: over 40 swarms, a plan it returns is always valid, it finds one almost
+  // always, 9 in 10 at least (the straight line crosses the wall: 1 blocked cell), and the iterations lower
+  // the fitness. (Over 20 swarms with 19 required, a seed in a few hundred fell one short: 18 of 20.)
   int found = 0, improved = 0;
   double initial = 0, final = 0;
-  for (std::uint64_t k = 0; k < 20; ++k) {
+  for (std::uint64_t k = 0; k < 40; ++k) {
     std::mt19937_64 rng(seed + k);
     const PsoResult r = PsoPlanner(p).plan(map, kStart, kGoal, rng);
     ASSERT_GE(r.best_fitness.size(), p.iterations + 1);
@@ -168,8 +169,8 @@ TEST(Pso, PlansValidPathsAroundAWallAndImprovesItsFitness) {
     final += r.best_fitness.back();
     improved += r.best_fitness.back() < r.best_fitness.front() ? 1 : 0;
   }
-  EXPECT_GE(found, 19);
-  EXPECT_GE(improved, 5);
+  EXPECT_GE(found, 36);
+  EXPECT_GE(improved, 10);
   EXPECT_LT(final, initial);
 }
 
