@@ -6,6 +6,6 @@ if(GIT_FOUND)
                   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE SWARMGRID_GIT_DESCRIBE
                   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 endif()
-add_executable(swarmgrid swarmgrid.cpp scale_command.cpp scale_case.cpp mapf_options.cpp)
+add_executable(swarmgrid swarmgrid.cpp scale_command.cpp scale_case.cpp mapf_options.cpp fault_option.cpp)
 target_compile_definitions(swarmgrid PRIVATE SWARMGRID_VERSION="${SWARMGRID_GIT_DESCRIBE}")
 target_link_libraries(swarmgrid PRIVATE swarmgrid::approaches CLI11::CLI11 nlohmann_json::nlohmann_json swarmgrid::warnings)

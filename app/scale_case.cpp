@@ -30,6 +30,7 @@ nlohmann::json measure_run(const ScaleCase& c, const approaches::Registry& regis
   config.threads = c.threads;
   config.phases = &phases;
   config.warmup_ticks = c.warmup;
+  config.faults = c.faults;
   const runtime::RunMetrics m = approaches::run(registry.find("proposed"), s, config);
   const double dt = static_cast<double>(phases.drone_ticks);
   auto per = [&](double ns) { return dt > 0 ? ns / dt : 0.0; };
@@ -65,7 +66,9 @@ nlohmann::json measure_run(const ScaleCase& c, const approaches::Registry& regis
           {"u2uc", m.u2uc},
           {"soc", m.soc},
           {"moc", m.moc},
-          {"lock_violations", m.lock_violations}};
+          {"lock_violations", m.lock_violations},
+          {"faults", {{"plan", m.faults}, {"injected", m.injected.total()}, {"failed", m.failed}, {"late", m.late},
+                      {"duplicates", m.duplicates}, {"out_of_range", m.out_of_range}}}};
 }
 
 nlohmann::json measure_cas(const ScaleCase& c, std::uint64_t ops) {

@@ -22,6 +22,7 @@ struct ScaleCase {
   std::uint32_t ticks = 100;     // measured ticks, after the warm-up
   std::uint32_t warmup = 20;
   std::uint64_t seed = 1;
+  runtime::FaultPlan faults;     // injected (runtime/faults.hpp)
 };
 
 // The scenario a case flies: the scale workload of c.drones for warmup + ticks ticks, or the file's,

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fault_option.hpp"
 #include "outputs.hpp"
 #include "scale_case.hpp"
 #include "swarmgrid/cep/stage.hpp"
@@ -138,6 +139,7 @@ CLI::App* add_scale_command(CLI::App& app, ScaleOptions& o) {
                        ->check(CLI::ExistingFile);
   cmd->get_option("--drones")->excludes(scenario);
   cmd->add_flag("--phases", o.phases_only, "print the per-phase table only");
+  add_fault_option(cmd, o.faults);
   cmd->add_option("--out", o.out, "directory for scale.csv and scale.json")->capture_default_str();
   cmd->add_option("--cas-ops", o.cas_ops, "acquire/release pairs per worker of the raw CAS measurement")
       ->check(CLI::Range(std::uint64_t{1000}, std::uint64_t{1000000000}))
@@ -163,6 +165,7 @@ int run_scale(const ScaleOptions& o, const approaches::Registry& registry) {
       c.ticks = o.ticks;
       c.warmup = o.warmup;
       c.seed = o.seed;
+      c.faults = runtime::FaultPlan::parse(o.faults);  // checked by --fault's validator
       const std::string what = (o.scenario.empty() ? std::to_string(drones) + " drones" : o.scenario) + ", " +
                                std::to_string(threads) + (threads == 1 ? " thread" : " threads");
       std::fprintf(stderr, tty ? "\r[%zu/%zu] %s: flying...          " : "[%zu/%zu] %s\n", cases.size() + 1, total, what.c_str());

@@ -31,6 +31,7 @@ struct ScaleOptions {
   bool phases_only = false;
   std::string out = "out/scale";
   std::uint64_t cas_ops = 4000000;  // acquire/release pairs per worker in the raw CAS measurement
+  std::string faults;               // --fault (runtime/faults.hpp)
 };
 
 // Adds the subcommand to `app`, its options bound to `o`.

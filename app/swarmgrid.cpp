@@ -29,6 +29,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "fault_option.hpp"
 #include "mapf_options.hpp"
 #include "outputs.hpp"
 #include "scale_command.hpp"
@@ -60,6 +61,7 @@ struct Common {
   bool real_time = false;
   std::string fail_on = "proposed";
   std::uint64_t max_memory_mib = kDefaultMaxMemory >> 20;
+  std::string faults;
 };
 
 void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& registry) {
@@ -77,6 +79,7 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& regi
   cmd->add_option("--max-memory", c.max_memory_mib, "refuse a scenario whose run would need more than this many MiB (the estimate of docs/scenario.md)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 30))
       ->capture_default_str();
+  swarmgrid::app::add_fault_option(cmd, c.faults);
   cmd->add_flag("--real-time", c.real_time, "pace the ticks on the wall clock (50 ms each) instead of back to back");
   cmd->add_option("--fail-on-collision", c.fail_on,
                   "exit 3 if a run of `proposed` or `guided` collides (default), if any run does, or never (a lock violation always does): the baselines' "
@@ -98,6 +101,7 @@ RunConfig config_of(const Common& c) {
   r.mode = c.mode == "concurrent" ? RunMode::concurrent : RunMode::deterministic;
   r.threads = c.threads;
   r.real_time = c.real_time;
+  r.faults = FaultPlan::parse(c.faults);  // checked by --fault's validator
   return r;
 }
 
@@ -109,7 +113,8 @@ struct Row {
 std::string csv_header() {
   // own_*: what only the approach knows of its drones (metrics.hpp: ABC and CAT); the rest the loop observes.
   return "approach,experiment,seed,mode,threads,arl,llr,nc,t_ms,completion,lb_arl,lb_llr,u2uc,soc,moc,ahc,own_abc,"
-         "own_cat_ticks,own_cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches,unplanned,replans";
+         "own_cat_ticks,own_cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches,unplanned,replans,"
+         "refused,late,early_dropped,out_of_range,duplicates,faults,injected,failed,completion_alive,overruns,soc_known";
 }
 
 std::string csv_row(const Row& r) {
@@ -120,8 +125,17 @@ std::string csv_row(const Row& r) {
     << m.lb_arl << ',' << m.lb_llr << ',' << m.u2uc << ',' << m.soc << ',' << m.moc << ',' << m.ahc << ',' << m.abc
     << ',' << m.cat_ticks << ',' << m.cat_ms << ',' << m.u2ud << ',' << m.sod << ',' << m.mod << ',' << m.makespan << ','
     << m.ticks << ',' << m.lock_violations << ',' << m.events << ',' << m.matches << ',' << m.unplanned << ','
-    << m.replans;
+    << m.replans << ',' << m.refused << ',' << m.late << ',' << m.early_dropped << ',' << m.out_of_range << ','
+    << m.duplicates << ',' << (m.faults.empty() ? "none" : '"' + m.faults + '"') << ',' << m.injected.total() << ','
+    << m.failed << ',' << m.completion_alive << ',' << m.overruns.size() << ',' << m.soc_known;
   return s.str();
+}
+
+// The plan and how many times each fault struck.
+nlohmann::json faults_json(const RunMetrics& m) {
+  nlohmann::json injected = nlohmann::json::object();
+  for (std::size_t k = 0; k < kFaultKinds; ++k) injected[std::string(fault_name(static_cast<Fault>(k)))] = m.injected.injected[k];
+  return {{"plan", m.faults}, {"injected", injected}};
 }
 
 nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, const Registry& registry) {
@@ -152,6 +166,7 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, cons
             {"hazards", c.hazards},
             {"locks", c.locks},
             {"evade", c.evade},
+            {"rereport", c.rereport},
             {r.m.approach, own}}},
           {"metrics",
            {{"arl", m.arl}, {"llr", m.llr}, {"nc", m.nc}, {"t_ms", m.t_ms}, {"completion", m.completion},
@@ -159,7 +174,11 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, cons
             {"ahc", m.ahc}, {"own_abc", m.abc}, {"own_cat_ticks", m.cat_ticks}, {"own_cat_ms", m.cat_ms}, {"u2ud", m.u2ud},
             {"sod", m.sod}, {"mod", m.mod}, {"makespan", m.makespan}, {"ticks", m.ticks},
             {"lock_violations", m.lock_violations}, {"events", m.events}, {"matches", m.matches},
-            {"unplanned", m.unplanned}, {"replans", m.replans}}}};
+            {"unplanned", m.unplanned}, {"replans", m.replans}, {"refused", m.refused}, {"late", m.late},
+            {"early_dropped", m.early_dropped}, {"out_of_range", m.out_of_range}, {"duplicates", m.duplicates},
+            {"failed", m.failed}, {"completion_alive", m.completion_alive}, {"overrun_ticks", m.overruns},
+            {"soc_known", m.soc_known}}},
+          {"faults", faults_json(m)}};
 }
 
 struct Stat {
@@ -355,10 +374,11 @@ int main(int argc, char** argv) {
   run->add_option("--approach", run_approach_name, "one of " + listed + " (`swarmgrid approaches`)")
       ->check(CLI::IsMember(names))
       ->capture_default_str();
-  bool no_sensing = false, no_hazards = false, no_locks = false, no_evade = false;
+  bool no_sensing = false, no_hazards = false, no_locks = false, no_evade = false, no_rereport = false;
   run->add_flag("--no-sensing", no_sensing, "ablation: no obstacle is ever reported to the CEP stage");
   run->add_flag("--no-hazards", no_hazards, "ablation: the actors ignore the CEP predictions");
   run->add_flag("--no-locks", no_locks, "ablation: the actors move without the lock table");
+  run->add_flag("--no-rereport", no_rereport, "ablation: a sensed static obstacle is reported once, not again until it is known (docs/reliability.md)");
   run->add_flag("--no-evade", no_evade, "ablation: the actors do not evade approaching birds (an addition to the paper's method)");
 
   auto* validate_cmd = app.add_subcommand("validate", "re-check a recorded trajectory for collisions and illegal moves");
@@ -396,6 +416,7 @@ int main(int argc, char** argv) {
       config.hazards = !no_hazards;
       config.locks = !no_locks;
       config.evade = !no_evade;
+      config.rereport = !no_rereport;
       std::vector<std::pair<std::string, std::function<Scenario(std::uint64_t)>>> set;
       if (swarmgrid::app::mapf_asked(mapf)) {
         const Scenario base = swarmgrid::app::mapf_scenario(mapf);

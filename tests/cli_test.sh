@@ -24,6 +24,19 @@ expect() {  # expect NAME WANT_RC PATTERN -- command...
 
 expect bad_flag_value 2 "--rrtstar-iterations" -- "${swarmgrid[@]}" run --experiment 1 --rrtstar-iterations 0
 expect seed_overflow 2 "the last seed would exceed 2^64 - 1" -- "${swarmgrid[@]}" run --experiment 1 --seed 18446744073709551615 --seeds 2
+expect bad_fault_kind 2 "unknown fault 'gust'" -- "${swarmgrid[@]}" run --experiment 1 --fault gust=0.1
+expect bad_fault_rate 2 "stall's rate '1.5' is not a number in \[0, 1\]" -- "${swarmgrid[@]}" scale --drones 1000 --fault stall=1.5
+expect fault_refused 2 "pibt: --fault stall: the approach does not take it" -- "${swarmgrid[@]}" run --experiment 1 --approach pibt --fault stall=0.1 --out "$work/refused"
+[[ -e $work/refused ]] && { echo "FAIL fault_refused: left $work/refused behind"; failures=$((failures + 1)); }
+# A run under faults counts them in runs.csv, and the lock table still keeps the drones apart.
+expect faults_counted 0 "" -- "${swarmgrid[@]}" run --experiment 3 --seeds 2 --fault drop-loc=0.2,stall=0.2 --fail-on-collision none --out "$work/faults"
+python3 - "$work/faults/runs.csv" <<'PY' || failures=$((failures + 1))
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ok = len(rows) == 2 and all(r["faults"] == "drop-loc=0.2,stall=0.2" and int(r["injected"]) > 0 and r["u2uc"] == "0" for r in rows)
+print("ok   faults_counted_in_csv" if ok else "FAIL faults_counted_in_csv: %s" % rows)
+sys.exit(0 if ok else 1)
+PY
 expect unknown_approach 2 "bogus" -- "${swarmgrid[@]}" experiment paper --approaches pso,bogus --out "$work/none"
 [[ -e $work/none ]] && { echo "FAIL unknown_approach: left $work/none behind"; failures=$((failures + 1)); }
 

@@ -294,7 +294,7 @@ TEST(Auditor, CheckLocksFindsEveryKindOfViolationWithoutWalkingTheCells) {
 
 // Sensing: every flying drone's location each tick; a static obstacle once, on the first tick a drone has
 // it within range, whether the drone's box lies inside the zone or is cut by its edge; never again.
-TEST(Sensing, AStaticObstacleIsReportedOnceWhenFirstWithinRange) {
+TEST(Sensing, AStaticObstacleIsReportedWhenFirstWithinRangeAndNeverAgainOnceKnown) {
   Scenario s;
   s.x = s.y = s.z = 6;
   s.sensing_range = 1;
@@ -306,6 +306,7 @@ TEST(Sensing, AStaticObstacleIsReportedOnceWhenFirstWithinRange) {
   auto statics_sensed = [&](std::uint32_t tick, const std::vector<Cell>& drones) {
     std::vector<cep::Event> events;
     world.sense(tick, drones, flying, true, events);
+    world.acknowledge([](lockgrid::CellIndex) { return true; });  // every report reached an approach that knows it now
     std::vector<std::uint32_t> names;
     for (const cep::Event& e : events) {
       if (e.type == cep::StreamType::SObsEvent) names.push_back(e.name);

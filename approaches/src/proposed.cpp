@@ -2,9 +2,12 @@
 // API, runtime::Swarm: the simulator is one client of it. `guided`: the same system with the guided step
 // (agents/navigator.hpp, GUIDED: distance to go over the known obstacles, giving way drone to drone).
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <optional>
 #include <span>
 #include <string>
+#include <thread>
 
 #include "swarmgrid/approaches/approach.hpp"
 #include "swarmgrid/runtime/swarm.hpp"
@@ -18,7 +21,7 @@ using runtime::Cell;
 class ProposedPilot final : public runtime::Pilot {
  public:
   ProposedPilot(const runtime::Scenario& s, const runtime::RunConfig& config, bool guided)
-      : config_(config), swarm_(swarm_config(s, config, guided)) {
+      : config_(config), swarm_(swarm_config(s, config, guided, slow_tiles_)) {
     for (std::size_t i = 0; i < s.starts.size(); ++i) {
       try {
         swarm_.add_drone(s.starts[i], s.destinations[i]);
@@ -37,7 +40,10 @@ class ProposedPilot final : public runtime::Pilot {
       if (decisions[i].kind == runtime::Decision::Kind::move) next[i] = decisions[i].next;
     }
   }
-  void moved() override { swarm_.moved(); }
+  // Reconciled with where the drones are: a drone that did not move (a stall, a failure) keeps its cell.
+  void moved(const std::vector<Cell>& positions) override { swarm_.moved(positions); }
+  bool takes(runtime::Fault) const override { return true; }
+  const agents::KnownMap* known_obstacles() const override { return &swarm_.known_obstacles(); }
   void crashed(std::size_t d) override { swarm_.remove_drone(static_cast<lockgrid::DroneId>(d)); }
   bool retarget(std::size_t d, const Cell& destination) override {
     swarm_.set_destination(static_cast<lockgrid::DroneId>(d), destination);
@@ -65,10 +71,19 @@ class ProposedPilot final : public runtime::Pilot {
     m.events = swarm_.events_received();
     m.matches = swarm_.matches();
     m.tile_concurrency = swarm_.max_tile_concurrency();
+    const cep::StageCounters c = swarm_.counters();
+    m.refused = refused_;
+    m.late = c.late;
+    m.early_dropped = c.early_dropped;
+    m.out_of_range = c.out_of_range;
+    m.duplicates = c.duplicates;
+    // relaxed: the tile tasks that counted were joined by the arena's wait before decide() returned.
+    m.injected[runtime::Fault::slow_worker] += slow_tiles_.load(std::memory_order_relaxed);
   }
 
  private:
-  static runtime::SwarmConfig swarm_config(const runtime::Scenario& s, const runtime::RunConfig& config, bool guided) {
+  static runtime::SwarmConfig swarm_config(const runtime::Scenario& s, const runtime::RunConfig& config, bool guided,
+                                           std::atomic<std::uint64_t>& slow_tiles) {
     runtime::SwarmConfig sc;
     sc.x = s.x;
     sc.y = s.y;
@@ -87,9 +102,18 @@ class ProposedPilot final : public runtime::Pilot {
     // Room for the most events one tick can carry: a location per drone, a report per bird, every static
     // obstacle at once (each is reported once, at most all in one tick).
     sc.queue_capacity = std::max<std::size_t>(1u << 16, s.starts.size() + s.birds.count + s.static_obstacles.size());
+    // slow-worker: a struck tile's actor task waits one tick interval before its drones step.
+    if (config.faults[runtime::Fault::slow_worker] > 0) {
+      sc.before_tile = [plan = config.faults, seed = s.seed, ms = s.tick_ms, &slow_tiles](std::size_t tile, cep::Tick t) {
+        if (!runtime::strikes(plan, runtime::Fault::slow_worker, seed, t, tile)) return;
+        slow_tiles.fetch_add(1, std::memory_order_relaxed);  // relaxed: a count, read after the tasks were joined
+        std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+      };
+    }
     return sc;
   }
   const runtime::RunConfig& config_;
+  std::atomic<std::uint64_t> slow_tiles_{0};  // slow-worker faults injected (the tile tasks count them)
   runtime::Swarm swarm_;
   std::optional<cep::EventQueue::Producer> producer_;
   std::uint64_t refused_ = 0;

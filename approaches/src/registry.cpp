@@ -38,7 +38,12 @@ Approach& Registry::find(std::string_view name) const {
 }
 
 runtime::RunMetrics run(const Approach& approach, const runtime::Scenario& s, const runtime::RunConfig& config) {
-  runtime::RunMetrics m = runtime::fly(s, config, [&] { return approach.pilot(s, config); });
+  runtime::RunMetrics m;
+  try {
+    m = runtime::fly(s, config, [&] { return approach.pilot(s, config); });
+  } catch (const runtime::FaultRefused& e) {
+    throw runtime::FaultRefused(std::string(approach.name()) + ": " + e.what());  // the approach named
+  }
   m.approach = std::string(approach.name());
   return m;
 }

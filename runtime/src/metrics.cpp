@@ -35,6 +35,7 @@ void finish_metrics(RunMetrics& m, const Scenario& s, const std::vector<DroneTal
     m.makespan = std::max(m.makespan, static_cast<std::uint32_t>(arrived_at[i]));
   }
   m.completion = n ? static_cast<double>(m.arrived) / static_cast<double>(n) : 0;
+  m.completion_alive = n > m.failed ? static_cast<double>(m.arrived) / static_cast<double>(n - m.failed) : 0;
   if (m.arrived) {
     m.arl = moves / m.arrived;
     m.lb_arl = lb / m.arrived;

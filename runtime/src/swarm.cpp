@@ -197,6 +197,7 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
     // of one level of the schedule in parallel (deterministic_schedule.hpp): first the obstacles every
     // drone knows of are marked, then level after level.
     s.runner.run(s.tiles.size(), [&](std::size_t tile) {
+      if (s.config.before_tile) s.config.before_tile(tile, t);
       for (std::size_t i : s.tiles[tile]) s.navigator.mark_known_obstacles(s.drones[i], snapshot_of(tile), s.tile_tallies[tile].tally);
     });
     s.schedule.plan(s.config.seed, t, s.drones, s.active, s.locks, s.tiling, s.runner);
@@ -209,6 +210,7 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
   } else {
     // One task per tile; each writes only its drones' states and results.
     s.runner.run(s.tiles.size(), [&](std::size_t tile) {
+      if (s.config.before_tile) s.config.before_tile(tile, t);
       lockgrid::HeldTally& tally = s.tile_tallies[tile].tally;
       for (std::size_t i : s.tiles[tile]) results[i] = s.navigator.step(s.drones[i], snapshot_of(tile), t, tally);
     });
@@ -296,6 +298,28 @@ const lockgrid::LockGrid& Swarm::locks() const noexcept { return impl_->locks; }
 std::size_t Swarm::shards() const noexcept { return impl_->stages.size(); }
 const cep::CepStage& Swarm::shard(std::size_t i) const { return *impl_->stages.at(i); }
 std::uint64_t Swarm::events_received() const noexcept { return impl_->front.counters().drained; }
+cep::StageCounters Swarm::counters() const noexcept {
+  cep::StageCounters sum;
+  for (const auto& stage : impl_->stages) {
+    const cep::StageCounters& c = stage->counters();
+    sum.drained += c.drained;
+    sum.admitted += c.admitted;
+    sum.late += c.late;
+    sum.early += c.early;
+    sum.early_dropped += c.early_dropped;
+    sum.held += c.held;
+    sum.out_of_range += c.out_of_range;
+    sum.duplicates += c.duplicates;
+    sum.matches += c.matches;
+    for (std::size_t k = 0; k < cep::kStreamTypes; ++k) {
+      sum.drained_of[k] += c.drained_of[k];
+      sum.admitted_of[k] += c.admitted_of[k];
+      sum.rejected_of[k] += c.rejected_of[k];
+      sum.held_of[k] += c.held_of[k];
+    }
+  }
+  return sum;
+}
 std::uint64_t Swarm::matches() const noexcept {
   std::uint64_t n = 0;
   for (const auto& stage : impl_->stages) n += stage->counters().matches;

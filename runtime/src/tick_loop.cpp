@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 
 #include "swarmgrid/runtime/auditor.hpp"
@@ -18,6 +19,28 @@ const char* to_string(RunMode m) noexcept { return m == RunMode::concurrent ? "c
 // its destination. T runs from before the World is built to the last tick, the pilot's set-up included.
 // Lifelong flight: no drone arrives for good, so the run lasts max_ticks; a drone at its destination after
 // the audit is given its next one.
+namespace {
+
+// The World re-reports a sensed static obstacle until the approach knows it (World::sense): known when
+// in the approach's known-obstacle map, or, for an approach that keeps none, when its report reached it.
+void acknowledge_obstacles(World& world, const Pilot& pilot, const std::vector<cep::Event>& delivered_events,
+                           std::vector<lockgrid::CellIndex>& delivered) {
+  if (world.unacknowledged() == 0) return;
+  if (const agents::KnownMap* known = pilot.known_obstacles()) {
+    world.acknowledge([&](lockgrid::CellIndex c) { return known->blocked(c); });
+    return;
+  }
+  delivered.clear();
+  for (const cep::Event& e : delivered_events) {
+    const Cell c{e.x, e.y, e.z};
+    if (e.type == cep::StreamType::SObsEvent && world.shape().contains(c)) delivered.push_back(world.shape().index_of(c));
+  }
+  std::sort(delivered.begin(), delivered.end());
+  world.acknowledge([&](lockgrid::CellIndex c) { return std::binary_search(delivered.begin(), delivered.end(), c); });
+}
+
+}  // namespace
+
 RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<std::unique_ptr<Pilot>()>& make_pilot) {
   using Clock = std::chrono::steady_clock;
   const auto started = Clock::now();
@@ -28,9 +51,24 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   TileRunner runner(std::max(1u, config.threads));
   const std::unique_ptr<Pilot> owned = make_pilot();
   Pilot& pilot = *owned;
+  const FaultPlan& faults = config.faults;
+  for (std::size_t k = 0; k < kFaultKinds; ++k) {
+    const auto f = static_cast<Fault>(k);
+    if (faults[f] > 0 && !pilot.takes(f)) {
+      throw FaultRefused("--fault " + std::string(fault_name(f)) + ": the approach does not take it (" +
+                                  (f == Fault::slow_worker ? "it has no tile tasks" : "it flies its own plan and does not read the drones' positions back") +
+                                  "; proposed and guided do)");
+    }
+  }
+  EventFaults network(faults, s.seed);  // the events' faults, between sensing and the approach
+  FaultCounts drone_faults;             // stall and fail
   const std::size_t n = s.starts.size();
   std::vector<Cell> positions = s.starts, before(n), next(n), destinations = s.destinations;
   std::vector<bool> flying(n, true);
+  // fail: a drone that died in flight stays in its cell (flying, for the auditor: it is still there) but
+  // moves, senses and reports nothing more, and is no longer waited for.
+  std::vector<bool> dead(n, false), alive;
+  std::vector<lockgrid::CellIndex> delivered;  // this tick's SObsEvents that reached the approach, by cell
   std::vector<std::int64_t> arrived_at(n, -1);
   std::vector<DroneTally> tallies(n);
   std::vector<std::uint64_t> legs(s.lifelong ? n : 0, 0);  // lifelong: destinations reached so far, per drone
@@ -62,7 +100,7 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   auto done = [&] {
     if (s.lifelong) return false;
     for (std::size_t i = 0; i < n; ++i) {
-      if (flying[i] && (arrived_at[i] < 0 || (s.all_at_once && positions[i] != destinations[i]))) return false;
+      if (flying[i] && !dead[i] && (arrived_at[i] < 0 || (s.all_at_once && positions[i] != destinations[i]))) return false;
     }
     return true;
   };
@@ -91,12 +129,15 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
     // tick is recorded where it crashed and the offline judge sees every collision the auditor counts.
     if (config.trajectories) shown = flying;
     if (config.real_time) {
-      // The clock: tick t starts t * tick_ms after the run began.
-      const auto due = started + std::chrono::milliseconds(static_cast<std::int64_t>(tick) * s.tick_ms) + waited;
+      // The clock: tick t starts t * tick_ms after the run began, or at once when the tick before it
+      // overran its interval (the ticks after it run back to back until the clock is caught up).
+      const auto due = started + std::chrono::milliseconds(static_cast<std::int64_t>(tick) * s.tick_ms);
       const auto now = Clock::now();
       if (due > now) {
         std::this_thread::sleep_until(due);
         waited += Clock::now() - now;
+      } else if (tick > 0 && now > due) {
+        m.overruns.push_back(tick - 1);
       }
     }
     if (measured) {
@@ -109,9 +150,21 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
     if (tick > 0) world.step_birds(tick);
     crash(auditor.after_birds(positions, flying));
     if (phases) lap(&TickPhaseTimes::birds_ns, measured);
-    // (2) Sensing.
+    // fail: drones in flight die at the fault's rate (they stop before sensing).
+    if (faults[Fault::fail] > 0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!flying[i] || dead[i] || arrived_at[i] >= 0 || !strikes(faults, Fault::fail, s.seed, tick, i)) continue;
+        dead[i] = true;
+        ++drone_faults[Fault::fail];
+      }
+      alive.assign(n, false);
+      for (std::size_t i = 0; i < n; ++i) alive[i] = flying[i] && !dead[i];
+    }
+    // (2) Sensing, and the events' faults on their way to the approach.
     events.clear();
-    world.sense(tick, positions, flying, config.sensing, events, &runner);
+    world.sense(tick, positions, faults[Fault::fail] > 0 ? alive : flying, config.sensing, events, &runner);
+    if (!config.rereport) world.acknowledge([](lockgrid::CellIndex) { return true; });  // the ablation: one report each
+    if (faults.any()) network.deliver(tick, events);
     pilot.sensed(tick, events, positions, flying);
     if (phases) lap(&TickPhaseTimes::sensing_ns, measured);
     // (3)-(4) The approach decides; the World moves the drones.
@@ -124,7 +177,11 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
       mark = now;
     }
     for (std::size_t i = 0; i < n; ++i) {
-      if (!flying[i]) continue;
+      if (!flying[i] || dead[i]) continue;
+      if (next[i] != positions[i] && faults[Fault::stall] > 0 && strikes(faults, Fault::stall, s.seed, tick, i)) {
+        ++drone_faults[Fault::stall];
+        next[i] = positions[i];  // stall: the move does not happen
+      }
       if (next[i] != positions[i]) {
         positions[i] = next[i];
         ++tallies[i].moves;
@@ -132,7 +189,14 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
         ++tallies[i].hovers;
       }
     }
-    pilot.moved();
+    pilot.moved(positions);
+    // A drone in a static obstacle the approach knew of (it is in the lock table: never, with the locks).
+    if (const agents::KnownMap* known = pilot.known_obstacles()) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (flying[i] && world.is_static(positions[i]) && known->blocked(world.shape().index_of(positions[i]))) ++m.soc_known;
+      }
+    }
+    acknowledge_obstacles(world, pilot, events, delivered);
     if (phases) lap(&TickPhaseTimes::actors_ns, measured);
     // (5) The auditor.
     crash(auditor.after_drones(before, positions, flying, &runner));
@@ -164,6 +228,9 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   m.mode = RunMode::deterministic;
   m.threads = 1;
   pilot.finish(m);
+  m.faults = faults.spec();
+  for (std::size_t k = 0; k < kFaultKinds; ++k) m.injected.injected[k] += network.counts().injected[k] + drone_faults.injected[k];
+  m.failed = static_cast<std::uint32_t>(std::count(dead.begin(), dead.end(), true));
   m.tile_concurrency = std::max(m.tile_concurrency, runner.max_concurrency());
   finish_metrics(m, s, tallies, pilot.own_counts(n), arrived_at, flying, auditor, tick);
   m.t_ms = std::chrono::duration<double, std::milli>(finished - started - waited).count();

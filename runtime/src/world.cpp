@@ -247,13 +247,21 @@ void World::sense(std::uint32_t tick, const std::vector<Cell>& drones, const std
   // Merged in tile order (the stage orders a tick's events by its own rule, stage.hpp): the locations,
   // each static obstacle once (the first tile to see it reports it), the birds in range.
   for (const TileScratch& t : scratch_) out.insert(out.end(), t.events.begin(), t.events.end());
-  // A static obstacle's one report: marked reported, listed, its SObsEvent out.
+  // The reports not acknowledged yet, again; then each new static obstacle's first report: marked
+  // reported, listed, its SObsEvent out.
+  const auto emit = [&](lockgrid::CellIndex i, std::uint32_t name) {
+    const Cell c = shape_.cell_of(i);
+    out.push_back(cep::Event::of(cep::SObsEvent{name, c.x, c.y, c.z}, tick));
+  };
+  if (sensing_enabled) {
+    for (const auto& [i, name] : unacknowledged_) emit(i, name);
+  }
   const auto report = [&](lockgrid::CellIndex i, std::uint32_t name) {
     if (cell_[i] & kReported) return;
     cell_[i] |= kReported;
     reported_list_.push_back(i);
-    const Cell c = shape_.cell_of(i);
-    out.push_back(cep::Event::of(cep::SObsEvent{name, c.x, c.y, c.z}, tick));
+    unacknowledged_.emplace_back(i, name);
+    emit(i, name);
   };
   for (const TileScratch& t : scratch_) {
     for (const lockgrid::CellIndex i : t.candidates) report(i, static_name(i));

@@ -9,7 +9,7 @@
 // phases may still change).
 //
 // Per tick t, in DESIGN.md's phases: (1) the birds step; (2) sensed(t, ...) with what sensing published;
-// (3)-(4) decide(t, next), then the World moves the drones and moved(); crashed(d) for each drone that
+// (3)-(4) decide(t, next), then the World moves the drones and moved(positions); crashed(d) for each drone that
 // collided, at (1) or (5); (5) audit(...); in lifelong flight, retarget(d, cell) for each drone that
 // arrived. Before tick 0, takes_off(d) for each drone; after the last tick,
 // own_counts() and finish(m).
@@ -18,8 +18,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "swarmgrid/agents/known_map.hpp"
 #include "swarmgrid/cep/events.hpp"
 #include "swarmgrid/runtime/auditor.hpp"
+#include "swarmgrid/runtime/faults.hpp"
 #include "swarmgrid/runtime/metrics.hpp"
 #include "swarmgrid/runtime/phase_times.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
@@ -37,8 +39,16 @@ class Pilot {
   // Phases 3-4: `next` holds the positions on entry; the pilot sets the flying drones' next cells (the loop
   // moves only the flying ones).
   virtual void decide(std::uint32_t tick, std::vector<Cell>& next) = 0;
-  // The World moved the drones to the cells decide() gave.
-  virtual void moved() {}
+  // The World moved the drones: `positions` is where each drone is now, by index (a flying drone at the
+  // cell decide() gave it, or, under an injected stall or failure, still at its previous one).
+  virtual void moved(const std::vector<Cell>& /*positions*/) {}
+  // Whether the approach takes fault f (faults.hpp). The events' faults: every approach (it senses what
+  // it is sent). stall and fail need an approach that reads back the positions moved() gives, slow-worker
+  // one with tile tasks: an approach without is refused them.
+  virtual bool takes(Fault f) const { return f != Fault::stall && f != Fault::fail && f != Fault::slow_worker; }
+  // The static obstacles the approach knows of (its known-obstacle map), or none: then an obstacle whose
+  // report was delivered counts as known. The World re-reports a sensed obstacle until it is known.
+  virtual const agents::KnownMap* known_obstacles() const { return nullptr; }
   // Drone d collided and left the mission.
   virtual void crashed(std::size_t /*d*/) {}
   // Lifelong flight (Scenario::lifelong): drone d arrived and flies on to `destination`, from the next

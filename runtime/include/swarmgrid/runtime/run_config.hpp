@@ -23,6 +23,7 @@
 
 #include "swarmgrid/lockgrid/grid_shape.hpp"
 
+#include "swarmgrid/runtime/faults.hpp"
 #include "swarmgrid/runtime/phase_times.hpp"
 
 namespace swarmgrid::runtime {
@@ -42,12 +43,15 @@ struct RunConfig {
   bool hazards = true;   // false: the actors ignore the CEP predictions
   bool locks = true;     // false: the actors move without the lock table
   bool evade = true;     // false: the actors do not evade approaching birds (beyond the paper's text)
+  bool rereport = true;  // false: a static obstacle is reported once, never again until known (World::sense)
   std::ostream* trajectories = nullptr;  // JSON lines, one per tick: every entity's position (recording.hpp)
   // Called at the end of every tick with the drones' cells after it (a MAPF result's timestep t + 1).
   std::function<void(std::uint32_t tick, const std::vector<Cell>& positions)> on_tick;
   // Clock: simulated time by default (ticks back to back); real_time paces each tick on the wall clock at
   // the scenario's tick_ms (the paper's 50 ms). T counts compute only, never the waiting.
   bool real_time = false;
+  // Injected faults (faults.hpp), every one a pure function of (seed, tick, entity, fault).
+  FaultPlan faults;
   // Profiling: the time of each phase of the ticks from warmup_ticks on (phase_times.hpp), when set.
   TickPhaseTimes* phases = nullptr;
   std::uint32_t warmup_ticks = 0;

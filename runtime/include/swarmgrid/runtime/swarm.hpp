@@ -29,6 +29,7 @@
 // moved(), add_drone() and remove_drone() are called from one thread, in that order per tick.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -59,6 +60,9 @@ struct SwarmConfig {
   // Guided: the distance fields' memory (4 bytes a cell, one field per destination in use); a destination
   // past it is steered to by the Manhattan distance.
   std::uint64_t field_budget = std::uint64_t{1} << 30;
+  // Called by each tile's actor task before its drones step, on the task's worker, with the tile and the
+  // tick (the slow-worker fault, faults.hpp; a test's probe). Must be safe to call from the workers at once.
+  std::function<void(std::size_t tile, cep::Tick t)> before_tile;
 };
 
 // Where decide() and moved() spend their time, nanoseconds summed over the ticks (steady_clock, read four
@@ -122,6 +126,9 @@ class Swarm {
   // of a tile border is found by each shard that watches both its events).
   std::uint64_t events_received() const noexcept;
   std::uint64_t matches() const noexcept;
+  // The shards' counters summed (an event routed to two shards is counted by each): what they admitted,
+  // and refused as late, early beyond the bound, out of range or duplicate (cep/stage.hpp).
+  cep::StageCounters counters() const noexcept;
   const SwarmPhaseTimes& phase_times() const noexcept;
   // The most tile tasks seen running at once (TileRunner::max_concurrency): 1 on a serial schedule.
   unsigned max_tile_concurrency() const noexcept;

@@ -11,13 +11,16 @@
 // meets the same birds.
 //
 // Sensing (DESIGN.md): a drone detects the static obstacles and birds within `sensing_range` cells (L-inf).
-// A static obstacle is reported once, when first detected by any drone (one SObsEvent); a bird in range of
-// any drone is reported every tick (one MObsEvent per bird per tick); every flying drone reports its
-// location every tick (DroneLocEvent).
+// A static obstacle is reported when first detected by any drone (one SObsEvent), and again every tick
+// until it is acknowledged as known (acknowledge(): the approach's known-obstacle map holds it, or it was
+// delivered), so that a lost report is not a forgotten obstacle; a bird in range of any drone is reported
+// every tick (one MObsEvent per bird per tick); every flying drone reports its location every tick
+// (DroneLocEvent).
 
 #include <array>
 #include <cstdint>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "swarmgrid/agents/draws.hpp"
@@ -58,7 +61,7 @@ class World {
   // The name of the static obstacle in c (its index in the scenario's list); c must be one.
   std::uint32_t static_name(const Cell& c) const { return static_name(shape_.index_of(c)); }
   const std::vector<Bird>& birds() const noexcept { return birds_; }
-  // The static obstacles reported so far (one SObsEvent each), in the order they were.
+  // The static obstacles reported so far, in the order of their first reports.
   const std::vector<lockgrid::CellIndex>& reported_statics() const noexcept { return reported_list_; }
   // How many birds are in cell c (0 outside the zone: arriving birds wait there).
   std::uint32_t birds_at(const Cell& c) const noexcept {
@@ -74,8 +77,17 @@ class World {
   // Computed per tile (tiles.hpp), on the runner's workers when given one; the events are the same
   // whatever the runner: the locations in tile order, each new static obstacle once, the birds in range.
   // With Scenario::known_map, tick 0 reports every static obstacle (in cell order) after those sensed.
+  // The reports not acknowledged yet come first among the SObsEvents, in the order of their first report.
   void sense(std::uint32_t tick, const std::vector<Cell>& drone_positions, const std::vector<bool>& flying,
              bool sensing_enabled, std::vector<cep::Event>& out, TileRunner* runner = nullptr);
+  // After the approach's tick: the reported static obstacles for which known(cell index) holds are no
+  // longer re-reported.
+  template <class Known>
+  void acknowledge(const Known& known) {
+    std::erase_if(unacknowledged_, [&](const std::pair<lockgrid::CellIndex, std::uint32_t>& r) { return known(r.first); });
+  }
+  // Static obstacles reported and not acknowledged yet.
+  std::size_t unacknowledged() const noexcept { return unacknowledged_.size(); }
 
  private:
   void arrive_from_outside(Bird& b);
@@ -93,6 +105,7 @@ class World {
   static constexpr std::uint8_t kStatic = 1, kReported = 2, kBird = 4;
   std::vector<std::uint8_t> cell_;
   std::vector<lockgrid::CellIndex> reported_list_;  // the reported static obstacles' cells, in report order
+  std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>> unacknowledged_;  // cell and name, in report order
   // The static obstacles' names (their index in the scenario's list) by cell, sorted by cell: 8 bytes an
   // obstacle, not 4 a cell.
   std::vector<std::pair<lockgrid::CellIndex, std::uint32_t>> static_names_;
