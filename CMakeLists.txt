@@ -19,11 +19,18 @@ enable_testing()
 include(SwarmgridTesting)  # swarmgrid_add_gtest(): labels, sanitizer launcher, workload knob
 
 # The parts, in dependency order (each depends only on those above it; runtime does not use baselines).
+# The fuzz build (SWARMGRID_SANITIZER=fuzzer) builds only the readers of outside input and their targets.
 add_subdirectory(lockgrid)   # the location lock table: one atomic word per cell, CAS acquire / release
 add_subdirectory(cep)        # complex event processing: MPSC ingest, windows, EPL queries, prediction sinks
 add_subdirectory(agents)     # UAV actors: stochastic greedy step, redirect, hover, backtrack (uses cep, lockgrid)
-add_subdirectory(baselines)  # the planners measured against the paper's: PSO, greedy+GA, RRT, RRT* (OMPL), PIBT (uses lockgrid)
+if(NOT SWARMGRID_SANITIZER STREQUAL "fuzzer")
+  add_subdirectory(baselines)  # the planners measured against the paper's: PSO, greedy+GA, RRT, RRT* (OMPL), PIBT (uses lockgrid)
+endif()
 add_subdirectory(runtime)    # the World, sensing, the auditor, the tick loop and metrics, Swarm (uses agents)
+add_subdirectory(fuzz)       # libFuzzer targets (fuzz preset, label fuzz), replayed elsewhere (label unit)
+if(SWARMGRID_SANITIZER STREQUAL "fuzzer")
+  return()
+endif()
 add_subdirectory(approaches) # every approach behind the runtime's Pilot interface, and their registry (uses runtime, baselines)
 add_subdirectory(app)        # the `swarmgrid` command line
 add_subdirectory(examples)   # programs that embed the runtime, run as tests (docs/embedding.md)

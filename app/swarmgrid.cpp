@@ -114,7 +114,7 @@ std::string csv_header() {
   // own_*: what only the approach knows of its drones (metrics.hpp: ABC and CAT); the rest the loop observes.
   return "approach,experiment,seed,mode,threads,arl,llr,nc,t_ms,completion,lb_arl,lb_llr,u2uc,soc,moc,ahc,own_abc,"
          "own_cat_ticks,own_cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches,unplanned,replans,"
-         "refused,late,early_dropped,out_of_range,duplicates,faults,injected,failed,completion_alive,overruns,soc_known";
+         "refused,late,early_dropped,out_of_range,duplicates,faults,injected,failed,completion_alive,overruns,soc_known,drones,arrived";
 }
 
 std::string csv_row(const Row& r) {
@@ -127,7 +127,7 @@ std::string csv_row(const Row& r) {
     << m.ticks << ',' << m.lock_violations << ',' << m.events << ',' << m.matches << ',' << m.unplanned << ','
     << m.replans << ',' << m.refused << ',' << m.late << ',' << m.early_dropped << ',' << m.out_of_range << ','
     << m.duplicates << ',' << (m.faults.empty() ? "none" : '"' + m.faults + '"') << ',' << m.injected.total() << ','
-    << m.failed << ',' << m.completion_alive << ',' << m.overruns.size() << ',' << m.soc_known;
+    << m.failed << ',' << m.completion_alive << ',' << m.overruns.size() << ',' << m.soc_known << ',' << m.drones << ',' << m.arrived;
   return s.str();
 }
 

@@ -198,8 +198,12 @@ TEST(Faults, LostLateDuplicatedAndReorderedLocationsNeverBringTwoDronesTogether)
     for (const RunMetrics& m : f.runs) injected += m.injected.total();
     EXPECT_GT(injected, 0u) << spec;
     // What was lost shows in the stage's counters: every duplicate refused as one, the late ones as late.
-    if (std::string(spec).starts_with("dup")) EXPECT_EQ(f.sum(&RunMetrics::duplicates), injected);
-    if (std::string(spec).starts_with("delay") || std::string(spec).starts_with("reorder")) EXPECT_GT(f.sum(&RunMetrics::late), 0u) << spec;
+    if (std::string(spec).starts_with("dup")) {
+      EXPECT_EQ(f.sum(&RunMetrics::duplicates), injected);
+    }
+    if (std::string(spec).starts_with("delay") || std::string(spec).starts_with("reorder")) {
+      EXPECT_GT(f.sum(&RunMetrics::late), 0u) << spec;
+    }
   }
 }
 
@@ -273,7 +277,9 @@ TEST(Faults, SlowWorkerKeepsConcurrentModeSafeAndRealTimeReportsEveryOverrun) {
   // A struck tick sleeps a whole interval, so it overran; the last tick has no next one to be late for.
   const std::set<std::uint32_t> overran(m.overruns.begin(), m.overruns.end());
   for (std::uint32_t t = 0; t + 1 < m.ticks; ++t) {
-    if (strikes(c.faults, Fault::slow_worker, s.seed, t, 0)) EXPECT_TRUE(overran.contains(t)) << "tick " << t;
+    if (strikes(c.faults, Fault::slow_worker, s.seed, t, 0)) {
+      EXPECT_TRUE(overran.contains(t)) << "tick " << t;
+    }
   }
 }
 

@@ -60,6 +60,10 @@ void read(const nlohmann::json& j, const char* key, T& out, const std::string& w
 Scenario load_scenario(const std::string& path, std::uint64_t max_memory) {
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot read the scenario file");
+  return parse_scenario(in, path, max_memory);
+}
+
+Scenario parse_scenario(std::istream& in, const std::string& path, std::uint64_t max_memory) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);

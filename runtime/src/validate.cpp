@@ -13,7 +13,7 @@
 namespace swarmgrid::runtime {
 
 RecordingCheck validate_recording(std::istream& in, const std::string& name, std::ostream& report) {
-  using Pos = std::array<int, 3>;
+  using Pos = std::array<std::int64_t, 3>;  // 64-bit: a recording's coordinates are whatever its text says
   RecordingCheck check;
   std::string line;
   std::size_t line_no = 0;
@@ -23,7 +23,19 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
   auto problem = [&](const std::string& what) {
     if (check.problems++ < 20) report << name << ':' << line_no << ": " << what << '\n';
   };
-  auto pos_of = [](const nlohmann::json& j) { return Pos{j.at(0).get<int>(), j.at(1).get<int>(), j.at(2).get<int>()}; };
+  // A coordinate is an integer of at most 2^31 in magnitude, so that the distances below cannot overflow.
+  auto pos_of = [](const nlohmann::json& j) {
+    Pos p{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      const nlohmann::json& v = j.at(k);
+      if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > (std::uint64_t{1} << 31)) ||
+          (!v.is_number_unsigned() && std::abs(v.get<std::int64_t>()) > (std::int64_t{1} << 31))) {
+        throw std::runtime_error("a coordinate is not an integer within +-2^31");
+      }
+      p[k] = v.get<std::int64_t>();
+    }
+    return p;
+  };
   auto steps = [](const Pos& a, const Pos& b) { return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]); };
   while (std::getline(in, line)) {
     ++line_no;
@@ -41,6 +53,10 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
       const auto& drones = j.at("drones");
       std::vector<std::optional<Pos>> now(drones.size());
       std::map<Pos, std::vector<std::size_t>> cells;  // the drones in each occupied cell
+      std::map<Pos, std::vector<std::size_t>> were;   // the drones in each cell the tick before
+      for (std::size_t e = 0; e < previous.size(); ++e) {
+        if (previous[e]) were[*previous[e]].push_back(e);
+      }
       for (std::size_t d = 0; d < drones.size(); ++d) {
         if (drones[d].is_null()) continue;
         now[d] = pos_of(drones[d]);
@@ -53,9 +69,9 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
         if (d < previous.size() && previous[d]) {
           const Pos& p = *previous[d];
           if (steps(p, c) > 1) problem("drone " + std::to_string(d) + " moved " + std::to_string(steps(p, c)) + " cells in one tick");
-          for (std::size_t e = 0; e < d; ++e) {
-            if (e < previous.size() && previous[e] && now[e] && *previous[e] == c && *now[e] == p && p != c) {
-              problem("drones " + std::to_string(e) + " and " + std::to_string(d) + " swapped cells");
+          if (const auto it = were.find(c); it != were.end() && p != c) {
+            for (const std::size_t e : it->second) {
+              if (e < d && now[e] && *now[e] == p) problem("drones " + std::to_string(e) + " and " + std::to_string(d) + " swapped cells");
             }
           }
         }
@@ -75,6 +91,8 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
       previous = std::move(now);
       previous_birds = std::move(birds);
     } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(name + ":" + std::to_string(line_no) + ": not a recording line (" + e.what() + ")");
+    } catch (const std::runtime_error& e) {
       throw std::runtime_error(name + ":" + std::to_string(line_no) + ": not a recording line (" + e.what() + ")");
     }
   }

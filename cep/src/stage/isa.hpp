@@ -27,7 +27,10 @@
 // GCC 12's AVX-512 headers build their "undefined" registers as `__m512i __Y = __Y;`, which -Wuninitialized
 // reports wherever they are inlined (a false positive of GCC 12): the files of vector kernels silence it
 // from SWARMGRID_CEP_SIMD_WARNINGS_OFF to SWARMGRID_CEP_SIMD_WARNINGS_ON (nothing without the kernels).
-#if SWARMGRID_CEP_X86_SIMD
+#if SWARMGRID_CEP_X86_SIMD && defined(__clang__)
+#define SWARMGRID_CEP_SIMD_WARNINGS_OFF  // clang's headers need nothing silenced
+#define SWARMGRID_CEP_SIMD_WARNINGS_ON
+#elif SWARMGRID_CEP_X86_SIMD
 #define SWARMGRID_CEP_SIMD_WARNINGS_OFF                                 \
   _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"") \
       _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"")

@@ -418,7 +418,7 @@ class WindowStore {
   // An event's index entry (its cell byte carries this window's tag).
   BlockEntry entry_of(std::uint64_t seq) const noexcept {
     const Event& e = ring_[seq];
-    return BlockEntry{static_cast<std::uint32_t>(seq), e.name, static_cast<std::uint8_t>(grid_.cell_of(e) | (tag_ << 6))};
+    return BlockEntry{static_cast<std::uint32_t>(seq), e.name, static_cast<std::uint8_t>(grid_.cell_of(e) | static_cast<unsigned>(tag_ << 6))};
   }
 
   // The index from the ring's events in [tail, head) that are live or replaced this tick, and the guest's

@@ -4,6 +4,7 @@
 // read from a JSON file (schema in docs/scenario.md); validated before any run.
 
 #include <cstdint>
+#include <istream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -87,6 +88,8 @@ void validate(const Scenario& s, const std::string& source = "scenario", std::ui
 
 // Reads a scenario file (JSON, docs/scenario.md) and validates it.
 Scenario load_scenario(const std::string& path, std::uint64_t max_memory = kDefaultMaxMemory);
+// The same from a stream, its messages naming `path`.
+Scenario parse_scenario(std::istream& in, const std::string& path, std::uint64_t max_memory = kDefaultMaxMemory);
 
 // The static map of a scenario, built once: which cells are free, which free cells are connected to each
 // other (one flood fill), and shortest path lengths on it (A* with the Manhattan distance, which never
