@@ -114,7 +114,7 @@ std::string csv_header() {
   // own_*: what only the approach knows of its drones (metrics.hpp: ABC and CAT); the rest the loop observes.
   return "approach,experiment,seed,mode,threads,arl,llr,nc,t_ms,completion,lb_arl,lb_llr,u2uc,soc,moc,ahc,own_abc,"
          "own_cat_ticks,own_cat_ms,u2ud,sod,mod,makespan,ticks,lock_violations,events,matches,unplanned,replans,"
-         "refused,late,early_dropped,out_of_range,duplicates,faults,injected,failed,completion_alive,overruns,soc_known,drones,arrived";
+         "refused,late,early_dropped,out_of_range,duplicates,faults,injected,failed,completion_alive,overruns,soc_known,drones,arrived,unknown_names";
 }
 
 std::string csv_row(const Row& r) {
@@ -127,7 +127,7 @@ std::string csv_row(const Row& r) {
     << m.ticks << ',' << m.lock_violations << ',' << m.events << ',' << m.matches << ',' << m.unplanned << ','
     << m.replans << ',' << m.refused << ',' << m.late << ',' << m.early_dropped << ',' << m.out_of_range << ','
     << m.duplicates << ',' << (m.faults.empty() ? "none" : '"' + m.faults + '"') << ',' << m.injected.total() << ','
-    << m.failed << ',' << m.completion_alive << ',' << m.overruns.size() << ',' << m.soc_known << ',' << m.drones << ',' << m.arrived;
+    << m.failed << ',' << m.completion_alive << ',' << m.overruns.size() << ',' << m.soc_known << ',' << m.drones << ',' << m.arrived << ',' << m.unknown_names;
   return s.str();
 }
 
@@ -175,7 +175,7 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, cons
             {"sod", m.sod}, {"mod", m.mod}, {"makespan", m.makespan}, {"ticks", m.ticks},
             {"lock_violations", m.lock_violations}, {"events", m.events}, {"matches", m.matches},
             {"unplanned", m.unplanned}, {"replans", m.replans}, {"refused", m.refused}, {"late", m.late},
-            {"early_dropped", m.early_dropped}, {"out_of_range", m.out_of_range}, {"duplicates", m.duplicates},
+            {"early_dropped", m.early_dropped}, {"out_of_range", m.out_of_range}, {"duplicates", m.duplicates}, {"unknown_names", m.unknown_names},
             {"failed", m.failed}, {"completion_alive", m.completion_alive}, {"overrun_ticks", m.overruns},
             {"soc_known", m.soc_known}}},
           {"faults", faults_json(m)}};

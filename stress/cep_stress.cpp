@@ -131,7 +131,7 @@ void run(const Run& r) {
   EXPECT_EQ(q.drained, q.pushed);                        // nothing left behind, nothing lost
   EXPECT_EQ(c.drained, q.drained);
   // Every drained event was admitted, dropped by a counted rule, or is still held for a later tick.
-  EXPECT_EQ(c.admitted + c.late + c.out_of_range + c.duplicates + c.early_dropped + c.held, c.drained)
+  EXPECT_EQ(c.admitted + c.late + c.out_of_range + c.duplicates + c.unknown_names + c.early_dropped + c.held, c.drained)
       << "admitted " << c.admitted << " late " << c.late << " out of range " << c.out_of_range << " duplicates "
       << c.duplicates << " early " << c.early;
   EXPECT_GT(c.admitted, 0u);

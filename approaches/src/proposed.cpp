@@ -77,6 +77,7 @@ class ProposedPilot final : public runtime::Pilot {
     m.early_dropped = c.early_dropped;
     m.out_of_range = c.out_of_range;
     m.duplicates = c.duplicates;
+    m.unknown_names = c.unknown_names;
     // relaxed: the tile tasks that counted were joined by the arena's wait before decide() returned.
     m.injected[runtime::Fault::slow_worker] += slow_tiles_.load(std::memory_order_relaxed);
   }
@@ -99,6 +100,7 @@ class ProposedPilot final : public runtime::Pilot {
     sc.threads = std::max(1u, config.threads);
     sc.tiles = config.tiles;
     sc.seed = s.seed;
+    sc.static_names = static_cast<cep::NameId>(s.static_obstacles.size());  // a static obstacle's name is its index
     // Room for the most events one tick can carry: a location per drone, a report per bird, every static
     // obstacle at once (each is reported once, at most all in one tick).
     sc.queue_capacity = std::max<std::size_t>(1u << 16, s.starts.size() + s.birds.count + s.static_obstacles.size());

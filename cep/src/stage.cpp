@@ -269,6 +269,7 @@ void CepStage::Impl::arrive(const Event& e, const BlockPos& pos, std::size_t k) 
 CepStage::CepStage(const StageConfig& config) : impl_(std::make_unique<Impl>(config)) {}
 CepStage::~CepStage() = default;
 QueryId CepStage::add_query(Query q, Sink sink) { return impl_->add(std::move(q), std::move(sink)); }
+void CepStage::set_name_limit(StreamType s, NameId limit) noexcept { impl_->config.name_limit[static_cast<std::size_t>(s)] = limit; }
 const QueryPlan& CepStage::plan(QueryId id) const { return impl_->queries.at(id)->plan; }
 const Query& CepStage::query(QueryId id) const { return impl_->queries.at(id)->query; }
 EventQueue& CepStage::queue() noexcept { return impl_->queue; }

@@ -86,7 +86,9 @@ struct Swarm::Impl {
         tiles(tiling.count()),
         tile_tallies(tiling.count()) {
     for (std::size_t i = 0; i < plan.size(); ++i) {
-      stages.push_back(std::make_unique<cep::CepStage>(cep::StageConfig{plan.shard(i).zone, c.tick_ms, c.queue_capacity}));
+      cep::StageConfig sc{plan.shard(i).zone, c.tick_ms, c.queue_capacity};
+      sc.name_limit = {0, c.static_names, c.bird_names};  // drone names: registered by add_drone
+      stages.push_back(std::make_unique<cep::CepStage>(sc));
       sinks.push_back(std::make_unique<cep::PredictionSinks>(*stages.back(), nullptr));
       feeds.push_back(std::make_unique<cep::KnownObstacleFeed>(*stages.back()));
     }
@@ -138,6 +140,7 @@ lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::
     throw lockgrid::ProtocolError("drone " + std::to_string(id) + ": its start " + lockgrid::to_string(start) + " is held");
   }
   s.drones.push_back(std::move(d));
+  for (const auto& stage : s.stages) stage->set_name_limit(cep::StreamType::DroneLocEvent, static_cast<cep::NameId>(s.drones.size()));
   s.active.push_back(true);
   s.decisions.emplace_back();
   return id;
@@ -310,6 +313,7 @@ cep::StageCounters Swarm::counters() const noexcept {
     sum.held += c.held;
     sum.out_of_range += c.out_of_range;
     sum.duplicates += c.duplicates;
+    sum.unknown_names += c.unknown_names;
     sum.matches += c.matches;
     for (std::size_t k = 0; k < cep::kStreamTypes; ++k) {
       sum.drained_of[k] += c.drained_of[k];

@@ -20,6 +20,7 @@ World::World(const Scenario& s, const Tiling& tiling)
       seed_(s.seed),
       known_map_(s.known_map),
       rng_(s.seed ^ 0xB1DDB1DDB1DDull) {
+  name_quarantine_ = static_cast<std::uint32_t>(kBirdNameQuarantineMs / std::max<std::int64_t>(1, tick_ms_) + 1);
   for (std::size_t i = 0; i < s.static_obstacles.size(); ++i) {
     const auto c = shape_.index_of(s.static_obstacles[i]);
     cell_[c] |= kStatic;
@@ -83,7 +84,16 @@ World::World(const Scenario& s, const Tiling& tiling)
   }
 }
 
-void World::arrive_from_outside(Bird& b) {
+std::uint32_t World::take_bird_name(std::uint32_t tick) {
+  if (!departed_names_.empty() && tick - departed_names_.front().second >= name_quarantine_) {
+    const std::uint32_t name = departed_names_.front().first;
+    departed_names_.pop_front();
+    return name;
+  }
+  return next_bird_name_++;
+}
+
+void World::arrive_from_outside(Bird& b, std::uint32_t tick) {
   for (;;) {
     Cell c{static_cast<std::int32_t>(rng_() % shape_.x()), static_cast<std::int32_t>(rng_() % shape_.y()),
            static_cast<std::int32_t>(rng_() % shape_.z())};
@@ -93,7 +103,7 @@ void World::arrive_from_outside(Bird& b) {
     std::int32_t& coordinate = axis == 0 ? c.x : axis == 1 ? c.y : c.z;
     coordinate = high ? side - 1 : 0;
     if (is_static(c)) continue;
-    b.name = next_bird_name_++;
+    b.name = take_bird_name(tick);
     b.entry = c;
     b.arriving = true;
     b.position = c;
@@ -119,7 +129,8 @@ void World::step_birds(std::uint32_t tick) {
     const Cell to{b.position.x + step.x, b.position.y + step.y, b.position.z + step.z};
     if (!shape_.contains(to)) {
       cell_[shape_.index_of(b.position)] &= static_cast<std::uint8_t>(~kBird);
-      arrive_from_outside(b);  // it left the zone; a new bird arrives from outside
+      departed_names_.emplace_back(b.name, tick);
+      arrive_from_outside(b, tick);  // it left the zone; a new bird arrives from outside
       continue;
     }
     if (taken(to)) continue;  // never into a static obstacle or another bird

@@ -1,5 +1,5 @@
-// Admission (stage.hpp, step 2): each drained event late, early (held back), out of range, a duplicate, or
-// admitted, each counted (StageCounters).
+// Admission (stage.hpp, step 2): each drained event late, early (held back), out of range, of an unknown
+// name, a duplicate, or admitted, each counted (StageCounters).
 #include <algorithm>
 
 #include "stage/stage_impl.hpp"
@@ -31,6 +31,11 @@ namespace swarmgrid::cep {
     }
     if (!config.zone.contains(e.x, e.y, e.z)) {
       ++counters.out_of_range;
+      ++counters.rejected_of[stream];
+      return;
+    }
+    if (e.name >= config.name_limit[stream]) {  // never registered: refused before anything is sized for it
+      ++counters.unknown_names;
       ++counters.rejected_of[stream];
       return;
     }

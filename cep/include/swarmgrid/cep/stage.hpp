@@ -11,6 +11,8 @@
 //        - early:         stamped with a later tick (> t): held back until that tick (bounded by the queue's
 //                         capacity; beyond it, dropped and counted as early_dropped);
 //        - out_of_range:  a coordinate outside the zone: dropped;
+//        - unknown_names: a name at or above its stream's limit (StageConfig::name_limit): never
+//                         registered, dropped without allocating for it;
 //        - duplicate:     a second DroneLocEvent or MObsEvent of the same entity in the same tick, or a second
 //                         SObsEvent of the same static obstacle ever (a static obstacle is reported once):
 //                         the first one drained is kept (for one producer, the first pushed).
@@ -146,6 +148,12 @@ struct StageConfig {
   // 0: chosen from the zone (band_rows_of). The matches are the same whatever the bands; their emission
   // order follows the processing order.
   std::size_t band_rows = 0;
+  // Names each stream admits, by stream (index: StreamType): an event whose name is not below its
+  // stream's limit was never registered and is refused (unknown_names), so that no name makes the stage or
+  // the sinks allocate for it (their per-name state is sized by the largest name admitted). Raised with
+  // CepStage::set_name_limit as names are registered (Swarm::add_drone: each drone's).
+  std::array<NameId, kStreamTypes> name_limit{kDefaultNameLimit, kDefaultNameLimit, kDefaultNameLimit};
+  static constexpr NameId kDefaultNameLimit = NameId{1} << 24;
 };
 
 // The rows of blocks per band that a stage with this config orders its arrivals by (StageConfig::band_rows):
@@ -162,12 +170,13 @@ struct StageCounters {
   std::uint64_t early = 0;          // held back for a later tick
   std::uint64_t early_dropped = 0;
   std::uint64_t held = 0;           // early events waiting for their tick now
-  // drained = admitted + late + out_of_range + duplicates + early_dropped + held, always.
+  std::uint64_t unknown_names = 0;  // a name at or above its stream's limit (StageConfig::name_limit)
+  // drained = admitted + late + out_of_range + duplicates + unknown_names + early_dropped + held, always.
   std::uint64_t out_of_range = 0;
   std::uint64_t duplicates = 0;
   std::uint64_t matches = 0;        // over all queries
   // The same accounts per stream (index: StreamType): drained = admitted + rejected + held, for each,
-  // where rejected is late + early_dropped + out_of_range + duplicates.
+  // where rejected is late + early_dropped + out_of_range + duplicates + unknown_names.
   std::array<std::uint64_t, 3> drained_of{}, admitted_of{}, rejected_of{}, held_of{};
 };
 
@@ -425,6 +434,8 @@ class CepStage {
   // Compiles q and registers sink for its matches. Throws EplError (pointing into q's text) for a query the
   // stage cannot run: more than two streams, a window shorter than one tick.
   QueryId add_query(Query q, Sink sink);
+  // The names stream s admits from now on: those below `limit` (StageConfig::name_limit). Between ticks.
+  void set_name_limit(StreamType s, NameId limit) noexcept;
   const QueryPlan& plan(QueryId id) const;
   const Query& query(QueryId id) const;
 

@@ -46,8 +46,9 @@ struct RunMetrics {
   std::uint64_t events = 0, matches = 0;
   // What the approach's CEP stage did not take in (each shard routed an event counts it): its ingest queue
   // refused (full: lost), and the stage refused as late (stamped with a tick already processed), early
-  // beyond its bound, outside the zone, or a second report of one entity in one tick.
-  std::uint64_t refused = 0, late = 0, early_dropped = 0, out_of_range = 0, duplicates = 0;
+  // beyond its bound, outside the zone, a second report of one entity in one tick, or of a name never
+  // registered.
+  std::uint64_t refused = 0, late = 0, early_dropped = 0, out_of_range = 0, duplicates = 0, unknown_names = 0;
   // Injected faults (faults.hpp): the plan ("" for none), how many times each struck, and what they left.
   std::string faults;
   FaultCounts injected;

@@ -60,6 +60,11 @@ struct SwarmConfig {
   // Guided: the distance fields' memory (4 bytes a cell, one field per destination in use); a destination
   // past it is steered to by the Manhattan distance.
   std::uint64_t field_budget = std::uint64_t{1} << 30;
+  // The names the CEP shards admit (cep::StageConfig::name_limit): a drone's is its id, registered by
+  // add_drone; static obstacles' and birds' below these. An event with another name is refused and
+  // counted (counters().unknown_names), never allocated for.
+  cep::NameId static_names = cep::StageConfig::kDefaultNameLimit;
+  cep::NameId bird_names = cep::StageConfig::kDefaultNameLimit;
   // Called by each tile's actor task before its drones step, on the task's worker, with the tile and the
   // tick (the slow-worker fault, faults.hpp; a test's probe). Must be safe to call from the workers at once.
   std::function<void(std::size_t tile, cep::Tick t)> before_tile;

@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <random>
 #include <utility>
 #include <vector>
@@ -41,8 +42,13 @@ Cell lifelong_destination(std::uint64_t seed, std::size_t drone, std::uint64_t k
   }
 }
 
+// A departed bird's name is given to an arriving one only once no CEP window can still hold the departed
+// bird's reports: after kBirdNameQuarantineMs (one hour, the longest window of the paper's queries) of
+// ticks, so that a lifelong run's bird names stay below the birds plus those departed within the hour.
+inline constexpr std::int64_t kBirdNameQuarantineMs = 3'600'000;
+
 struct Bird {
-  std::uint32_t name;  // bird ids are never reused: a replacement bird gets a new one
+  std::uint32_t name;  // a replacement bird gets a new one, or one free again (kBirdNameQuarantineMs)
   Cell position;       // outside the zone while arriving
   std::uint32_t phase;
   bool arriving = false;
@@ -90,7 +96,10 @@ class World {
   std::size_t unacknowledged() const noexcept { return unacknowledged_.size(); }
 
  private:
-  void arrive_from_outside(Bird& b);
+  void arrive_from_outside(Bird& b, std::uint32_t tick);
+  std::uint32_t take_bird_name(std::uint32_t tick);
+  std::deque<std::pair<std::uint32_t, std::uint32_t>> departed_names_;  // name and the tick it left, oldest first
+  std::uint32_t name_quarantine_;  // ticks
   lockgrid::GridShape shape_;
   bool box_inside(const Cell& c) const noexcept;  // the sensing box around c lies inside the zone
   std::int32_t range_;
