@@ -24,6 +24,7 @@ runtime::Scenario scale_scenario(const ScaleCase& c) {
 
 nlohmann::json measure_run(const ScaleCase& c, const approaches::Registry& registry) {
   const runtime::Scenario s = scale_scenario(c);
+  runtime::check_memory(s, s.name, c.max_memory);  // refused before the run allocates
   runtime::TickPhaseTimes phases;
   runtime::RunConfig config;
   config.mode = c.mode;

@@ -23,6 +23,7 @@ struct ScaleCase {
   std::uint32_t warmup = 20;
   std::uint64_t seed = 1;
   runtime::FaultPlan faults;     // injected (runtime/faults.hpp)
+  std::uint64_t max_memory = runtime::kDefaultMaxMemory;  // the scenario's memory estimate is checked against it
 };
 
 // The scenario a case flies: the scale workload of c.drones for warmup + ticks ticks, or the file's,

@@ -140,6 +140,9 @@ CLI::App* add_scale_command(CLI::App& app, ScaleOptions& o) {
   cmd->get_option("--drones")->excludes(scenario);
   cmd->add_flag("--phases", o.phases_only, "print the per-phase table only");
   add_fault_option(cmd, o.faults);
+  cmd->add_option("--max-memory", o.max_memory_mib, "refuse a case whose run would need more than this many MiB (the estimate of docs/scenario.md)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 30))
+      ->capture_default_str();
   cmd->add_option("--out", o.out, "directory for scale.csv and scale.json")->capture_default_str();
   cmd->add_option("--cas-ops", o.cas_ops, "acquire/release pairs per worker of the raw CAS measurement")
       ->check(CLI::Range(std::uint64_t{1000}, std::uint64_t{1000000000}))
@@ -166,6 +169,7 @@ int run_scale(const ScaleOptions& o, const approaches::Registry& registry) {
       c.warmup = o.warmup;
       c.seed = o.seed;
       c.faults = runtime::FaultPlan::parse(o.faults);  // checked by --fault's validator
+      c.max_memory = o.max_memory_mib << 20;
       const std::string what = (o.scenario.empty() ? std::to_string(drones) + " drones" : o.scenario) + ", " +
                                std::to_string(threads) + (threads == 1 ? " thread" : " threads");
       std::fprintf(stderr, tty ? "\r[%zu/%zu] %s: flying...          " : "[%zu/%zu] %s\n", cases.size() + 1, total, what.c_str());

@@ -32,6 +32,7 @@ struct ScaleOptions {
   std::string out = "out/scale";
   std::uint64_t cas_ops = 4000000;  // acquire/release pairs per worker in the raw CAS measurement
   std::string faults;               // --fault (runtime/faults.hpp)
+  std::uint64_t max_memory_mib = runtime::kDefaultMaxMemory >> 20;
 };
 
 // Adds the subcommand to `app`, its options bound to `o`.

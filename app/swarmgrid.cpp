@@ -62,6 +62,7 @@ struct Common {
   std::string fail_on = "proposed";
   std::uint64_t max_memory_mib = kDefaultMaxMemory >> 20;
   std::string faults;
+  std::vector<std::uint32_t> move_every;
 };
 
 void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& registry) {
@@ -80,6 +81,11 @@ void add_common(CLI::App* cmd, Common& c, unsigned default_seeds, Registry& regi
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 30))
       ->capture_default_str();
   swarmgrid::app::add_fault_option(cmd, c.faults);
+  cmd->add_option("--move-every", c.move_every,
+                  "heterogeneous speeds: comma list of move periods in ticks; each drone moves every K ticks, K drawn from the list "
+                  "by hash(seed, drone) (overrides the scenario's drones[].move_every)")
+      ->delimiter(',')
+      ->check(CLI::Range(1u, kMaxMoveEvery));
   cmd->add_flag("--real-time", c.real_time, "pace the ticks on the wall clock (50 ms each) instead of back to back");
   cmd->add_option("--fail-on-collision", c.fail_on,
                   "exit 3 if a run of `proposed` or `guided` collides (default), if any run does, or never (a lock violation always does): the baselines' "
@@ -267,7 +273,8 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
   for (const std::string& approach : approaches) {
   for (const auto& [name, make] : experiments) {
     for (std::uint64_t seed = c.seed; seed < c.seed + c.seeds; ++seed) {
-      const Scenario s = make(seed);
+      Scenario s = make(seed);
+      if (!c.move_every.empty()) assign_move_every(s, c.move_every);
       validate(s, s.name, c.max_memory_mib << 20);
       if (traj.is_open()) {
         write_recording_header(traj, s, name);

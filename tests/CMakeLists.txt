@@ -25,7 +25,7 @@ swarmgrid_add_gtest(agents_test LABEL unit
   LIBS swarmgrid::agents swarmgrid::testsupport)
 
 swarmgrid_add_gtest(runtime_test LABEL unit
-  SOURCES runtime_test.cpp runtime_movingai_test.cpp runtime_swarm_test.cpp runtime_faults_test.cpp runtime_names_test.cpp
+  SOURCES runtime_test.cpp runtime_movingai_test.cpp runtime_swarm_test.cpp runtime_faults_test.cpp runtime_names_test.cpp runtime_speeds_test.cpp
   LIBS swarmgrid::approaches swarmgrid::testsupport)
 # runtime_movingai_test reads data/movingai/ and scenarios/.
 target_compile_definitions(runtime_test PRIVATE SWARMGRID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

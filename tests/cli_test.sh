@@ -37,6 +37,9 @@ ok = len(rows) == 2 and all(r["faults"] == "drop-loc=0.2,stall=0.2" and int(r["i
 print("ok   faults_counted_in_csv" if ok else "FAIL faults_counted_in_csv: %s" % rows)
 sys.exit(0 if ok else 1)
 PY
+expect scale_max_memory 2 "more than the 100 MiB allowed (--max-memory)" -- "${swarmgrid[@]}" scale --drones 100000 --max-memory 100 --ticks 2 --warmup 0 --out "$work/scale"
+[[ -e $work/scale ]] && { echo "FAIL scale_max_memory: left $work/scale behind"; failures=$((failures + 1)); }
+expect speeds_refused 2 "pibt: paper experiment 1 small: drones\[\].move_every" -- "${swarmgrid[@]}" run --experiment 1 --approach pibt --move-every 1,2
 expect unknown_approach 2 "bogus" -- "${swarmgrid[@]}" experiment paper --approaches pso,bogus --out "$work/none"
 [[ -e $work/none ]] && { echo "FAIL unknown_approach: left $work/none behind"; failures=$((failures + 1)); }
 

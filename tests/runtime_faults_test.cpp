@@ -12,6 +12,7 @@
 
 #include "swarmgrid/approaches/registry.hpp"
 #include "swarmgrid/runtime/faults.hpp"
+#include "swarmgrid/runtime/pilot.hpp"
 #include "swarmgrid/runtime/run_config.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
 #include "swarmgrid/runtime/world.hpp"
@@ -302,7 +303,7 @@ TEST(Faults, AnApproachThatFliesItsOwnPlanIsRefusedStallAndFailNamingIt) {
   try {
     (void)approaches::run_approach("pibt", paper_experiment(1, 1), c);
     FAIL() << "accepted";
-  } catch (const FaultRefused& e) {
+  } catch (const NotTaken& e) {
     EXPECT_EQ(std::string(e.what()),
               "pibt: --fault stall: the approach does not take it (it flies its own plan and does not read the drones' positions back; "
               "proposed and guided do)");

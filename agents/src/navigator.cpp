@@ -83,6 +83,7 @@ void Navigator::mark_known_obstacles(const DroneState& d, const cep::HazardSnaps
 StepResult Navigator::step(DroneState& d, const cep::HazardSnapshot* hazards, std::uint64_t tick, lockgrid::HeldTally& tally) {
   if (d.mode == Mode::crashed) return {Action::arrived, Reason::none};
   mark_known_obstacles(d, hazards, tally);
+  if (!moves_at(d.key, d.move_every, tick)) return {d.position == d.destination ? Action::arrived : Action::hover, Reason::resting};
 
   // 1. Evade a moving obstacle that can enter this cell next.
   bool threatened = false;

@@ -24,7 +24,7 @@ class ProposedPilot final : public runtime::Pilot {
       : config_(config), swarm_(swarm_config(s, config, guided, slow_tiles_)) {
     for (std::size_t i = 0; i < s.starts.size(); ++i) {
       try {
-        swarm_.add_drone(s.starts[i], s.destinations[i]);
+        swarm_.add_drone(s.starts[i], s.destinations[i], runtime::move_every_of(s, i));
       } catch (const lockgrid::ProtocolError&) {
         throw runtime::ScenarioError(s.name + ": drones[" + std::to_string(i) + "].start is held at takeoff");
       }
@@ -43,6 +43,7 @@ class ProposedPilot final : public runtime::Pilot {
   // Reconciled with where the drones are: a drone that did not move (a stall, a failure) keeps its cell.
   void moved(const std::vector<Cell>& positions) override { swarm_.moved(positions); }
   bool takes(runtime::Fault) const override { return true; }
+  bool takes_move_every() const override { return true; }
   const agents::KnownMap* known_obstacles() const override { return &swarm_.known_obstacles(); }
   void crashed(std::size_t d) override { swarm_.remove_drone(static_cast<lockgrid::DroneId>(d)); }
   bool retarget(std::size_t d, const Cell& destination) override {

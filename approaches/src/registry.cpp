@@ -41,8 +41,8 @@ runtime::RunMetrics run(const Approach& approach, const runtime::Scenario& s, co
   runtime::RunMetrics m;
   try {
     m = runtime::fly(s, config, [&] { return approach.pilot(s, config); });
-  } catch (const runtime::FaultRefused& e) {
-    throw runtime::FaultRefused(std::string(approach.name()) + ": " + e.what());  // the approach named
+  } catch (const runtime::NotTaken& e) {
+    throw runtime::NotTaken(std::string(approach.name()) + ": " + e.what());  // the approach named
   }
   m.approach = std::string(approach.name());
   return m;

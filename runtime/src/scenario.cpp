@@ -14,6 +14,14 @@ std::uint64_t memory_estimate(const Scenario& s) {
          s.static_obstacles.size() * kBytesPerStatic;
 }
 
+void check_memory(const Scenario& s, const std::string& source, std::uint64_t max_memory) {
+  if (const std::uint64_t need = memory_estimate(s); need > max_memory) {
+    throw ScenarioError(source + ": zone: the run needs about " + std::to_string(need >> 20) + " MiB (" + std::to_string(std::uint64_t{s.x} * s.y * s.z) +
+                        " cells, " + std::to_string(s.starts.size()) + " drones, " + std::to_string(s.birds.count) + " birds), more than the " +
+                        std::to_string(max_memory >> 20) + " MiB allowed (--max-memory)");
+  }
+}
+
 void validate(const Scenario& s, const std::string& source, std::uint64_t max_memory) {
   auto fail = [&](const std::string& field, const std::string& why) {
     throw ScenarioError(source + ": " + field + ": " + why);
@@ -27,14 +35,16 @@ void validate(const Scenario& s, const std::string& source, std::uint64_t max_me
     fail("sensing_range", "must be from 1 to " + std::to_string(kMaxSensingRange) + " cells (a drone scans (2 R + 1)^3 cells)");
   }
   // What the run will allocate, checked before anything is (validation's own static map included).
-  if (const std::uint64_t need = memory_estimate(s); need > max_memory) {
-    fail("zone", "the run needs about " + std::to_string(need >> 20) + " MiB (" + std::to_string(std::uint64_t{s.x} * s.y * s.z) + " cells, " +
-                     std::to_string(s.starts.size()) + " drones, " + std::to_string(s.birds.count) + " birds), more than the " +
-                     std::to_string(max_memory >> 20) + " MiB allowed (--max-memory)");
-  }
+  check_memory(s, source, max_memory);
   if (s.tick_ms <= 0) fail("tick_ms", "must be positive");
   if (s.max_ticks == 0) fail("max_ticks", "must be positive");
   if (s.birds.move_every == 0) fail("moving_obstacles.move_every", "must be at least 1 tick");
+  if (!s.move_every.empty() && s.move_every.size() != s.starts.size()) fail("drones", "every drone needs a move_every, or none");
+  for (std::size_t i = 0; i < s.move_every.size(); ++i) {
+    if (s.move_every[i] < 1 || s.move_every[i] > kMaxMoveEvery) {
+      fail("drones[" + std::to_string(i) + "].move_every", "must be from 1 to " + std::to_string(kMaxMoveEvery) + " ticks");
+    }
+  }
   const double dis_s = s.safety.safe_distance_m();
   if (s.safety.spacing_m < dis_s || s.safety.spacing_m > s.safety.sensing_range_m) {
     fail("safety.spacing_m", "the cell spacing " + std::to_string(s.safety.spacing_m) +
@@ -92,6 +102,14 @@ void validate(const Scenario& s, const std::string& source, std::uint64_t max_me
       fail("drones[" + std::to_string(i) + "].destination",
            "not reachable from the start " + lockgrid::to_string(s.starts[i]) + " on the static map");
     }
+  }
+}
+
+void assign_move_every(Scenario& s, const std::vector<std::uint32_t>& periods) {
+  s.move_every.clear();
+  if (periods.empty()) return;
+  for (std::size_t i = 0; i < s.starts.size(); ++i) {
+    s.move_every.push_back(periods[agents::hash_words(s.seed, i, 0x5BEEDu) % periods.size()]);
   }
 }
 

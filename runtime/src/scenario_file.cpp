@@ -109,6 +109,16 @@ Scenario parse_scenario(std::istream& in, const std::string& path, std::uint64_t
       if (!drones[i].is_object() || !drones[i].contains("start") || !drones[i].contains("destination")) throw ScenarioError(f + ": needs start and destination");
       s.starts.push_back(cell_from_json(drones[i].at("start"), f + ".start"));
       s.destinations.push_back(cell_from_json(drones[i].at("destination"), f + ".destination"));
+      for (const auto& [key, value] : drones[i].items()) {
+        if (key != "start" && key != "destination" && key != "move_every") throw ScenarioError(f + "." + key + ": unknown field");
+        (void)value;
+      }
+      if (drones[i].contains("move_every")) {
+        if (s.move_every.empty()) s.move_every.assign(i, 1u);  // the drones before it move every tick
+        read(drones[i], "move_every", s.move_every.emplace_back(), f + ".");
+      } else if (!s.move_every.empty()) {
+        s.move_every.push_back(1);
+      }
     }
     if (j.contains("static_obstacles")) {
       const auto& so = j.at("static_obstacles");

@@ -124,7 +124,7 @@ struct Swarm::Impl {
 Swarm::Swarm(const SwarmConfig& config) : impl_(std::make_unique<Impl>(config)) {}
 Swarm::~Swarm() = default;
 
-lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::Cell& destination) {
+lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::Cell& destination, std::uint32_t move_every) {
   Impl& s = *impl_;
   const auto id = static_cast<lockgrid::DroneId>(s.drones.size());
   (void)s.locks.shape().index_of(destination);  // throws for a destination outside the zone
@@ -134,6 +134,7 @@ lockgrid::DroneId Swarm::add_drone(const lockgrid::Cell& start, const lockgrid::
   d.position = start;
   d.destination = destination;
   d.key = agents::hash_words(s.config.seed, id);
+  d.move_every = std::max(1u, move_every);
   if (s.fields) d.field = s.fields->acquire(s.locks.shape().index_of(destination));
   if (!s.navigator.take_off(d, s.own_tally)) {
     if (s.fields) s.fields->release(d.field);

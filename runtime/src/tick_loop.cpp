@@ -55,11 +55,17 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   for (std::size_t k = 0; k < kFaultKinds; ++k) {
     const auto f = static_cast<Fault>(k);
     if (faults[f] > 0 && !pilot.takes(f)) {
-      throw FaultRefused("--fault " + std::string(fault_name(f)) + ": the approach does not take it (" +
+      throw NotTaken("--fault " + std::string(fault_name(f)) + ": the approach does not take it (" +
                                   (f == Fault::slow_worker ? "it has no tile tasks" : "it flies its own plan and does not read the drones' positions back") +
                                   "; proposed and guided do)");
     }
   }
+  const bool speeds = std::any_of(s.move_every.begin(), s.move_every.end(), [](std::uint32_t k) { return k > 1; });
+  if (speeds && !pilot.takes_move_every()) {
+    throw NotTaken(s.name + ": drones[].move_every: the approach flies every drone at one speed (proposed and guided take it)");
+  }
+  // Heterogeneous speeds: whether drone i may move at tick t (agents::moves_at, the drone's own rule).
+  const auto turn = [&](std::size_t i, std::uint32_t t) { return agents::moves_at(agents::hash_words(s.seed, i), move_every_of(s, i), t); };
   EventFaults network(faults, s.seed);  // the events' faults, between sensing and the approach
   FaultCounts drone_faults;             // stall and fail
   const std::size_t n = s.starts.size();
@@ -182,11 +188,13 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
         ++drone_faults[Fault::stall];
         next[i] = positions[i];  // stall: the move does not happen
       }
+      const bool my_turn = !speeds || turn(i, tick);
       if (next[i] != positions[i]) {
+        if (!my_turn) throw std::logic_error("drone " + std::to_string(i) + " moved at tick " + std::to_string(tick) + ", not its turn (move_every)");
         positions[i] = next[i];
         ++tallies[i].moves;
-      } else if (positions[i] != destinations[i]) {
-        ++tallies[i].hovers;
+      } else if (positions[i] != destinations[i] && my_turn) {
+        ++tallies[i].hovers;  // a resting drone (not its turn) is not hovering
       }
     }
     pilot.moved(positions);

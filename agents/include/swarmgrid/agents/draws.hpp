@@ -42,4 +42,11 @@ class Draws {
   std::uint64_t k_ = 0;
 };
 
+// Heterogeneous speeds: a drone whose key is `key` (hash(seed, drone)) and that moves once every `period`
+// ticks may move at `tick` when (tick + key mod period) is a multiple of period: its turns spread by its
+// own phase, and a pure function, so that the drone and the tick loop agree on them.
+constexpr bool moves_at(std::uint64_t key, std::uint32_t period, std::uint64_t tick) noexcept {
+  return period <= 1 || (tick + key % period) % period == 0;
+}
+
 }  // namespace swarmgrid::agents

@@ -71,7 +71,8 @@ struct NavigationParams {
 
 enum class Mode : std::uint8_t { flying, backtracking, arrived, crashed };
 enum class Action : std::uint8_t { move, hover, arrived };
-enum class Reason : std::uint8_t { none, greedy, redirect, evade, backtrack };
+// resting: not the drone's turn to move (DroneState::move_every).
+enum class Reason : std::uint8_t { none, greedy, redirect, evade, backtrack, resting };
 
 struct DroneState {
   DroneId id = 0;
@@ -100,6 +101,9 @@ struct DroneState {
   std::uint32_t leg_ticks = 0;
   // Its random choices: the k-th at tick t is hash(key, t, k) (draws.hpp), key = hash(seed, drone).
   std::uint64_t key = 0;
+  // Heterogeneous speeds: it moves at most once every move_every ticks, on its turns (draws.hpp:
+  // moves_at), and rests on the others: no move, no lock, no bookkeeping (its patience counts turns).
+  std::uint32_t move_every = 1;
 };
 
 struct StepResult {

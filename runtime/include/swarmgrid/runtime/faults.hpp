@@ -55,11 +55,6 @@ bool strikes(const FaultPlan& plan, Fault f, std::uint64_t seed, std::uint64_t t
 // The k-th further draw of the same (f, tick, entity): a delay's length, a noisy report's axis and sign.
 std::uint64_t fault_draw(Fault f, std::uint64_t seed, std::uint64_t tick, std::uint64_t entity, std::uint64_t k) noexcept;
 
-// A fault the approach does not take (Pilot::takes), refused before the run starts.
-struct FaultRefused : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
-
 // How many times each fault struck, over a run.
 struct FaultCounts {
   std::array<std::uint64_t, kFaultKinds> injected{};

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "swarmgrid/agents/known_map.hpp"
@@ -27,6 +28,12 @@
 #include "swarmgrid/runtime/scenario.hpp"
 
 namespace swarmgrid::runtime {
+
+// What the approach does not take (Pilot::takes, Pilot::takes_move_every): a fault, heterogeneous speeds.
+// Refused before the run starts.
+struct NotTaken : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
 class Pilot {
  public:
@@ -46,6 +53,9 @@ class Pilot {
   // it is sent). stall and fail need an approach that reads back the positions moved() gives, slow-worker
   // one with tile tasks: an approach without is refused them.
   virtual bool takes(Fault f) const { return f != Fault::stall && f != Fault::fail && f != Fault::slow_worker; }
+  // Whether the approach flies drones of different speeds (Scenario::move_every): each of its drones
+  // moves only on its turns (agents::moves_at). One that does not is refused such a scenario.
+  virtual bool takes_move_every() const { return false; }
   // The static obstacles the approach knows of (its known-obstacle map), or none: then an obstacle whose
   // report was delivered counts as known. The World re-reports a sensed obstacle until it is known.
   virtual const agents::KnownMap* known_obstacles() const { return nullptr; }

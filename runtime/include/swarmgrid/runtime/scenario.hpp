@@ -39,6 +39,9 @@ struct Scenario {
   std::int32_t sensing_range = 2;   // cells, L-inf
   std::vector<Cell> starts;
   std::vector<Cell> destinations;
+  // Heterogeneous speeds: drone i moves at most once every move_every[i] ticks (agents::moves_at: on the
+  // ticks of its own phase), resting in between; empty: every drone may move every tick.
+  std::vector<std::uint32_t> move_every;
   std::vector<Cell> static_obstacles;
   BirdModel birds;
   agents::NavigationParams navigation;
@@ -79,12 +82,21 @@ inline constexpr std::uint64_t kBytesPerCell = 20, kBytesPerDrone = 3072, kBytes
 std::uint64_t memory_estimate(const Scenario& s);
 inline constexpr std::uint64_t kDefaultMaxMemory = std::uint64_t{8} << 30;
 inline constexpr std::int32_t kMaxSensingRange = 32;
+inline constexpr std::uint32_t kMaxMoveEvery = 1000;  // a drone's and a bird's move period, in ticks
+// Heterogeneous speeds for any scenario (`--move-every LIST`): drone i moves every periods[k] ticks, k
+// drawn as hash(seed, i) over the list, so that each period has its share of the drones and the same seed
+// gives the same speeds.
+void assign_move_every(Scenario& s, const std::vector<std::uint32_t>& periods);
+// Drone i's move period in s (1 without heterogeneous speeds).
+inline std::uint32_t move_every_of(const Scenario& s, std::size_t i) { return s.move_every.empty() ? 1u : s.move_every[i]; }
 
 // Checks everything a run relies on; throws ScenarioError naming `source`, the field and the reason:
 // sizes first (the memory estimate against max_memory, the sensing range at most kMaxSensingRange), then
 // cells inside the zone, unique starts and destinations, none on a static obstacle, every destination
 // reachable from its start on the static map, eq. 1, positive counts and ticks.
 void validate(const Scenario& s, const std::string& source = "scenario", std::uint64_t max_memory = kDefaultMaxMemory);
+// The memory estimate alone against max_memory (validate's first check): ScenarioError naming source.
+void check_memory(const Scenario& s, const std::string& source, std::uint64_t max_memory);
 
 // Reads a scenario file (JSON, docs/scenario.md) and validates it.
 Scenario load_scenario(const std::string& path, std::uint64_t max_memory = kDefaultMaxMemory);

@@ -96,7 +96,9 @@ class Swarm {
   // Registers a drone at its start (takeoff: its cell is acquired). Its id is also its name in the events
   // (DroneLocEvent::droneName). Throws std::out_of_range for a cell outside the zone and
   // lockgrid::ProtocolError if the start is held. Before the first decide().
-  lockgrid::DroneId add_drone(const lockgrid::Cell& start, const lockgrid::Cell& destination);
+  // move_every: the drone moves at most once every move_every ticks, on its turns (agents::moves_at with
+  // its key hash(seed, id)), resting in between (Decision::Kind::hover, agents::Reason::resting).
+  lockgrid::DroneId add_drone(const lockgrid::Cell& start, const lockgrid::Cell& destination, std::uint32_t move_every = 1);
 
   // Where the program's sensors push their events.
   cep::EventQueue& events() noexcept;
