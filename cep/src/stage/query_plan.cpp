@@ -199,9 +199,19 @@ void compile_query(CompiledQuery& c, const BlockGrid& grid, std::int32_t& halo, 
     }
   }
   const bool spatial = bounded[0] && bounded[1] && bounded[2];
+  // Both events of a match lie in the zone, so their difference along an axis of `side` cells is within
+  // +-(side - 1): the box is clipped to that, which loses no match and bounds the enumeration below by the
+  // zone whatever the query's text asks for (a box of [B.y - 4 : B.y + 625] on a zone 6 cells high).
+  const std::int64_t side[3] = {grid.zone.x, grid.zone.y, grid.zone.z};
+  for (int a = 0; a < 3 && spatial; ++a) {
+    lo[a] = std::max(lo[a], -(side[a] - 1));
+    hi[a] = std::min(hi[a], side[a] - 1);
+  }
   std::int64_t volume = 1;
   for (int a = 0; a < 3 && spatial; ++a) volume *= std::max<std::int64_t>(0, hi[a] - lo[a] + 1);
-  const bool small_box = spatial && volume <= 32768;
+  // A larger box (16^3) is matched by the general plan: the probes' tables grow with the box times a
+  // block's 64 cells.
+  const bool small_box = spatial && volume <= 4096;
 
   // Orientations: an event of stream s takes every position whose stream is s.
   for (int pos = 0; pos < 2; ++pos) {
