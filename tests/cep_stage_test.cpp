@@ -271,6 +271,17 @@ TEST(CepGolden, AQueryOutsideTheSpatialShapeRunsOnTheGeneralPath) {
   g.tick(0, {sobs(0, 0, 2, 0, 0), drone(0, 0, 2, 3, 9), drone(1, 0, 2, 4, 9)}, {{0, 0, 0, 0}});
 }
 
+TEST(CepGolden, ABoxWiderThanTheZoneIsClippedToItAndLosesNoMatch) {
+  // [B.y - 4 : B.y + 625] on a zone 6 cells high: every y difference of two events in the zone is within
+  // +-5, so the box is [-4, 5] and the query stays spatial (the fuzzer's 10-second compile, before).
+  Golden g("select A.droneName as a, B.droneName as b from DroneLocEvent.win:time(1 sec) A, DroneLocEvent.win:time(1 sec) B "
+           "where A.droneName != B.droneName and A.x in [B.x-3:B.x+2] and A.y in [B.y-4:B.y+625] and A.z in [B.z-2:B.z+2]",
+           Zone{6, 6, 6});
+  EXPECT_EQ(g.stage().plan(g.id()).kind, PlanKind::spatial);
+  // A.y - B.y = 5 (in the box), and -5 (outside it: only the pair one way round).
+  g.tick(0, {drone(0, 0, 1, 5, 1), drone(1, 0, 1, 0, 1)}, {{0, 0, 1, 0}});
+}
+
 TEST(CepGolden, SelectItemsAreEvaluatedByColumnName) {
   StageConfig config{{10, 10, 10}, 50, 64};
   CepStage stage(config);
