@@ -1,7 +1,7 @@
 # swarmgrid: a lock-free concurrent runtime that generates collision-free paths for swarms of UAVs online.
 # This file is the table of contents of the system; each folder is one part (see docs/design.md).
 cmake_minimum_required(VERSION 3.25)
-project(swarmgrid VERSION 0.1.0 LANGUAGES CXX)
+project(swarmgrid VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -40,3 +40,6 @@ add_subdirectory(tests)      # GoogleTest unit tests                            
 add_subdirectory(stress)     # std::thread contention suites, run under TSan/ASan   (label: stress)
 add_subdirectory(models)     # spin (Promela) and Relacy models of the protocol     (label: model)
 add_subdirectory(bench)      # Google Benchmark executables                          (not tests)
+
+# The installed package: libraries, headers, the binary, swarmgridConfig.cmake, cpack -G DEB.
+include(Install)

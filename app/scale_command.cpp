@@ -18,9 +18,10 @@
 #include "outputs.hpp"
 #include "scale_case.hpp"
 #include "swarmgrid/cep/stage.hpp"
+#include "swarmgrid/version.hpp"
 
-#ifndef SWARMGRID_VERSION
-#define SWARMGRID_VERSION "unknown"
+#ifndef SWARMGRID_GIT_DESCRIBE
+#define SWARMGRID_GIT_DESCRIBE "unknown"
 #endif
 
 namespace swarmgrid::app {
@@ -228,7 +229,7 @@ int run_scale(const ScaleOptions& o, const approaches::Registry& registry) {
            "events_per_s,matches_per_s,refused,peak_rss_bytes,bytes_per_drone,bytes_per_cell,nc,u2uc,soc,moc,lock_violations,arrivals\n";
     for (const nlohmann::json& j : cases) {
       const nlohmann::json& p = j["ns_per_drone_tick"];
-      csv << SWARMGRID_VERSION << ",\"" << cpu << "\"," << kernel << ',' << thp << ',' << o.seed << ',' << o.mode << ','
+      csv << swarmgrid::version() << ",\"" << cpu << "\"," << kernel << ',' << thp << ',' << o.seed << ',' << o.mode << ','
           << j["drones"] << ',' << j["threads"] << ',' << j["zone"][0] << ',' << j["cells"] << ',' << j["ticks"] << ',' << j["warmup"]
           << ',' << fixed(j["drone_ticks_per_s"].get<double>(), 0) << ',' << fixed(p["birds"].get<double>(), 1) << ','
           << fixed(p["sensing"].get<double>(), 1) << ',' << fixed(p["cep"].get<double>(), 1) << ','
@@ -242,7 +243,7 @@ int run_scale(const ScaleOptions& o, const approaches::Registry& registry) {
           << j["arrivals"] << '\n';
     }
     auto json = outputs.open("scale.json");
-    json << nlohmann::json{{"version", SWARMGRID_VERSION}, {"cpu", cpu},       {"scan_kernel", kernel}, {"huge_pages", thp},
+    json << nlohmann::json{{"version", swarmgrid::version()}, {"commit", SWARMGRID_GIT_DESCRIBE}, {"cpu", cpu},       {"scan_kernel", kernel}, {"huge_pages", thp},
                            {"seed", o.seed},           {"mode", o.mode},   {"threads", o.threads},  {"cases", cases}}
                 .dump(2)
          << '\n';

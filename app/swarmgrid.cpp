@@ -39,9 +39,10 @@
 #include "swarmgrid/runtime/run_config.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
 #include "swarmgrid/runtime/validate.hpp"
+#include "swarmgrid/version.hpp"
 
-#ifndef SWARMGRID_VERSION
-#define SWARMGRID_VERSION "unknown"
+#ifndef SWARMGRID_GIT_DESCRIBE
+#define SWARMGRID_GIT_DESCRIBE "unknown"
 #endif
 
 namespace {
@@ -154,7 +155,7 @@ nlohmann::json json_of(const Row& r, const Scenario& s, const RunConfig& c, cons
           {"seed", m.seed},
           {"mode", to_string(m.mode)},
           {"threads", m.threads},
-          {"version", SWARMGRID_VERSION},
+          {"version", swarmgrid::version()}, {"commit", SWARMGRID_GIT_DESCRIBE},
           {"parameters",
            {{"zone", {s.x, s.y, s.z}},
             {"drones", s.starts.size()},
@@ -310,7 +311,7 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
     csv << csv_header() << '\n';
     for (const Row& r : rows) csv << csv_row(r) << '\n';
     auto json = outputs.open("runs.json");
-    json << nlohmann::json{{"version", SWARMGRID_VERSION}, {"runs", runs}}.dump(2) << '\n';
+    json << nlohmann::json{{"version", swarmgrid::version()}, {"commit", SWARMGRID_GIT_DESCRIBE}, {"runs", runs}}.dump(2) << '\n';
     csv.close();
     json.close();
     outputs.commit();
@@ -339,6 +340,7 @@ int run_all(const std::vector<std::pair<std::string, std::function<Scenario(std:
 int main(int argc, char** argv) {
   CLI::App app{"swarmgrid: online, collision-free path generation and navigation for swarms of UAVs"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("swarmgrid ") + swarmgrid::version() + " (" + SWARMGRID_GIT_DESCRIBE + ")");
   Registry registry;  // every approach and its parameters (approaches/registry.hpp)
   const std::vector<std::string> names = registry.names();
   std::string listed;

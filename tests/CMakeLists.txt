@@ -45,3 +45,10 @@ swarmgrid_add_gtest(approaches_test LABEL unit
 # The command line's exit codes and messages (tests/cli_test.sh).
 add_test(NAME unit.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${SWARMGRID_TEST_LAUNCHER} $<TARGET_FILE:swarmgrid>)
 set_tests_properties(unit.cli PROPERTIES LABELS unit)
+
+# The installed package used from outside the tree, and the Debian package (tests/consumer_test.sh). Release
+# build only: a sanitized install would need the sanitizer in the consumer too.
+if(SWARMGRID_SANITIZER STREQUAL "none")
+  add_test(NAME package.consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CXX_COMPILER})
+  set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)
+endif()
