@@ -207,6 +207,27 @@ TEST(Validate, TheJudgeCountsCollisionsPerPair) {
   EXPECT_EQ(validate_recording(in, "pairs", report).problems, 6u) << report.str();
 }
 
+TEST(Validate, ANumberThatIsNoCoordinateOrIdIsRefusedNamingTheLine) {
+  const auto error_of = [](const std::string& line) {
+    std::istringstream in(R"({"zone":[4,4,4],"static_obstacles":[]})" "\n" + line + "\n");
+    std::ostringstream report;
+    try {
+      (void)validate_recording(in, "hostile.jsonl", report);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  // Found by the recording fuzz target: a float id converted to an integer, a coordinate whose distance
+  // overflows (tests/fuzz/recording/).
+  EXPECT_EQ(error_of(R"({"tick":0,"drones":[],"birds":[{"id":5.5e109,"at":[1,1,1]}]})"),
+            "hostile.jsonl:2: not a recording line (a bird's id is not an integer within +-2^31)");
+  EXPECT_EQ(error_of(R"({"tick":0,"drones":[[-9223372036854775808,0,0]],"birds":[]})"),
+            "hostile.jsonl:2: not a recording line (a coordinate is not an integer within +-2^31)");
+  EXPECT_EQ(error_of(R"({"tick":0,"drones":[[1.5,0,0]],"birds":[]})"),
+            "hostile.jsonl:2: not a recording line (a coordinate is not an integer within +-2^31)");
+}
+
 // The auditor from ground truth: collisions per pair (three drones in one cell are three, a swap one), each
 // crashed drone once; detections as distinct pairs, a pair seen on many ticks counted once.
 TEST(Auditor, CollisionsArePerPairAndDetectionsDistinctPairs) {

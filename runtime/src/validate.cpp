@@ -23,17 +23,19 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
   auto problem = [&](const std::string& what) {
     if (check.problems++ < 20) report << name << ':' << line_no << ": " << what << '\n';
   };
-  // A coordinate is an integer of at most 2^31 in magnitude, so that the distances below cannot overflow.
-  auto pos_of = [](const nlohmann::json& j) {
+  // An integer within +-2^31 (a coordinate: the distances below cannot overflow; an id), checked before it
+  // is converted: a float or a larger integer is not one.
+  auto integer_of = [](const nlohmann::json& v, const char* what) {
+    constexpr std::int64_t kLimit = std::int64_t{1} << 31;
+    const bool fits = v.is_number_integer() &&
+                      (v.is_number_unsigned() ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(kLimit)
+                                              : v.get<std::int64_t>() >= -kLimit && v.get<std::int64_t>() <= kLimit);
+    if (!fits) throw std::runtime_error(std::string(what) + " is not an integer within +-2^31");
+    return v.get<std::int64_t>();
+  };
+  auto pos_of = [&](const nlohmann::json& j) {
     Pos p{};
-    for (std::size_t k = 0; k < 3; ++k) {
-      const nlohmann::json& v = j.at(k);
-      if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > (std::uint64_t{1} << 31)) ||
-          (!v.is_number_unsigned() && std::abs(v.get<std::int64_t>()) > (std::int64_t{1} << 31))) {
-        throw std::runtime_error("a coordinate is not an integer within +-2^31");
-      }
-      p[k] = v.get<std::int64_t>();
-    }
+    for (std::size_t k = 0; k < 3; ++k) p[k] = integer_of(j.at(k), "a coordinate");
     return p;
   };
   auto steps = [](const Pos& a, const Pos& b) { return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]); };
@@ -78,7 +80,7 @@ RecordingCheck validate_recording(std::istream& in, const std::string& name, std
       }
       std::map<std::int64_t, Pos> birds;
       for (const auto& b : j.at("birds")) {
-        const std::int64_t id = b.at("id").get<std::int64_t>();
+        const std::int64_t id = integer_of(b.at("id"), "a bird's id");
         const Pos at = pos_of(b.at("at"));
         birds[id] = at;
         if (auto it = cells.find(at); it != cells.end()) {
