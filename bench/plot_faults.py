@@ -15,27 +15,28 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 
+def panel(ax, series, curves, column, xlabel, ylabel, title):
+    """One curve per (fault, label): `column` per run against the rate, from (0, 0)."""
+    for fault, label in curves:
+        pts = sorted(series[fault])
+        ax.plot([0] + [p[0] for p in pts], [0] + [p[1][column] / p[2] for p in pts], marker="o", label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+
+
 def main():
     rows = list(csv.DictReader(open(sys.argv[1])))
     series = defaultdict(list)
     for r in rows:
-        series[r["fault"]].append((float(r["rate"]), int(r["moc"]), int(r["soc"]), int(r["runs"])))
+        series[r["fault"]].append((float(r["rate"]), {"moc": int(r["moc"]), "soc": int(r["soc"])}, int(r["runs"])))
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for fault in ["drop-mobs", "drop-loc", "delay-loc", "reorder", "noise"]:
-        pts = sorted(series[fault])
-        left.plot([0] + [p[0] for p in pts], [0] + [p[1] / p[3] for p in pts], marker="o", label=fault)
-    left.set_xlabel("fault rate (per event per tick)")
-    left.set_ylabel("MOC per run")
-    left.set_title("collisions with birds (U2UC = 0 throughout)")
-    left.legend()
-    for fault, label in [("drop-sobs", "re-reported until known"), ("drop-sobs (reported once)", "reported once (--no-rereport)")]:
-        pts = sorted(series[fault])
-        right.plot([0] + [p[0] for p in pts], [0] + [p[2] / p[3] for p in pts], marker="o", label=label)
-    right.set_xlabel("drop-sobs rate (per report)")
-    right.set_ylabel("SOC per run")
-    right.set_title("collisions with static obstacles")
-    right.legend()
-    n = series["none"][0][3] if series["none"] else 0
+    panel(left, series, [(f, f) for f in ["drop-mobs", "drop-loc", "delay-loc", "reorder", "noise"]], "moc",
+          "fault rate (per event per tick)", "MOC per run", "collisions with birds (U2UC = 0 throughout)")
+    panel(right, series, [("drop-sobs", "re-reported until known"), ("drop-sobs (reported once)", "reported once (--no-rereport)")], "soc",
+          "drop-sobs rate (per report)", "SOC per run", "collisions with static obstacles")
+    n = series["none"][0][2] if series["none"] else 0
     fig.suptitle(f"proposed, the paper's experiments 1-4, {n // 4} seeds each")
     fig.tight_layout()
     fig.savefig(sys.argv[2], dpi=110)
