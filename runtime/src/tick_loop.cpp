@@ -39,6 +39,23 @@ void acknowledge_obstacles(World& world, const Pilot& pilot, const std::vector<c
   world.acknowledge([&](lockgrid::CellIndex c) { return std::binary_search(delivered.begin(), delivered.end(), c); });
 }
 
+// A fault the pilot does not take, or drones of different speeds for one that flies one speed: NotTaken,
+// before the first tick.
+void refuse_what_it_does_not_take(const Scenario& s, const FaultPlan& faults, const Pilot& pilot) {
+  for (std::size_t k = 0; k < kFaultKinds; ++k) {
+    const auto f = static_cast<Fault>(k);
+    if (faults[f] > 0 && !pilot.takes(f)) {
+      throw NotTaken("--fault " + std::string(fault_name(f)) + ": the approach does not take it (" +
+                     (f == Fault::slow_worker ? "it has no tile tasks" : "it flies its own plan and does not read the drones' positions back") +
+                     "; proposed and guided do)");
+    }
+  }
+  const bool speeds = std::any_of(s.move_every.begin(), s.move_every.end(), [](std::uint32_t k) { return k > 1; });
+  if (speeds && !pilot.takes_move_every()) {
+    throw NotTaken(s.name + ": drones[].move_every: the approach flies every drone at one speed (proposed and guided take it)");
+  }
+}
+
 }  // namespace
 
 RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<std::unique_ptr<Pilot>()>& make_pilot) {
@@ -51,19 +68,9 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   TileRunner runner(std::max(1u, config.threads));
   const std::unique_ptr<Pilot> owned = make_pilot();
   Pilot& pilot = *owned;
+  refuse_what_it_does_not_take(s, config.faults, pilot);
   const FaultPlan& faults = config.faults;
-  for (std::size_t k = 0; k < kFaultKinds; ++k) {
-    const auto f = static_cast<Fault>(k);
-    if (faults[f] > 0 && !pilot.takes(f)) {
-      throw NotTaken("--fault " + std::string(fault_name(f)) + ": the approach does not take it (" +
-                                  (f == Fault::slow_worker ? "it has no tile tasks" : "it flies its own plan and does not read the drones' positions back") +
-                                  "; proposed and guided do)");
-    }
-  }
   const bool speeds = std::any_of(s.move_every.begin(), s.move_every.end(), [](std::uint32_t k) { return k > 1; });
-  if (speeds && !pilot.takes_move_every()) {
-    throw NotTaken(s.name + ": drones[].move_every: the approach flies every drone at one speed (proposed and guided take it)");
-  }
   // Heterogeneous speeds: whether drone i may move at tick t (agents::moves_at, the drone's own rule).
   const auto turn = [&](std::size_t i, std::uint32_t t) { return agents::moves_at(agents::hash_words(s.seed, i), move_every_of(s, i), t); };
   EventFaults network(faults, s.seed);  // the events' faults, between sensing and the approach

@@ -5,6 +5,9 @@
 // approach's invariants and the detections. The run ends when every flying drone has arrived, or after the
 // scenario's max_ticks (lifelong flight: always after max_ticks, each arrival given its next destination).
 // With RunConfig::phases set, the time of each phase over the ticks from warmup_ticks on (phase_times.hpp).
+// Injected faults (RunConfig::faults, faults.hpp) act between the phases: drones die before sensing, the
+// events' faults between sensing and the approach, stalls as the World moves the drones; a static
+// obstacle sensed is re-reported until the approach knows it (World::acknowledge after each tick).
 
 #include <chrono>
 #include <functional>
