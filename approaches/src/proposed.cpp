@@ -35,11 +35,13 @@ class ProposedPilot final : public runtime::Pilot {
     refused_ += events.size() - producer_->push_bulk(events.data(), events.size());  // a refusal is a lost reading
   }
   void decide(std::uint32_t tick, std::vector<Cell>& next) override {
-    const std::span<const runtime::Decision> decisions = swarm_.decide(tick);
+    decisions_ = swarm_.decide(tick);
     for (std::size_t i = 0; i < next.size(); ++i) {
-      if (decisions[i].kind == runtime::Decision::Kind::move) next[i] = decisions[i].next;
+      if (decisions_[i].kind == runtime::Decision::Kind::move) next[i] = decisions_[i].next;
     }
   }
+  std::span<const runtime::Decision> decisions() const override { return decisions_; }
+  bool holds_cells() const override { return config_.locks; }
   // Reconciled with where the drones are: a drone that did not move (a stall, a failure) keeps its cell.
   void moved(const std::vector<Cell>& positions) override { swarm_.moved(positions); }
   bool takes(runtime::Fault) const override { return true; }
@@ -117,6 +119,7 @@ class ProposedPilot final : public runtime::Pilot {
   }
   const runtime::RunConfig& config_;
   std::atomic<std::uint64_t> slow_tiles_{0};  // slow-worker faults injected (the tile tasks count them)
+  std::span<const runtime::Decision> decisions_;  // the last decide()'s, valid until the next
   runtime::Swarm swarm_;
   std::optional<cep::EventQueue::Producer> producer_;
   std::uint64_t refused_ = 0;

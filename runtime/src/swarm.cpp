@@ -227,7 +227,7 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
       d = {Decision::Kind::move, s.drones[i].next, results[i].reason};
     } else {
       d = {results[i].action == agents::Action::arrived ? Decision::Kind::arrived : Decision::Kind::hover,
-           s.drones[i].position, agents::Reason::none};
+           s.drones[i].position, results[i].reason == agents::Reason::resting ? agents::Reason::resting : agents::Reason::none};
     }
   }
   s.times.actors_ns += ns(Clock::now() - published);

@@ -39,6 +39,33 @@ void acknowledge_obstacles(World& world, const Pilot& pilot, const std::vector<c
   world.acknowledge([&](lockgrid::CellIndex c) { return std::binary_search(delivered.begin(), delivered.end(), c); });
 }
 
+// The recording's state of each drone this tick (recording.hpp): from the approach's decisions when it
+// gives them, else from the moves.
+void recorded_states(std::span<const Decision> decisions, const std::vector<bool>& shown, const std::vector<Cell>& before,
+                     const std::vector<Cell>& after, const std::vector<Cell>& destinations, std::vector<RecordedState>& out) {
+  out.assign(after.size(), RecordedState::crashed);
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    if (!shown[i]) continue;
+    const bool moved = after[i] != before[i];
+    RecordedState st = moved ? RecordedState::flying : after[i] == destinations[i] ? RecordedState::arrived : RecordedState::hovering;
+    if (i < decisions.size()) {
+      const Decision& d = decisions[i];
+      switch (d.kind) {
+        case Decision::Kind::move:
+          st = d.reason == agents::Reason::redirect    ? RecordedState::redirecting
+               : d.reason == agents::Reason::evade     ? RecordedState::evading
+               : d.reason == agents::Reason::backtrack ? RecordedState::backtracking
+                                                       : RecordedState::flying;
+          break;
+        case Decision::Kind::hover: st = d.reason == agents::Reason::resting ? RecordedState::resting : RecordedState::hovering; break;
+        case Decision::Kind::arrived: st = RecordedState::arrived; break;
+        case Decision::Kind::removed: st = RecordedState::crashed; break;
+      }
+    }
+    out[i] = st;
+  }
+}
+
 // A fault the pilot does not take, or drones of different speeds for one that flies one speed: NotTaken,
 // before the first tick.
 void refuse_what_it_does_not_take(const Scenario& s, const FaultPlan& faults, const Pilot& pilot) {
@@ -132,6 +159,8 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   };
   std::chrono::steady_clock::duration waited{0};
   std::vector<bool> shown;
+  std::vector<RecordedState> states;
+  std::vector<Cell> held;
   for (; tick < s.max_ticks && !done(); ++tick) {
     const bool measured = phases && tick >= config.warmup_ticks;
     if (phases && tick == config.warmup_ticks) {
@@ -225,7 +254,17 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
       }
     }
     if (phases) lap(&TickPhaseTimes::audit_ns, measured);
-    if (config.trajectories) write_recording_tick(*config.trajectories, tick, positions, shown, world);
+    if (config.trajectories) {
+      recorded_states(pilot.decisions(), shown, before, positions, destinations, states);
+      held.assign(n, Cell{-1, -1, -1});  // none
+      if (pilot.holds_cells()) {
+        const std::span<const Decision> decisions = pilot.decisions();
+        for (std::size_t i = 0; i < decisions.size() && i < n; ++i) {
+          if (shown[i] && decisions[i].kind == Decision::Kind::move) held[i] = decisions[i].next;
+        }
+      }
+      write_recording_tick(*config.trajectories, tick, positions, shown, world, states, pilot.holds_cells() ? &held : nullptr);
+    }
     if (config.on_tick) config.on_tick(tick, positions);
   }
   const auto finished = Clock::now();

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -26,6 +27,7 @@
 #include "swarmgrid/runtime/metrics.hpp"
 #include "swarmgrid/runtime/phase_times.hpp"
 #include "swarmgrid/runtime/scenario.hpp"
+#include "swarmgrid/runtime/swarm.hpp"
 
 namespace swarmgrid::runtime {
 
@@ -59,6 +61,12 @@ class Pilot {
   // The static obstacles the approach knows of (its known-obstacle map), or none: then an obstacle whose
   // report was delivered counts as known. The World re-reports a sensed obstacle until it is known.
   virtual const agents::KnownMap* known_obstacles() const { return nullptr; }
+  // After decide(): each drone's decision with its reason (the recording's states, recording.hpp), or none:
+  // then the loop tells moving, hovering and arrived apart by the moves alone.
+  virtual std::span<const Decision> decisions() const { return {}; }
+  // Whether a move decision's cell is held in a lock table until the drone left its own (the recording's
+  // held cells).
+  virtual bool holds_cells() const { return false; }
   // Drone d collided and left the mission.
   virtual void crashed(std::size_t /*d*/) {}
   // Lifelong flight (Scenario::lifelong): drone d arrived and flies on to `destination`, from the next

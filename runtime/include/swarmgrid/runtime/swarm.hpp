@@ -83,7 +83,7 @@ struct Decision {
   enum class Kind : std::uint8_t { move, hover, arrived, removed };
   Kind kind = Kind::hover;
   lockgrid::Cell next;  // move: the cell to fly to (held for the drone until it has left its current one)
-  agents::Reason reason = agents::Reason::none;
+  agents::Reason reason = agents::Reason::none;  // move: why this cell; hover: resting (not its turn) or none
 };
 
 class Swarm {
