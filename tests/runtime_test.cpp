@@ -122,7 +122,11 @@ TEST(Birds, TrajectoriesDependOnTheSeedAlone) {
   std::string la, lb;
   int compared = 0;
   while (std::getline(a, la) && std::getline(b, lb) && compared < 20) {
-    EXPECT_EQ(la.substr(la.find("\"birds\"")), lb.substr(lb.find("\"birds\""))) << "tick " << compared;
+    const auto birds = [](const std::string& line) {  // the birds' part of a tick line, before the drones' states
+      const std::size_t from = line.find("\"birds\"");
+      return line.substr(from, line.find("\"states\"") - from);
+    };
+    EXPECT_EQ(birds(la), birds(lb)) << "tick " << compared;
     ++compared;
   }
   EXPECT_GT(compared, 5);
