@@ -9,6 +9,7 @@
 //   swarmgrid validate FILE [--map F.map]   a recording (--trajectories) or a MAPF result file (--result)
 //   swarmgrid approaches                  the approaches of the registry, their summaries and parameters
 //   swarmgrid scale [--drones LIST] [--threads LIST] [--ticks N] ...   the throughput scaling run (scale_command.hpp)
+//   swarmgrid view RECORDING -o PAGE.html [--every K] [--region x0,y0,z0,x1,y1,z1]   a 3D replay page (view_command.hpp)
 //
 // Outputs are written to temporary files and renamed into place only when the whole command succeeded,
 // so that a failed run leaves no partial output behind.
@@ -33,6 +34,7 @@
 #include "mapf_options.hpp"
 #include "outputs.hpp"
 #include "scale_command.hpp"
+#include "view_command.hpp"
 #include "swarmgrid/approaches/registry.hpp"
 #include "swarmgrid/runtime/metrics.hpp"
 #include "swarmgrid/runtime/recording.hpp"
@@ -400,6 +402,8 @@ int main(int argc, char** argv) {
 
   swarmgrid::app::ScaleOptions scale_options;
   auto* scale_cmd = swarmgrid::app::add_scale_command(app, scale_options);
+  swarmgrid::app::ViewOptions view_options;
+  auto* view_cmd = swarmgrid::app::add_view_command(app, view_options);
 
   try {
     app.parse(argc, argv);
@@ -448,6 +452,7 @@ int main(int argc, char** argv) {
       return run_all(set, run_common, config, trajectories, {run_approach_name}, registry, &mapf);
     }
     if (*scale_cmd) return swarmgrid::app::run_scale(scale_options, registry);
+    if (*view_cmd) return swarmgrid::app::run_view(view_options);
     if (*approaches_cmd) {
       print_approaches(registry);
       return 0;
