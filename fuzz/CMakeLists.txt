@@ -7,6 +7,10 @@
 set(SWARMGRID_FUZZ_TARGETS scenario epl recording movingai)
 set(SWARMGRID_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs under CTest (the fuzz preset)")
 set(SWARMGRID_FUZZ_FLAGS -rss_limit_mb=2048 -timeout=10 -max_len=4096)
+# ASan keeps freed memory rather than returning it to the system: on this machine its madvise calls stalled
+# a target for over 10 s under load (a timeout that no input causes: each reran alone in under 0.5 s);
+# the RSS limit bounds what is kept.
+set(SWARMGRID_FUZZ_ASAN_OPTIONS detect_leaks=1:allocator_release_to_os_interval_ms=-1)
 
 foreach(name IN LISTS SWARMGRID_FUZZ_TARGETS)
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
@@ -19,7 +23,7 @@ foreach(name IN LISTS SWARMGRID_FUZZ_TARGETS)
     # regressions are read only.
     set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
     add_test(NAME fuzz.${name}
-             COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+             COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=${SWARMGRID_FUZZ_ASAN_OPTIONS} UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
                      $<TARGET_FILE:${name}_fuzz> ${SWARMGRID_FUZZ_FLAGS} -max_total_time=${SWARMGRID_FUZZ_SECONDS}
                      -print_final_stats=1 -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/artifacts/${name}-
                      ${work} ${corpus} ${regressions})

@@ -19,5 +19,7 @@ cmake --preset fuzz > /dev/null
 cmake --build --preset fuzz --target "${target}_fuzz"
 dir=build/fuzz/fuzz
 mkdir -p "$dir/work/$target" "$dir/artifacts"
+# ASan keeps freed memory rather than returning it to the system (fuzz/CMakeLists.txt says why).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_release_to_os_interval_ms=-1}
 exec "$dir/${target}_fuzz" -rss_limit_mb=2048 -timeout=10 -max_len=4096 -max_total_time="$seconds" -print_final_stats=1 \
   -artifact_prefix="$dir/artifacts/$target-" "$@" "$dir/work/$target" "fuzz/corpus/$target" "tests/fuzz/$target"
