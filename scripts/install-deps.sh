@@ -13,6 +13,7 @@ packages=(
   libompl-dev
   spin relacy-dev
   python3-matplotlib
+  chromium libjs-three
   git
 )
 

@@ -52,3 +52,7 @@ if(SWARMGRID_SANITIZER STREQUAL "none")
   add_test(NAME package.consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CXX_COMPILER})
   set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)
 endif()
+
+# The replay page in headless Chromium (tests/viewer_test.py): skipped, with a message, where chromium is missing.
+add_test(NAME browser.viewer COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py $<TARGET_FILE:swarmgrid>)
+set_tests_properties(browser.viewer PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
