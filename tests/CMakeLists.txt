@@ -53,6 +53,9 @@ if(SWARMGRID_SANITIZER STREQUAL "none")
   set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 600)
 endif()
 
-# The replay page in headless Chromium (tests/viewer_test.py): skipped, with a message, where chromium is missing.
-add_test(NAME browser.viewer COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py $<TARGET_FILE:swarmgrid>)
-set_tests_properties(browser.viewer PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
+# The replay page in headless Chromium (tests/viewer_test.py): skipped, with a message, where chromium is
+# missing. Release build only: the page is the same whatever the build, and a sanitized 10^4-drone run is slow.
+if(SWARMGRID_SANITIZER STREQUAL "none")
+  add_test(NAME browser.viewer COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py $<TARGET_FILE:swarmgrid>)
+  set_tests_properties(browser.viewer PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
