@@ -61,7 +61,7 @@ CLI::App* add_view_command(CLI::App& app, ViewOptions& o) {
   return cmd;
 }
 
-int run_view(const ViewOptions& o) {
+static int write_page(const ViewOptions& o) {
   // three.js and its orbit controls, inlined.
   fs::path three = o.three_dir;
   if (three.empty()) {
@@ -73,6 +73,8 @@ int run_view(const ViewOptions& o) {
   const std::string controls_js = read_file(three / "examples/js/controls/OrbitControls.js", hint);
 
   // The judge's collisions and near misses (its problems are what the page marks, not a refusal).
+  // It throws, naming the line, for text that is not a recording, before the page is begun: the lines read
+  // below have all been parsed once.
   std::vector<runtime::RecordingEvent> events;
   {
     std::ifstream in(o.recording);
@@ -84,7 +86,14 @@ int run_view(const ViewOptions& o) {
   if (!in) throw std::runtime_error(o.recording + ": cannot read the recording");
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(o.recording + ":1: empty, not a recording");
-  const nlohmann::json header = nlohmann::json::parse(line);
+  const auto parse = [&](std::size_t no) {
+    try {
+      return nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(o.recording + ":" + std::to_string(no) + ": not a recording line (" + e.what() + ")");
+    }
+  };
+  const nlohmann::json header = parse(1);
   if (!header.contains("zone")) throw std::runtime_error(o.recording + ":1: not a recording header (no zone)");
   Box box;
   for (std::size_t k = 0; k < 3; ++k) box.hi[k] = header.at("zone").at(k).get<std::int64_t>() - 1;
@@ -137,7 +146,7 @@ int run_view(const ViewOptions& o) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    const nlohmann::json j = nlohmann::json::parse(line);
+    const nlohmann::json j = parse(line_no);
     if (j.contains("zone")) break;  // the next run's header: the page shows the first run
     if (index++ % o.every != 0) continue;
     const auto& ds = j.at("drones");
@@ -219,6 +228,14 @@ int run_view(const ViewOptions& o) {
   outputs.commit();
   std::printf("wrote %s: %zu ticks of %zu drones, %zu events\n", o.out.c_str(), ticks.size(), drones, events.size());
   return 0;
+}
+
+int run_view(const ViewOptions& o) {
+  try {
+    return write_page(o);
+  } catch (const nlohmann::json::exception& e) {  // a field the page needs missing or of another type
+    throw std::runtime_error(o.recording + ": not a recording the viewer can read (" + e.what() + ")");
+  }
 }
 
 }  // namespace swarmgrid::app

@@ -62,6 +62,12 @@ fi
 
 # RRT on experiment 1, seed 1 collides (its drones fly blind): measured, not a failure by default.
 expect baseline_collisions_measured 0 "rrt" -- "${swarmgrid[@]}" run --experiment 1 --approach rrt --trajectories "$work/rrt.jsonl"
+# `swarmgrid view`: a page from the recording; without three.js a clear error and no page left behind.
+expect view_page 0 "wrote $work/rrt.html" -- "${swarmgrid[@]}" view "$work/rrt.jsonl" -o "$work/rrt.html"
+grep -q 'THREE.OrbitControls' "$work/rrt.html" || { echo "FAIL view_page: three.js not inlined"; failures=$((failures + 1)); }
+expect view_without_three 2 "three.min.js: not found (three.js is Debian's libjs-three" -- "${swarmgrid[@]}" view "$work/rrt.jsonl" -o "$work/none.html" --three-dir "$work/nothing"
+[[ -e $work/none.html ]] && { echo "FAIL view_without_three: left a page behind"; failures=$((failures + 1)); }
+expect version 0 "swarmgrid 0.2.0" -- "${swarmgrid[@]}" --version
 expect baseline_collisions_fail_on_any 3 "" -- "${swarmgrid[@]}" run --experiment 1 --approach rrt --fail-on-collision any
 expect recording_with_collisions 4 "problem" -- "${swarmgrid[@]}" validate "$work/rrt.jsonl"
 

@@ -470,6 +470,10 @@ TEST(Scenario, HostileFieldsAreRefusedWithTheFieldAndTheReason) {
   EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "sensing_range": 4294967296, )" + drone + "}"),
             "sensing_range: must be an integer from -2147483648 to 2147483647");
   EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "lifelong": "yes", )" + drone + "}"), "lifelong: must be true or false");
+  // Found by the scenario fuzz target (tests/fuzz/scenario/): a number beyond a double is the JSON
+  // library's out_of_range, not its parse_error.
+  EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "seed": 8E93333333, )" + drone + "}"),
+            "not valid JSON ([json.exception.out_of_range.406] number overflow parsing '8E93333333')");
   EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "name": 7, )" + drone + "}"), "name: must be a string");
   EXPECT_EQ(error_of(R"({"zone": [4, 4, 4], "moving_obstacles": {"count": -3}, )" + drone + "}"),
             "moving_obstacles.count: must be an integer from 0 to 4294967295");

@@ -67,7 +67,7 @@ Scenario parse_scenario(std::istream& in, const std::string& path, std::uint64_t
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a parse error, or a number too large for a double (out_of_range)
     throw ScenarioError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
   Scenario s;
