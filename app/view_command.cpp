@@ -45,6 +45,19 @@ void write_cell(std::ostream& out, const nlohmann::json& c, const Box& box) {
   out << c.at(0).get<std::int64_t>() - box.lo[0] << ',' << c.at(1).get<std::int64_t>() - box.lo[1] << ',' << c.at(2).get<std::int64_t>() - box.lo[2];
 }
 
+// Each cell of a per-drone list flattened to x,y,z, shifted to the box's corner; -1,-1,-1 for a null or a
+// cell outside the box.
+void write_cells(std::ostream& out, const nlohmann::json& cells, const Box& box) {
+  for (std::size_t d = 0; d < cells.size(); ++d) {
+    out << (d ? "," : "");
+    if (cells[d].is_null() || !box.contains(cells[d])) {
+      out << "-1,-1,-1";
+    } else {
+      write_cell(out, cells[d], box);
+    }
+  }
+}
+
 std::string too_large(const std::string& what) {
   return what + ": keep every K-th tick with --every K, or a box of the zone with --region x0,y0,z0,x1,y1,z1";
 }
@@ -156,25 +169,10 @@ static int write_page(const ViewOptions& o) {
       throw std::runtime_error(too_large(o.recording + ": more than " + std::to_string(kMaxEntityTicks) + " entity-ticks by line " + std::to_string(line_no)));
     }
     std::ostringstream p, h, b;
-    for (std::size_t d = 0; d < ds.size(); ++d) {
-      p << (d ? "," : "");
-      if (ds[d].is_null() || !box.contains(ds[d])) {
-        p << "-1,-1,-1";
-      } else {
-        write_cell(p, ds[d], box);
-      }
-    }
+    write_cells(p, ds, box);
     if (j.contains("held")) {
       has_held = true;
-      const auto& hs = j.at("held");
-      for (std::size_t d = 0; d < hs.size(); ++d) {
-        h << (d ? "," : "");
-        if (hs[d].is_null() || !box.contains(hs[d])) {
-          h << "-1,-1,-1";
-        } else {
-          write_cell(h, hs[d], box);
-        }
-      }
+      write_cells(h, j.at("held"), box);
     }
     bool first_bird = true;
     for (const auto& bird : bs) {
