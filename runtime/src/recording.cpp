@@ -3,10 +3,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "swarmgrid/version.hpp"
+
 namespace swarmgrid::runtime {
 
 void write_recording_header(std::ostream& out, const Scenario& s, const std::string& experiment) {
   nlohmann::json header = {{"version", kRecordingVersion},
+                           {"swarmgrid", swarmgrid::version()},
                            {"experiment", experiment},
                            {"seed", s.seed},
                            {"zone", {s.x, s.y, s.z}},

@@ -33,7 +33,7 @@ enum class RecordedState : char {
 };
 bool is_recorded_state(char c) noexcept;
 
-// The header line of a run: the version, the experiment's name, the seed, the zone, the static obstacles
+// The header line of a run: the recording's version and swarmgrid's, the experiment's name, the seed, the zone, the static obstacles
 // and the destinations, as one JSON line.
 void write_recording_header(std::ostream& out, const Scenario& s, const std::string& experiment);
 
