@@ -6,7 +6,7 @@ drew at chosen ticks; this test compares that with the recordings:
 - experiment 4: the drones, birds and obstacles drawn at three ticks, and where two chosen drones are drawn
   and in which state, against the recording's lines; a screenshot that is not blank (pixel statistics);
 - experiment 3 without the lock table: a tick with a collision shows the collision marker;
-- a swarm of ~10^4 entities: everything drawn, and the frame time (printed, as docs/viewer.md reports it;
+- a swarm of 10^4 drones (12,000 entities): everything drawn, and the frame time (printed, as docs/viewer.md reports it;
   never asserted).
 
 Skipped (exit 77) with a message where chromium is missing: scripts/install-deps.sh installs it.
@@ -116,12 +116,12 @@ def main():
             state = page_state(page, f"check={index}", work)
             check(state["ticks"][0]["collisions"] > 0, f"tick index {index}: {state['ticks'][0]['collisions']} collision markers drawn")
 
-        # ~10^4 entities: all drawn; the frame time.
+        # 10^4 drones (12,000 entities): all drawn; the frame time.
         rng = random.Random(7)
         side, height = 40, 20
         cells = [(x, y, z) for x in range(side) for y in range(side) for z in range(height)]
         rng.shuffle(cells)
-        n, statics = 8000, 1500
+        n, statics = 10000, 1500
         starts, goals, blocked = cells[:n], cells[n:2 * n], cells[2 * n:2 * n + statics]
         scenario = {"name": "ten thousand", "zone": [side, side, height], "seed": 7, "max_ticks": 12,
                     "drones": [{"start": list(s), "destination": list(g)} for s, g in zip(starts, goals)],
@@ -130,7 +130,7 @@ def main():
         rec, page = f"{work}/big.jsonl", f"{work}/big.html"
         run([swarmgrid, "run", "--scenario", f"{work}/big.json", "--trajectories", rec, "--fail-on-collision", "none"])
         run([swarmgrid, "view", rec, "-o", page])
-        state = compare("10^4 entities", page, rec, [5], [0, 4321], work)
+        state = compare("10^4 drones", page, rec, [5], [0, 4321], work)
         print(f"frame time with {state['entities']} entities: {state['frame_ms']:.1f} ms ({state['gl']}, SwiftShader, 1000 x 700)")
     finally:
         shutil.rmtree(work, ignore_errors=True)
