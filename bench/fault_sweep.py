@@ -39,13 +39,13 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--rates", default="0.05,0.1,0.3,0.5")
-    ap.add_argument("--faults", default=",".join(FAULTS))
+    ap.add_argument("--faults", default=",".join(FAULTS), help="comma list, or none for the unfaulted runs alone")
     ap.add_argument("--slow-worker", type=float, default=0.1, help="its rate; 0 to leave it out")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     cases = [("none", 0.0, [], a.seeds)]
-    for fault in a.faults.split(","):
+    for fault in [f for f in a.faults.split(",") if f and f != "none"]:  # "none": the unfaulted runs alone
         for rate in (float(r) for r in a.rates.split(",")):
             r = rate * SCALE.get(fault, 1.0)
             cases.append((fault, r, ["--fault", f"{fault}={r:g}"], a.seeds))

@@ -93,7 +93,8 @@ def main():
         rec, page = f"{work}/e4.jsonl", f"{work}/e4.html"
         run([swarmgrid, "run", "--experiment", "4", "--seed", "1", "--trajectories", rec])
         run([swarmgrid, "view", rec, "-o", page])
-        compare("experiment 4", page, rec, [0, 10, 30], [0, 5], work)
+        small = compare("experiment 4", page, rec, [0, 10, 30], [0, 5], work)
+        print(f"frame time with {small['entities']} entities: {small['frame_ms']:.1f} ms ({small['gl']}, SwiftShader, 1000 x 700)")
         shot = f"{work}/e4.png"
         browse(page, "tick=20", work, [f"--screenshot={shot}"])
         import matplotlib
