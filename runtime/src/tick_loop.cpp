@@ -68,7 +68,7 @@ void recorded_states(std::span<const Decision> decisions, const std::vector<bool
 
 // A fault the pilot does not take, or drones of different speeds for one that flies one speed: NotTaken,
 // before the first tick.
-void refuse_what_it_does_not_take(const Scenario& s, const FaultPlan& faults, const Pilot& pilot) {
+void refuse_what_it_does_not_take(const Scenario& s, const FaultPlan& faults, bool speeds, const Pilot& pilot) {
   for (std::size_t k = 0; k < kFaultKinds; ++k) {
     const auto f = static_cast<Fault>(k);
     if (faults[f] > 0 && !pilot.takes(f)) {
@@ -77,7 +77,6 @@ void refuse_what_it_does_not_take(const Scenario& s, const FaultPlan& faults, co
                      "; proposed and guided do)");
     }
   }
-  const bool speeds = std::any_of(s.move_every.begin(), s.move_every.end(), [](std::uint32_t k) { return k > 1; });
   if (speeds && !pilot.takes_move_every()) {
     throw NotTaken(s.name + ": drones[].move_every: the approach flies every drone at one speed (proposed and guided take it)");
   }
@@ -95,9 +94,12 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
   TileRunner runner(std::max(1u, config.threads));
   const std::unique_ptr<Pilot> owned = make_pilot();
   Pilot& pilot = *owned;
-  refuse_what_it_does_not_take(s, config.faults, pilot);
   const FaultPlan& faults = config.faults;
   const bool speeds = std::any_of(s.move_every.begin(), s.move_every.end(), [](std::uint32_t k) { return k > 1; });
+  refuse_what_it_does_not_take(s, faults, speeds, pilot);
+  // A drone that enters a static obstacle the approach knew of (it is in the lock table: never, with the
+  // locks) counts in soc_known; only a move can enter one.
+  const agents::KnownMap* const known = pilot.known_obstacles();
   // Heterogeneous speeds: whether drone i may move at tick t (agents::moves_at, the drone's own rule).
   const auto turn = [&](std::size_t i, std::uint32_t t) { return agents::moves_at(agents::hash_words(s.seed, i), move_every_of(s, i), t); };
   EventFaults network(faults, s.seed);  // the events' faults, between sensing and the approach
@@ -229,17 +231,12 @@ RunMetrics fly(const Scenario& s, const RunConfig& config, const std::function<s
         if (!my_turn) throw std::logic_error("drone " + std::to_string(i) + " moved at tick " + std::to_string(tick) + ", not its turn (move_every)");
         positions[i] = next[i];
         ++tallies[i].moves;
+        if (known && world.is_static(positions[i]) && known->blocked(world.shape().index_of(positions[i]))) ++m.soc_known;
       } else if (positions[i] != destinations[i] && my_turn) {
         ++tallies[i].hovers;  // a resting drone (not its turn) is not hovering
       }
     }
     pilot.moved(positions);
-    // A drone in a static obstacle the approach knew of (it is in the lock table: never, with the locks).
-    if (const agents::KnownMap* known = pilot.known_obstacles()) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (flying[i] && world.is_static(positions[i]) && known->blocked(world.shape().index_of(positions[i]))) ++m.soc_known;
-      }
-    }
     acknowledge_obstacles(world, pilot, events, delivered);
     if (phases) lap(&TickPhaseTimes::actors_ns, measured);
     // (5) The auditor.
