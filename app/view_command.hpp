@@ -1,7 +1,7 @@
 #pragma once
 // `swarmgrid view RECORDING -o PAGE.html`: one self-contained HTML page (no server, no network: it opens
-// from disk) that replays a recording made with --trajectories (runtime/recording.hpp, versions 1 and 2) in
-// 3D, with three.js and its orbit controls from Debian's libjs-three inlined at write time, and the
+// from disk) that replays a recording made with --trajectories (runtime/recording.hpp, versions 1 and 2),
+// or a MAPF result file (`run --result`, runtime/movingai.hpp; its map seen from above), in 3D, with three.js and its orbit controls from Debian's libjs-three inlined at write time, and the
 // collisions and near misses the offline judge finds (runtime/validate.hpp) marked by tick. The page
 // (app/viewer/page.html, compiled in) is described in docs/viewer.md.
 //
@@ -25,6 +25,7 @@ struct ViewOptions {
   std::string out;
   std::uint32_t every = 1;           // keep every K-th tick
   std::vector<std::int32_t> region;  // x0,y0,z0,x1,y1,z1 (inclusive), or empty for the whole zone
+  std::string map;                   // a MAPF result file's map (default: its map_file=, beside it)
   std::string three_dir;             // where three.min.js is (default: $SWARMGRID_THREE_DIR, else Debian's)
 };
 

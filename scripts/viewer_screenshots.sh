@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The screenshots of docs/viewer.md: experiment 4 (seed 1) at tick 25, and `guided` on MovingAI's
-# room-64-64-8 (scenario 1, 100 agents) at tick 60, each written by `swarmgrid view` and shot by headless
-# Chromium (SwiftShader) at 1000 x 700.
+# The screenshots of docs/viewer.md: experiment 4 (seed 1) at tick 25, `guided` on MovingAI's
+# room-64-64-8 (scenario 1, 100 agents) at tick 60, and our PIBT's result file on warehouse-10-20-10-2-1
+# (scenario 1, 200 agents) at timestep 60, each written by `swarmgrid view` and shot by headless Chromium
+# (SwiftShader) at 1000 x 700.
 # Usage: scripts/viewer_screenshots.sh [build/release/app/swarmgrid]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,3 +22,7 @@ shoot "$work/e4.html" 25 docs/viewer-experiment4.png
   --trajectories "$work/room.jsonl" > /dev/null
 "$swarmgrid" view "$work/room.jsonl" -o "$work/room.html"
 shoot "$work/room.html" 60 docs/viewer-room.png
+"$swarmgrid" run --map data/movingai/warehouse-10-20-10-2-1.map --scen data/movingai/warehouse-10-20-10-2-1-random-1.scen --agents 200 \
+  --approach pibt --known-map --result "$work/wh.txt" > /dev/null
+"$swarmgrid" view "$work/wh.txt" --map data/movingai/warehouse-10-20-10-2-1.map -o "$work/wh.html"
+shoot "$work/wh.html" 60 docs/viewer-warehouse.png

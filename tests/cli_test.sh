@@ -79,6 +79,13 @@ grep -q '^solver=guided$' "$work/mapf/r.txt" && grep -q '^solution=$' "$work/map
 expect mapf_result_valid 0 "0 problems" -- "${swarmgrid[@]}" validate "$work/mapf/r.txt" --map "$data/random-32-32-20.map"
 sed 's/^1:(\([0-9]*\),/1:(9\1,/' "$work/mapf/r.txt" > "$work/mapf/bad.txt"
 expect mapf_result_doctored 4 "jumps" -- "${swarmgrid[@]}" validate "$work/mapf/bad.txt" --map "$data/random-32-32-20.map"
+# `swarmgrid view` of a result file: its map named by map_file= (not beside it here: the error says --map),
+# or given; a result file cut short is refused naming its line, and no page is left behind.
+expect view_result_no_map 2 "map_file=random-32-32-20.map is not beside the result .*; give the map with --map" -- "${swarmgrid[@]}" view "$work/mapf/r.txt" -o "$work/r.html"
+expect view_result 0 "wrote $work/r.html: .* ticks of 20 drones" -- "${swarmgrid[@]}" view "$work/mapf/r.txt" --map "$data/random-32-32-20.map" -o "$work/r.html"
+sed '$s/([0-9]*,[0-9]*),$//' "$work/mapf/r.txt" > "$work/mapf/short.txt"
+expect view_result_short 2 "short.txt:$(wc -l < "$work/mapf/short.txt"): 19 positions for 20 agents" -- "${swarmgrid[@]}" view "$work/mapf/short.txt" --map "$data/random-32-32-20.map" -o "$work/short.html"
+[[ -e $work/short.html ]] && { echo "FAIL view_result_short: left a page behind"; failures=$((failures + 1)); }
 printf 'type octile\nheight 2\nwidth 3\nmap\n..@\n.#.\n' > "$work/bad.map"
 expect mapf_bad_map 2 "bad.map:6:2: column 2: '#' is not a map cell" -- "${swarmgrid[@]}" run --map "$work/bad.map" --scen "$data/random-32-32-20-random-1.scen" --agents 2 --result "$work/mapf_bad/r.txt"
 [[ -e $work/mapf_bad/r.txt ]] && { echo "FAIL mapf_bad_map: left a result behind"; failures=$((failures + 1)); }

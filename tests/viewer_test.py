@@ -6,11 +6,15 @@ drew at chosen ticks; this test compares that with the recordings:
 - experiment 4: the drones, birds and obstacles drawn at three ticks, and where two chosen drones are drawn
   and in which state, against the recording's lines; a screenshot that is not blank (pixel statistics);
 - experiment 3 without the lock table: a tick with a collision shows the collision marker;
+- a MAPF result file (our PIBT on MovingAI's room-64-64-8, 100 agents): the agents and the map's blocked
+  cells drawn at three timesteps, two agents where the file puts them; the same file with two agents put
+  in one cell shows the collision marker at that timestep;
 - a swarm of 10^4 drones (12,000 entities): everything drawn, and the frame time (printed, as docs/viewer.md reports it;
   never asserted).
 
 Skipped (exit 77) with a message where chromium is missing: scripts/install-deps.sh installs it.
 Usage: viewer_test.py path/to/swarmgrid
+       viewer_test.py path/to/swarmgrid --layers   the 10^4-drone page's frame time, whole and layer by layer
 """
 import json
 import os
@@ -59,6 +63,22 @@ def page_state(page, fragment, work):
 def recording(path):
     lines = [json.loads(l) for l in Path(path).read_text().splitlines() if l]
     return lines[0], lines[1:]
+
+
+def parse_cells(text):
+    return [[int(v) for v in c.split(",")] + [0] * (3 - len(c.split(","))) for c in re.findall(r"\(([^)]*)\)", text)]
+
+
+def mapf_result(path):
+    fields, steps = {}, []
+    lines = Path(path).read_text().splitlines()
+    for i, line in enumerate(lines):
+        key, _, value = line.partition("=")
+        fields[key] = value
+        if key == "solution":
+            steps = [parse_cells(l.split(":", 1)[1]) for l in lines[i + 1:] if l]
+            break
+    return fields, steps
 
 
 def inside(cell, zone):
@@ -117,20 +137,38 @@ def main():
             state = page_state(page, f"check={index}", work)
             check(state["ticks"][0]["collisions"] > 0, f"tick index {index}: {state['ticks'][0]['collisions']} collision markers drawn")
 
+        # A MAPF result file, seen from above: the agents and the blocked cells, two agents' cells.
+        data = Path(__file__).resolve().parent.parent / "data" / "movingai"
+        result, page = f"{work}/room.txt", f"{work}/room.html"
+        run([swarmgrid, "run", "--map", data / "room-64-64-8.map", "--scen", data / "room-64-64-8-random-1.scen", "--agents", "100",
+             "--approach", "pibt", "--known-map", "--result", result])
+        run([swarmgrid, "view", result, "-o", page, "--map", data / "room-64-64-8.map"])
+        fields, steps = mapf_result(result)
+        blocked = sum(row.count("@") + row.count("T") + row.count("O") + row.count("W")
+                      for row in (data / "room-64-64-8.map").read_text().splitlines()[4:])
+        goals = parse_cells(fields["goals"])
+        indices, chosen = [0, 30, len(steps) - 1], [0, 7]
+        state = page_state(page, "check=" + ",".join(map(str, indices)) + "&drones=0,7&frames=5", work)
+        for entry, t in zip(state["ticks"], indices):
+            check(entry["tick"] == t and entry["drones"] == len(steps[t]), f"room result, timestep {t}: {entry['drones']} agents drawn of {len(steps[t])}")
+            check(entry["statics"] == blocked, f"room result: {entry['statics']} blocked cells drawn, the map has {blocked}")
+            for a, at, st in zip(chosen, entry["positions"], entry["states"]):
+                check(at == steps[t][a], f"room result, timestep {t}: agent {a} drawn at {at}, the file has {steps[t][a]}")
+                check((st == "a") == (steps[t][a] == goals[a]), f"room result, timestep {t}: agent {a} drawn {st}, at its goal: {steps[t][a] == goals[a]}")
+        # Two agents in one cell at timestep 5: the marker.
+        lines = Path(result).read_text().splitlines()
+        at5 = lines.index("solution=") + 6
+        cells = re.findall(r"\([^)]*\)", lines[at5].split(":", 1)[1])
+        cells[1] = cells[0]
+        lines[at5] = "5:" + ",".join(cells)
+        Path(f"{work}/conflict.txt").write_text("\n".join(lines) + "\n")
+        run([swarmgrid, "view", f"{work}/conflict.txt", "-o", page, "--map", data / "room-64-64-8.map"])
+        state = page_state(page, "check=4,5", work)
+        check(state["ticks"][0]["collisions"] == 0 and state["ticks"][1]["collisions"] == 1,
+              f"a vertex conflict at timestep 5: {state['ticks'][0]['collisions']} and {state['ticks'][1]['collisions']} markers at timesteps 4 and 5")
+
         # 10^4 drones (12,000 entities): all drawn; the frame time.
-        rng = random.Random(7)
-        side, height = 40, 20
-        cells = [(x, y, z) for x in range(side) for y in range(side) for z in range(height)]
-        rng.shuffle(cells)
-        n, statics = 10000, 1500
-        starts, goals, blocked = cells[:n], cells[n:2 * n], cells[2 * n:2 * n + statics]
-        scenario = {"name": "ten thousand", "zone": [side, side, height], "seed": 7, "max_ticks": 12,
-                    "drones": [{"start": list(s), "destination": list(g)} for s, g in zip(starts, goals)],
-                    "static_obstacles": [list(c) for c in blocked], "moving_obstacles": {"count": 500, "move_every": 2}}
-        Path(f"{work}/big.json").write_text(json.dumps(scenario))
-        rec, page = f"{work}/big.jsonl", f"{work}/big.html"
-        run([swarmgrid, "run", "--scenario", f"{work}/big.json", "--trajectories", rec, "--fail-on-collision", "none"])
-        run([swarmgrid, "view", rec, "-o", page])
+        rec, page = big_page(swarmgrid, work)
         state = compare("10^4 drones", page, rec, [5], [0, 4321], work)
         print(f"frame time with {state['entities']} entities: {state['frame_ms']:.1f} ms ({state['gl']}, SwiftShader, 1000 x 700)")
     finally:
@@ -139,5 +177,44 @@ def main():
         sys.exit(f"{len(failures)} check(s) failed")
 
 
+LAYERS = ["zone", "statics", "drones", "birds", "destinations", "trails", "events"]
+
+
+def layers(swarmgrid):
+    """--layers: the 10^4-drone page's frame time whole, with nothing drawn, and each layer alone."""
+    work = tempfile.mkdtemp()
+    try:
+        _, page = big_page(swarmgrid, work)
+        for keep in ["all", "none"] + LAYERS:
+            hide = [] if keep == "all" else [l for l in LAYERS if l != keep]
+            times = [page_state(page, "check=5&frames=30&hide=" + ",".join(hide), work)["frame_ms"] for _ in range(3)]
+            print(f"{keep:13} " + ", ".join(f"{t:.1f}" for t in times) + " ms per frame")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def big_page(swarmgrid, work):
+    """A recording of 10^4 drones, 500 birds and 1,500 static obstacles, and its page."""
+    rng = random.Random(7)
+    side, height = 40, 20
+    cells = [(x, y, z) for x in range(side) for y in range(side) for z in range(height)]
+    rng.shuffle(cells)
+    n, statics = 10000, 1500
+    starts, goals, blocked = cells[:n], cells[n:2 * n], cells[2 * n:2 * n + statics]
+    scenario = {"name": "ten thousand", "zone": [side, side, height], "seed": 7, "max_ticks": 12,
+                "drones": [{"start": list(s), "destination": list(g)} for s, g in zip(starts, goals)],
+                "static_obstacles": [list(c) for c in blocked], "moving_obstacles": {"count": 500, "move_every": 2}}
+    Path(f"{work}/big.json").write_text(json.dumps(scenario))
+    rec, page = f"{work}/big.jsonl", f"{work}/big.html"
+    run([swarmgrid, "run", "--scenario", f"{work}/big.json", "--trajectories", rec, "--fail-on-collision", "none"])
+    run([swarmgrid, "view", rec, "-o", page])
+    return rec, page
+
+
 if __name__ == "__main__":
-    main()
+    if len(sys.argv) > 2 and sys.argv[2] == "--layers":
+        if CHROMIUM is None:
+            sys.exit("chromium is not installed (scripts/install-deps.sh installs it)")
+        layers(os.path.abspath(sys.argv[1]))
+    else:
+        main()

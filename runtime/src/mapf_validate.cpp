@@ -3,9 +3,6 @@
 #include <charconv>
 #include <filesystem>
 #include <map>
-#include <set>
-#include <sstream>
-#include <tuple>
 
 #include "swarmgrid/runtime/movingai.hpp"
 #include "mapf_cost.hpp"
@@ -14,7 +11,7 @@ namespace swarmgrid::runtime {
 
 namespace {
 
-using Pos = std::tuple<std::int64_t, std::int64_t, std::int64_t>;
+using Pos = MapfCell;
 
 // "(x,y),(x,y,z),..." into positions (z = 0 when absent); false if malformed.
 bool parse_cells(const std::string& text, std::vector<Pos>& out) {
@@ -28,8 +25,8 @@ bool parse_cells(const std::string& text, std::vector<Pos>& out) {
     if (text[i] != '(') return false;
     const std::size_t close = text.find(')', i);
     if (close == std::string::npos) return false;
-    std::int64_t v[3] = {0, 0, 0};
-    int k = 0;
+    Pos v{0, 0, 0};
+    std::size_t k = 0;
     const char* p = text.data() + i + 1;
     const char* end = text.data() + close;
     while (p < end && k < 3) {
@@ -40,28 +37,20 @@ bool parse_cells(const std::string& text, std::vector<Pos>& out) {
       if (p < end && *p == ',') ++p;
     }
     if (p != end || k < 2) return false;
-    out.emplace_back(v[0], v[1], v[2]);
+    out.push_back(v);
     i = close + 1;
   }
   return true;
 }
 
 std::string show(const Pos& p) {
-  return "(" + std::to_string(std::get<0>(p)) + "," + std::to_string(std::get<1>(p)) + (std::get<2>(p) ? "," + std::to_string(std::get<2>(p)) : "") + ")";
+  return "(" + std::to_string(p[0]) + "," + std::to_string(p[1]) + (p[2] ? "," + std::to_string(p[2]) : "") + ")";
 }
 
 }  // namespace
 
-std::size_t validate_mapf_result(std::istream& in, const std::string& path, const std::string& map_path, std::ostream& report) {
-  std::size_t problems = 0;
-  const auto problem = [&](std::size_t line, const std::string& what) {
-    ++problems;
-    report << path << ":" << line << ": " << what << "\n";
-  };
-  std::map<std::string, std::string> fields;
-  std::map<std::string, std::size_t> field_line;
-  std::vector<std::vector<Pos>> steps;
-  std::vector<std::size_t> step_line;
+MapfResultFile read_mapf_result(std::istream& in, const std::string& path) {
+  MapfResultFile r;
   std::string line;
   std::size_t no = 0;
   bool in_solution = false;
@@ -76,30 +65,57 @@ std::size_t validate_mapf_result(std::istream& in, const std::string& path, cons
       if (colon == std::string::npos || std::from_chars(line.data(), line.data() + colon, t).ec != std::errc{} || !parse_cells(line.substr(colon + 1), cells)) {
         throw ScenarioError(path + ":" + std::to_string(no) + ": a solution line is 't:(x,y),(x,y),...'");
       }
-      if (t != steps.size()) problem(no, "timestep " + std::to_string(t) + " where " + std::to_string(steps.size()) + " was expected");
-      steps.push_back(std::move(cells));
-      step_line.push_back(no);
+      r.steps.push_back(std::move(cells));
+      r.step_number.push_back(t);
+      r.step_line.push_back(no);
       continue;
     }
     const std::size_t eq = line.find('=');
     if (eq == std::string::npos) throw ScenarioError(path + ":" + std::to_string(no) + ": expected 'key=value', read '" + line + "'");
     const std::string key = line.substr(0, eq);
-    fields[key] = line.substr(eq + 1);
-    field_line[key] = no;
+    r.fields[key] = line.substr(eq + 1);
+    r.field_line[key] = no;
     if (key == "solution") in_solution = true;
   }
   for (const char* required : {"agents", "map_file", "solved", "soc", "makespan", "starts", "goals", "solution"}) {
-    if (!fields.count(required)) throw ScenarioError(path + ": no '" + std::string(required) + "=' line");
+    if (!r.fields.count(required)) throw ScenarioError(path + ": no '" + std::string(required) + "=' line");
   }
-  std::size_t agents = 0;
-  if (std::from_chars(fields["agents"].data(), fields["agents"].data() + fields["agents"].size(), agents).ec != std::errc{}) {
-    throw ScenarioError(path + ":" + std::to_string(field_line["agents"]) + ": agents is not a number");
+  const std::string& agents = r.fields["agents"];
+  if (std::from_chars(agents.data(), agents.data() + agents.size(), r.agents).ec != std::errc{}) {
+    throw ScenarioError(path + ":" + std::to_string(r.field_line["agents"]) + ": agents is not a number");
   }
-  std::string map_file = map_path;
-  if (map_file.empty()) map_file = (std::filesystem::path(path).parent_path() / fields["map_file"]).string();
-  const GridMap2D map = read_movingai_map(map_file);
-  std::vector<Pos> starts, goals;
-  if (!parse_cells(fields["starts"], starts) || !parse_cells(fields["goals"], goals)) throw ScenarioError(path + ": starts= and goals= are lists of (x,y)");
+  if (!parse_cells(r.fields["starts"], r.starts) || !parse_cells(r.fields["goals"], r.goals)) throw ScenarioError(path + ": starts= and goals= are lists of (x,y)");
+  return r;
+}
+
+GridMap2D mapf_result_map(const MapfResultFile& result, const std::string& path, const std::string& map_path) {
+  if (!map_path.empty()) return read_movingai_map(map_path);
+  const std::filesystem::path beside = std::filesystem::path(path).parent_path() / result.fields.at("map_file");
+  if (!std::filesystem::exists(beside)) {
+    throw ScenarioError(path + ":" + std::to_string(result.field_line.at("map_file")) + ": map_file=" + result.fields.at("map_file") + " is not beside the result (" +
+                        beside.string() + "); give the map with --map");
+  }
+  return read_movingai_map(beside.string());
+}
+
+std::size_t validate_mapf_result(std::istream& in, const std::string& path, const std::string& map_path, std::ostream& report) {
+  std::size_t problems = 0;
+  const auto problem = [&](std::size_t line, const std::string& what) {
+    ++problems;
+    report << path << ":" << line << ": " << what << "\n";
+  };
+  MapfResultFile r = read_mapf_result(in, path);
+  auto& fields = r.fields;
+  auto& field_line = r.field_line;
+  const auto& steps = r.steps;
+  const auto& step_line = r.step_line;
+  const auto& starts = r.starts;
+  const auto& goals = r.goals;
+  const std::size_t agents = r.agents;
+  for (std::size_t t = 0; t < steps.size(); ++t) {
+    if (r.step_number[t] != t) problem(step_line[t], "timestep " + std::to_string(r.step_number[t]) + " where " + std::to_string(t) + " was expected");
+  }
+  const GridMap2D map = mapf_result_map(r, path, map_path);
   if (starts.size() != agents) problem(field_line["starts"], std::to_string(starts.size()) + " starts for " + std::to_string(agents) + " agents");
   if (goals.size() != agents) problem(field_line["goals"], std::to_string(goals.size()) + " goals for " + std::to_string(agents) + " agents");
   if (steps.empty()) problem(field_line["solution"], "the solution has no timestep");

@@ -15,8 +15,10 @@
 // on z = 0; no birds; max_ticks ten times the largest shortest-path length; `known_map` as asked
 // (Scenario::known_map); the run ends when every agent is at its goal at once (Scenario::all_at_once).
 
+#include <array>
 #include <cstdint>
 #include <istream>
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -63,6 +65,23 @@ struct MapfRun {
   bool three_d = false;
 };
 void write_mapf_result(std::ostream& out, const MapfRun& run);
+
+// A result file read back, unchecked (the judge's and the viewer's input): its `key=value` fields with
+// their line numbers, and the solution's timesteps, each with the number it gives itself and its line.
+// Throws ScenarioError naming the line for text that is not a result file (a line that is neither
+// `key=value` nor, after `solution=`, `t:(x,y),...`), and for a missing field the judge needs.
+using MapfCell = std::array<std::int64_t, 3>;  // (x, y, z), z = 0 for a 2D file
+struct MapfResultFile {
+  std::map<std::string, std::string> fields;
+  std::map<std::string, std::size_t> field_line;
+  std::vector<std::vector<MapfCell>> steps;
+  std::vector<std::size_t> step_number, step_line;
+  std::vector<MapfCell> starts, goals;
+  std::size_t agents = 0;
+};
+MapfResultFile read_mapf_result(std::istream& in, const std::string& path);
+// The map a result file names (`map_file=`, resolved beside the result file unless `map_path` is given).
+GridMap2D mapf_result_map(const MapfResultFile& result, const std::string& path, const std::string& map_path);
 
 // Checks a result file against its map (`map_file=`, resolved beside the result file unless `map_path`
 // is given): every timestep lists every agent on a free cell of the map, agents move by at most one
