@@ -1,19 +1,33 @@
 #include "swarmgrid/cep/prediction.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace swarmgrid::cep {
 
-std::span<const Hazard> HazardSnapshot::for_drone(NameId d) const noexcept {
-  if (static_cast<std::size_t>(d) + 1 >= begin_.size()) return {};
-  return std::span<const Hazard>(hazards_).subspan(begin_[d], begin_[d + 1] - begin_[d]);
+std::size_t HazardList::size() const noexcept {
+  std::size_t n = stored_.size();
+  for (const Hazard& h : stored_) n += h.kind == HazardKind::moving_obstacle ? 6 : 0;
+  return n;
 }
 
-bool HazardSnapshot::avoid(NameId d, const CellXYZ& cell) const noexcept {
-  for (const Hazard& h : for_drone(d)) {
+Hazard HazardList::operator[](std::size_t i) const noexcept {
+  iterator it = begin();
+  while (i-- > 0) ++it;
+  return *it;
+}
+
+bool HazardList::contains(const CellXYZ& cell) const noexcept {
+  for (const Hazard& h : stored_) {
     if (h.cell == cell) return true;
+    if (h.kind == HazardKind::moving_obstacle && std::abs(h.cell.x - cell.x) + std::abs(h.cell.y - cell.y) + std::abs(h.cell.z - cell.z) == 1) return true;
   }
   return false;
+}
+
+HazardList HazardSnapshot::for_drone(NameId d) const noexcept {
+  if (static_cast<std::size_t>(d) + 1 >= begin_.size()) return {};
+  return HazardList(std::span<const Hazard>(hazards_).subspan(begin_[d], begin_[d + 1] - begin_[d]));
 }
 
 PredictionSinks::PredictionSinks(CepStage& stage, const IntentSource* intents)
@@ -73,13 +87,14 @@ void PredictionSinks::publish() {
   run_start_.assign(drones + 1, 0);
   for (const Pending& p : pending_) ++run_start_[static_cast<std::size_t>(p.drone) + 1];
   for (std::size_t d = 0; d < drones; ++d) run_start_[d + 1] += run_start_[d];
+  // Grouped as indices into pending (4 bytes a pair, not a 24-byte copy of it: at 10^6 drones ~3.5 M pairs).
   sorted_.resize(pending_.size());
   run_fill_.assign(run_start_.begin(), run_start_.end());
-  for (const Pending& p : pending_) sorted_[run_fill_[p.drone]++] = p;
+  for (std::size_t i = 0; i < pending_.size(); ++i) sorted_[run_fill_[pending_[i].drone]++] = static_cast<std::uint32_t>(i);
   auto snapshot = std::make_shared<HazardSnapshot>();
   snapshot->tick_ = tick_;
   // The pairs per rule, and from them room for every hazard they can expand into (a drone's desired next
-  // cell, a bird's six reachable cells), so that the snapshot is allocated once, at its size.
+  // cell; a bird's reach is derived as it is read, HazardList), so that the snapshot is allocated once.
   counts_ = {};
   for (const Pending& p : pending_) {
     counts_.drone_pairs += p.hazard.kind == HazardKind::drone_current ? 1 : 0;
@@ -87,24 +102,24 @@ void PredictionSinks::publish() {
     counts_.moving_pairs += p.hazard.kind == HazardKind::moving_obstacle ? 1 : 0;
   }
   snapshot->begin_.assign(drones + 1, 0);
-  snapshot->hazards_.reserve(pending_.size() + (intents_ ? counts_.drone_pairs : 0) + 6 * counts_.moving_pairs);
-  pending_.clear();
+  snapshot->hazards_.reserve(pending_.size() + (intents_ ? counts_.drone_pairs : 0));
+  const auto before = [&](std::uint32_t l, std::uint32_t r) { return key(pending_[l]) < key(pending_[r]); };
   for (std::size_t d = 0; d < drones; ++d) {
     snapshot->begin_[d] = static_cast<std::uint32_t>(snapshot->hazards_.size());
-    Pending* const first = sorted_.data() + run_start_[d];
-    Pending* const last = sorted_.data() + run_start_[d + 1];
+    std::uint32_t* const first = sorted_.data() + run_start_[d];
+    std::uint32_t* const last = sorted_.data() + run_start_[d + 1];
     if (last - first > 16) {
-      std::sort(first, last, [&](const Pending& l, const Pending& r) { return key(l) < key(r); });
+      std::sort(first, last, before);
     } else {
-      for (Pending* i = first + 1; i < last; ++i) {
-        const Pending p = *i;
-        Pending* j = i;
-        for (; j > first && key(p) < key(j[-1]); --j) *j = j[-1];
+      for (std::uint32_t* i = first + 1; i < last; ++i) {
+        const std::uint32_t p = *i;
+        std::uint32_t* j = i;
+        for (; j > first && before(p, j[-1]); --j) *j = j[-1];
         *j = p;
       }
     }
-    for (const Pending* at = first; at < last; ++at) {
-      const Pending& p = *at;
+    for (const std::uint32_t* at = first; at < last; ++at) {
+      const Pending& p = pending_[*at];
       snapshot->hazards_.push_back(p.hazard);
       switch (p.hazard.kind) {
         case HazardKind::drone_current:
@@ -114,19 +129,12 @@ void PredictionSinks::publish() {
             }
           }
           break;
-        case HazardKind::moving_obstacle: {
-          static constexpr int kSteps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-          for (const auto& step : kSteps) {
-            const CellXYZ c{p.hazard.cell.x + step[0], p.hazard.cell.y + step[1], p.hazard.cell.z + step[2]};
-            snapshot->hazards_.push_back({c, HazardKind::moving_reach, p.hazard.entity});
-          }
-          break;
-        }
         default: break;
       }
     }
   }
   snapshot->begin_[drones] = static_cast<std::uint32_t>(snapshot->hazards_.size());
+  pending_.clear();
   std::shared_ptr<const HazardSnapshot> published = std::move(snapshot);
   {
     std::lock_guard lock(mutex_);  // the unlock publishes the snapshot's contents to current()'s lock

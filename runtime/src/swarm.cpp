@@ -171,10 +171,15 @@ std::span<const Decision> Swarm::decide(cep::Tick t) {
   const auto started = Clock::now();
   // Last tick's snapshots are let go before the sinks build this tick's, so that one set is alive, not two.
   for (auto& h : s.hazards) h.reset();
-  s.drained.clear();
-  s.front.drain(s.drained);
   for (auto& r : s.routed) r.clear();
-  s.plan.route(s.drained, s.routed);
+  if (s.stages.size() == 1) {  // one shard watches every event: drained straight into its input, not copied there
+    s.routed.resize(1);
+    s.front.drain(s.routed[0]);
+  } else {
+    s.drained.clear();
+    s.front.drain(s.drained);
+    s.plan.route(s.drained, s.routed);
+  }
   s.runner.run(s.stages.size(), [&](std::size_t i) { s.stages[i]->process_tick(t, s.routed[i]); });
   const auto processed = Clock::now();
   s.runner.run(s.stages.size(), [&](std::size_t i) { s.sinks[i]->publish(); });

@@ -32,8 +32,9 @@
 // worker, not per drone. (std::atomic<std::shared_ptr> was tried: libstdc++ 12's implementation is reported
 // by ThreadSanitizer, and a report is never waved away as benign.)
 
-#include <mutex>
+#include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <memory>
 #include <optional>
 #include <span>
@@ -58,14 +59,70 @@ struct Hazard {
   friend bool operator==(const Hazard&, const Hazard&) = default;
 };
 
+// A drone's hazards as the snapshot lists them: per other entity, in (kind, entity) order, its cell, then
+// for a drone its desired next cell (drone_next), for a bird the six cells it can reach next
+// (moving_reach). The snapshot stores a bird's cell only; the six follow it as they are read (at 10^6
+// drones, ~1.2 birds near each: 140 MB not stored), so the list hands out hazards by value.
+class HazardList {
+ public:
+  class iterator {
+   public:
+    using value_type = Hazard;
+    using difference_type = std::ptrdiff_t;
+    iterator() = default;
+    Hazard operator*() const noexcept {
+      if (step_ == 0) return *at_;
+      const auto& d = kReach[step_ - 1];
+      return {{at_->cell.x + d[0], at_->cell.y + d[1], at_->cell.z + d[2]}, HazardKind::moving_reach, at_->entity};
+    }
+    iterator& operator++() noexcept {
+      if (at_->kind == HazardKind::moving_obstacle && step_ < 6) {
+        ++step_;
+      } else {
+        ++at_;
+        step_ = 0;
+      }
+      return *this;
+    }
+    iterator operator++(int) noexcept {
+      iterator was = *this;
+      ++*this;
+      return was;
+    }
+    friend bool operator==(const iterator&, const iterator&) = default;
+
+   private:
+    friend class HazardList;
+    iterator(const Hazard* at, int step) : at_(at), step_(step) {}
+    const Hazard* at_ = nullptr;
+    int step_ = 0;  // 0: the stored hazard; 1-6: its bird's reach
+  };
+  // The face steps of a bird's reach, in the order listed.
+  static constexpr int kReach[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
+  HazardList() = default;
+  explicit HazardList(std::span<const Hazard> stored) : stored_(stored) {}
+  iterator begin() const noexcept { return {stored_.data(), 0}; }
+  iterator end() const noexcept { return {stored_.data() + stored_.size(), 0}; }
+  bool empty() const noexcept { return stored_.empty(); }
+  std::size_t size() const noexcept;
+  Hazard operator[](std::size_t i) const noexcept;  // a walk from the first: for tests
+  // True if one of the hazards is at `cell` (a bird's reach tested as a face neighbour of its cell).
+  bool contains(const CellXYZ& cell) const noexcept;
+
+ private:
+  std::span<const Hazard> stored_;
+};
+
 class HazardSnapshot {
  public:
   Tick tick() const noexcept { return tick_; }
-  // The hazards of drone d (empty if none): per other entity, its cell (and for a bird, the six cells it
-  // can reach next).
-  std::span<const Hazard> for_drone(NameId d) const noexcept;
+  // The hazards of drone d (empty if none): per other entity, its cell (and for a drone its desired next
+  // cell, for a bird the six cells it can reach next).
+  HazardList for_drone(NameId d) const noexcept;
   // True if drone d must not choose `cell` as its desired next location.
-  bool avoid(NameId d, const CellXYZ& cell) const noexcept;
+  bool avoid(NameId d, const CellXYZ& cell) const noexcept { return for_drone(d).contains(cell); }
+  // The hazards stored (a bird's reach not counted).
   std::size_t size() const noexcept { return hazards_.size(); }
 
  private:
@@ -114,7 +171,7 @@ class PredictionSinks {
 
   const IntentSource* intents_;
   std::vector<Pending> pending_;
-  std::vector<Pending> sorted_;             // publish's scratch: pending_ grouped by drone
+  std::vector<std::uint32_t> sorted_;      // publish's scratch: pending_'s indices grouped by drone
   std::vector<std::uint32_t> run_start_, run_fill_;  // publish's scratch: where each drone's run begins
   Tick tick_ = 0;
   Counts counts_;
