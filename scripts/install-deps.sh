@@ -14,6 +14,7 @@ packages=(
   spin relacy-dev
   python3-matplotlib
   chromium libjs-three
+  libopenmpi-dev openmpi-bin
   git
 )
 

@@ -1,0 +1,24 @@
+# swarmgrid::distributed: the runtime beyond one machine, over MPI (Open MPI from Debian), by domain
+# decomposition into slabs of z (docs/distributed.md). Built where MPI is found (SWARMGRID_MPI).
+# Depends on lockgrid.
+add_library(swarmgrid_distributed
+  src/slab_decomposition.cpp
+  src/rma_lock_table.cpp
+  src/grant_exchange.cpp)
+add_library(swarmgrid::distributed ALIAS swarmgrid_distributed)
+target_include_directories(swarmgrid_distributed PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(swarmgrid_distributed PUBLIC swarmgrid::lockgrid MPI::MPI_CXX PRIVATE swarmgrid::warnings)
+
+# The tests run under mpirun on loopback, 1 to 4 ranks (label mpi): as root in CI, more ranks than cores.
+set(SWARMGRID_MPIRUN ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe)
+add_executable(distributed_lock_table_test tests/lock_table_test.cpp)
+target_link_libraries(distributed_lock_table_test PRIVATE swarmgrid::distributed swarmgrid::warnings)
+foreach(ranks 1 2 3 4)
+  add_test(NAME mpi.lock_table.${ranks}_ranks COMMAND ${SWARMGRID_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:distributed_lock_table_test> 1)
+  # vader's single-copy transfers need ptrace rights a container may not grant: copied through shared memory instead.
+  set_tests_properties(mpi.lock_table.${ranks}_ranks PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT OMPI_MCA_btl_vader_single_copy_mechanism=none)
+endforeach()
+
+add_executable(bench_lock_exchange bench/bench_lock_exchange.cpp)
+target_link_libraries(bench_lock_exchange PRIVATE swarmgrid::distributed swarmgrid::warnings)
