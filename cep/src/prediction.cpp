@@ -134,6 +134,7 @@ void PredictionSinks::publish() {
     }
   }
   snapshot->begin_[drones] = static_cast<std::uint32_t>(snapshot->hazards_.size());
+  snapshot->listed_ = snapshot->hazards_.size() + 6 * counts_.moving_pairs;
   pending_.clear();
   std::shared_ptr<const HazardSnapshot> published = std::move(snapshot);
   {

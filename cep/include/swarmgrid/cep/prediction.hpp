@@ -122,14 +122,15 @@ class HazardSnapshot {
   HazardList for_drone(NameId d) const noexcept;
   // True if drone d must not choose `cell` as its desired next location.
   bool avoid(NameId d, const CellXYZ& cell) const noexcept { return for_drone(d).contains(cell); }
-  // The hazards stored (a bird's reach not counted).
-  std::size_t size() const noexcept { return hazards_.size(); }
+  // The hazards of every drone, as their lists count them (a bird's reach included).
+  std::size_t size() const noexcept { return listed_; }
 
  private:
   friend class PredictionSinks;
   Tick tick_ = 0;
   std::vector<std::uint32_t> begin_;  // per drone id: index of its first hazard; size = drones + 1
-  std::vector<Hazard> hazards_;
+  std::vector<Hazard> hazards_;  // a bird's reach not stored (HazardList)
+  std::size_t listed_ = 0;
 };
 
 // Where each drone wants to go next (rule 1's l_n). Implemented by the agents' side; called on the stage's
