@@ -49,6 +49,20 @@ PageData mapf_page_data(const ViewOptions& o, std::uint64_t fixed_bytes) {
   d.version = 2;  // states (at goal, waiting, moving), no held cells
   for (std::size_t k = 0; k < 3; ++k) d.zone[k] = box.hi[k] - box.lo[k] + 1;
   d.drones = r.agents;
+  // The blocked cells, through every layer kept, bounded before they are written (a result of many
+  // layers on a large map is refused as a recording of as many entities would be).
+  PageBudget budget(o.recording, fixed_bytes);
+  std::uint64_t blocked = 0;
+  for (std::int64_t y = box.lo[1]; y <= box.hi[1]; ++y) {
+    for (std::int64_t x = box.lo[0]; x <= box.hi[0]; ++x) blocked += map.is_blocked(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y)) ? 1u : 0u;
+  }
+  const auto kept_layers = static_cast<std::uint64_t>(box.hi[2] - box.lo[2] + 1);
+  const std::uint64_t statics_count = blocked * kept_layers;
+  if (statics_count > kMaxEntityTicks || 12 * statics_count > kMaxPageBytes) {
+    throw std::runtime_error(o.recording + ": the map's " + std::to_string(blocked) + " blocked cells through " + std::to_string(kept_layers) +
+                             " layers would exceed " + std::to_string(kMaxPageBytes >> 20) + " MB: keep a box of the zone with --region x0,y0,z0,x1,y1,z1");
+  }
+  budget.add(statics_count, 12 * statics_count, r.field_line.at("map_file"));
   std::ostringstream statics, dest;
   bool first = true;
   for (std::int64_t z = box.lo[2]; z <= box.hi[2]; ++z) {
@@ -68,8 +82,8 @@ PageData mapf_page_data(const ViewOptions& o, std::uint64_t fixed_bytes) {
   }
   d.statics = statics.str();
   d.destinations = dest.str();
+  budget.add(0, d.destinations.size(), r.field_line.at("goals"));
 
-  PageBudget budget(o.recording, fixed_bytes + d.statics.size() + d.destinations.size());
   for (std::size_t t = 0; t < r.steps.size(); t += o.every) {
     const std::vector<MapfCell>& now = r.steps[t];
     std::ostringstream p;

@@ -86,6 +86,11 @@ expect view_result 0 "wrote $work/r.html: .* ticks of 20 drones" -- "${swarmgrid
 sed '$s/([0-9]*,[0-9]*),$//' "$work/mapf/r.txt" > "$work/mapf/short.txt"
 expect view_result_short 2 "short.txt:$(wc -l < "$work/mapf/short.txt"): 19 positions for 20 agents" -- "${swarmgrid[@]}" view "$work/mapf/short.txt" --map "$data/random-32-32-20.map" -o "$work/short.html"
 [[ -e $work/short.html ]] && { echo "FAIL view_result_short: left a page behind"; failures=$((failures + 1)); }
+# A result whose agents fly 60,000 layers up: the map's cells through every layer refused before any is written.
+expect mapf_room 0 "wrote" -- "${swarmgrid[@]}" run --map "$data/room-64-64-8.map" --scen "$data/room-64-64-8-random-1.scen" --agents 4 --approach pibt --known-map --result "$work/mapf/room.txt"
+sed 's/^1:(\([0-9]*\),\([0-9]*\)),/1:(\1,\2,60000),/' "$work/mapf/room.txt" > "$work/mapf/deep.txt"
+expect view_result_too_deep 2 "deep.txt: the map's 864 blocked cells through 60001 layers would exceed 200 MB: keep a box of the zone with --region" -- "${swarmgrid[@]}" view "$work/mapf/deep.txt" --map "$data/room-64-64-8.map" -o "$work/deep.html"
+[[ -e $work/deep.html ]] && { echo "FAIL view_result_too_deep: left a page behind"; failures=$((failures + 1)); }
 printf 'type octile\nheight 2\nwidth 3\nmap\n..@\n.#.\n' > "$work/bad.map"
 expect mapf_bad_map 2 "bad.map:6:2: column 2: '#' is not a map cell" -- "${swarmgrid[@]}" run --map "$work/bad.map" --scen "$data/random-32-32-20-random-1.scen" --agents 2 --result "$work/mapf_bad/r.txt"
 [[ -e $work/mapf_bad/r.txt ]] && { echo "FAIL mapf_bad_map: left a result behind"; failures=$((failures + 1)); }
