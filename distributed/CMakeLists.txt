@@ -19,6 +19,10 @@ foreach(ranks 1 2 3 4)
   # vader's single-copy transfers need ptrace rights a container may not grant: copied through shared memory instead.
   set_tests_properties(mpi.lock_table.${ranks}_ranks PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT OMPI_MCA_btl_vader_single_copy_mechanism=none)
 endforeach()
+# A rank killed while the others wait in an exchange: Open MPI ends the job, which exits non-zero (WILL_FAIL)
+# within the 30 s a hung run would exceed (a timeout fails the test whatever WILL_FAIL says).
+add_test(NAME mpi.lock_table.a_rank_dies COMMAND ${SWARMGRID_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:distributed_lock_table_test> 1 --die 1 5)
+set_tests_properties(mpi.lock_table.a_rank_dies PROPERTIES LABELS mpi TIMEOUT 30 WILL_FAIL TRUE ENVIRONMENT OMPI_MCA_btl_vader_single_copy_mechanism=none)
 
 add_executable(bench_lock_exchange bench/bench_lock_exchange.cpp)
 target_link_libraries(bench_lock_exchange PRIVATE swarmgrid::distributed swarmgrid::warnings)

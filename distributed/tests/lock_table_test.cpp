@@ -4,10 +4,12 @@
 // across ranks what lock_grid.hpp's invariants promise: no two drones in one cell; every drone's cell held by
 // it and no other cell held by a drone (I1-I3); an obstacle cell never acquired; every release of a cell
 // the drone left succeeds (it held it until then). Exit 1 on a failure, naming the seed; the seed is
-// argv[1] (default 1).
+// argv[1] (default 1). With `--die R K`, rank R kills itself (SIGKILL) at round K of the exchange's walk,
+// blocked collectives on the other ranks: Open MPI must then end every rank (the run exits non-zero).
 #include <mpi.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -26,6 +28,7 @@ using lockgrid::DroneId;
 int failures = 0;
 std::uint64_t seed = 1;
 int rank = 0;
+int die_rank = -1, die_round = -1;  // --die R K
 
 void expect(bool ok, const std::string& what) {
   if (ok) return;
@@ -151,6 +154,7 @@ void run_exchange(const distributed::SlabDecomposition& slabs) {
     held += 1;
   }
   for (int round = 0; round < kRounds; ++round) {
+    if (slabs.rank() == die_rank && round == die_round) std::raise(SIGKILL);  // the others wait in exchange()
     // Phase 1: every drone's acquire of its next cell, granted by the owners in (rank, post) order.
     std::vector<CellIndex> next(w.at.size());
     std::vector<distributed::GrantExchange::Ticket> ticket(w.at.size(), SIZE_MAX);
@@ -193,7 +197,15 @@ void run_exchange(const distributed::SlabDecomposition& slabs) {
 int main(int argc, char** argv) {
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
-  if (argc > 1) seed = std::strtoull(argv[1], nullptr, 10);
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--die" && i + 2 < argc) {
+      die_rank = std::atoi(argv[i + 1]);
+      die_round = std::atoi(argv[i + 2]);
+      i += 2;
+    } else {
+      seed = std::strtoull(argv[i], nullptr, 10);
+    }
+  }
   int code = 0;
   {
     int ranks = 1;
