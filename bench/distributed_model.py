@@ -20,6 +20,11 @@ import re
 INTERVAL_S = 0.05  # the paper's tick
 EVENT_BYTES = 32   # cep::Event
 HALO_PLANES = 2    # the paper's queries reach 2 cells (cep/shards.hpp)
+# A shard's zone starts on the stage's grid of 4-plane blocks (cep/shards.hpp), so its halo reaches 2 planes
+# up and 2 to 5 down (3.5 on average): a face carries 2 planes of events one way and 3.5 the other
+# (bench_halo_exchange measures it: 4 planes below a cut at plane 64 or 128).
+HALO_BELOW = HALO_PLANES + 1.5
+HALO_FACE = (HALO_PLANES + HALO_BELOW) / 2  # per face and direction, on average
 GRANT_BYTES = 16   # an operation and its grant (GrantExchange, measured)
 
 
@@ -53,12 +58,13 @@ def main():
     print(f"cores for a tick in {INTERVAL_S * 1000:.0f} ms: {cores:,.0f}; at {c} a rank, {ranks:,.0f} ranks of {per_rank:,.0f} drones, "
           f"{per_rank * one['bytes_per_drone'] / 2 ** 30:.2f} GiB each")
     slab = side / ranks
-    print(f"slabs of z: {slab:.1f} planes a rank, a halo of {2 * HALO_PLANES} more ({2 * HALO_PLANES / slab:.0%} of its own: the stage's work done again)"
-          + ("; fewer planes than the halo: slabs cannot hold it" if slab < 2 * HALO_PLANES else ""))
+    halo_planes = HALO_PLANES + HALO_BELOW
+    print(f"slabs of z: {slab:.1f} planes a rank, a halo of {halo_planes:.1f} more ({halo_planes / slab:.0%} of its own: the stage's work done again)"
+          + ("; fewer planes than the halo: slabs cannot hold it" if slab < halo_planes else ""))
     box = side / ranks ** (1 / 3)
-    halo = ((box + 2 * HALO_PLANES) ** 3 - box ** 3) / box ** 3
+    halo = ((box + halo_planes) ** 3 - box ** 3) / box ** 3
     face_cells = box * box
-    halo_bytes = face_cells * HALO_PLANES * events_per_cell_tick * EVENT_BYTES
+    halo_bytes = face_cells * HALO_FACE * events_per_cell_tick * EVENT_BYTES
     crossing = face_cells * drones_per_cell / 6  # drones on a face plane stepping across it, one in six
     print(f"cubic boxes: side {box:,.0f}, a halo of {halo:.1%} of its cells; per face and tick {halo_bytes / 1024:,.0f} KiB of events "
           f"({halo_bytes / INTERVAL_S / 2 ** 20:,.1f} MiB/s each way), ~{crossing:,.0f} lock operations across it "
