@@ -27,6 +27,13 @@ foreach(ranks 1 2 3 4)
   set_tests_properties(mpi.halo_exchange.${ranks}_ranks PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT OMPI_MCA_btl_vader_single_copy_mechanism=none)
 endforeach()
 
+add_executable(distributed_migration_test tests/migration_test.cpp)
+target_link_libraries(distributed_migration_test PRIVATE swarmgrid::distributed swarmgrid::warnings)
+foreach(ranks 1 2 3 4)
+  add_test(NAME mpi.migration.${ranks}_ranks COMMAND ${SWARMGRID_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:distributed_migration_test> 1)
+  set_tests_properties(mpi.migration.${ranks}_ranks PROPERTIES LABELS mpi TIMEOUT 120 ENVIRONMENT OMPI_MCA_btl_vader_single_copy_mechanism=none)
+endforeach()
+
 # A rank killed while the others wait in an exchange: Open MPI ends the job, which exits non-zero (WILL_FAIL)
 # within the 30 s a hung run would exceed (a timeout fails the test whatever WILL_FAIL says).
 add_test(NAME mpi.lock_table.a_rank_dies COMMAND ${SWARMGRID_MPIRUN} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:distributed_lock_table_test> 1 --die 1 5)
