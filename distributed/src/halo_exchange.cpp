@@ -1,6 +1,7 @@
 // The CEP halo between neighbouring ranks (halo_exchange.hpp).
 #include "swarmgrid/distributed/halo_exchange.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
