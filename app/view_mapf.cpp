@@ -11,15 +11,8 @@
 
 namespace swarmgrid::app {
 
-namespace {
-
 using runtime::MapfCell;
-
-std::string show(const MapfCell& c) {
-  return "(" + std::to_string(c[0]) + "," + std::to_string(c[1]) + (c[2] ? "," + std::to_string(c[2]) : "") + ")";
-}
-
-}  // namespace
+using runtime::to_string;
 
 PageData mapf_page_data(const ViewOptions& o, std::uint64_t fixed_bytes) {
   std::ifstream in(o.recording);
@@ -35,7 +28,7 @@ PageData mapf_page_data(const ViewOptions& o, std::uint64_t fixed_bytes) {
     }
     for (const MapfCell& c : r.steps[t]) {
       if (c[0] < 0 || c[1] < 0 || c[2] < 0 || c[0] >= map.width || c[1] >= map.height || c[2] >= 1 << 16) {
-        throw std::runtime_error(o.recording + ":" + std::to_string(r.step_line[t]) + ": " + show(c) + " is outside the " + std::to_string(map.width) +
+        throw std::runtime_error(o.recording + ":" + std::to_string(r.step_line[t]) + ": " + to_string(c) + " is outside the " + std::to_string(map.width) +
                                  " x " + std::to_string(map.height) + " map " + map.name);
       }
       layers = std::max(layers, c[2] + 1);
@@ -101,7 +94,7 @@ PageData mapf_page_data(const ViewOptions& o, std::uint64_t fixed_bytes) {
       // The judge's conflicts, marked where they happen: two agents in one cell, two agents swapping.
       if (const auto [it, fresh] = at.emplace(c, a); !fresh && box.contains(c[0], c[1], c[2])) {
         d.events.push_back({static_cast<std::int64_t>(t), true, c[0] - box.lo[0], c[1] - box.lo[1], c[2] - box.lo[2],
-                            "agents " + std::to_string(it->second) + " and " + std::to_string(a) + " both at " + show(c)});
+                            "agents " + std::to_string(it->second) + " and " + std::to_string(a) + " both at " + to_string(c)});
       }
     }
     if (t > 0) {
@@ -111,7 +104,7 @@ PageData mapf_page_data(const ViewOptions& o, std::uint64_t fixed_bytes) {
         const auto it = at.find(before[a]);
         if (it == at.end() || it->second <= a || before[it->second] != now[a] || !box.contains(now[a][0], now[a][1], now[a][2])) continue;
         d.events.push_back({static_cast<std::int64_t>(t), true, now[a][0] - box.lo[0], now[a][1] - box.lo[1], now[a][2] - box.lo[2],
-                            "agents " + std::to_string(a) + " and " + std::to_string(it->second) + " swap " + show(before[a]) + " and " + show(now[a])});
+                            "agents " + std::to_string(a) + " and " + std::to_string(it->second) + " swap " + to_string(before[a]) + " and " + to_string(now[a])});
       }
     }
     d.ticks.push_back(std::to_string(t));

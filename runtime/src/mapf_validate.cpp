@@ -43,11 +43,11 @@ bool parse_cells(const std::string& text, std::vector<Pos>& out) {
   return true;
 }
 
-std::string show(const Pos& p) {
+}  // namespace
+
+std::string to_string(const MapfCell& p) {
   return "(" + std::to_string(p[0]) + "," + std::to_string(p[1]) + (p[2] ? "," + std::to_string(p[2]) : "") + ")";
 }
-
-}  // namespace
 
 MapfResultFile read_mapf_result(std::istream& in, const std::string& path) {
   MapfResultFile r;
@@ -131,9 +131,9 @@ std::size_t validate_mapf_result(std::istream& in, const std::string& path, cons
     }
     std::map<Pos, std::size_t> at;
     for (std::size_t a = 0; a < agents; ++a) {
-      if (!free_cell(now[a])) problem(step_line[t], "agent " + std::to_string(a) + " at " + show(now[a]) + ", not a free cell of " + map.name);
+      if (!free_cell(now[a])) problem(step_line[t], "agent " + std::to_string(a) + " at " + to_string(now[a]) + ", not a free cell of " + map.name);
       if (const auto [it, fresh] = at.emplace(now[a], a); !fresh) {
-        problem(step_line[t], "agents " + std::to_string(it->second) + " and " + std::to_string(a) + " both at " + show(now[a]));
+        problem(step_line[t], "agents " + std::to_string(it->second) + " and " + std::to_string(a) + " both at " + to_string(now[a]));
       }
     }
     if (t == 0) {
@@ -146,7 +146,7 @@ std::size_t validate_mapf_result(std::istream& in, const std::string& path, cons
       const auto [x0, y0, z0] = before[a];
       const auto [x1, y1, z1] = now[a];
       if (std::abs(x1 - x0) + std::abs(y1 - y0) + std::abs(z1 - z0) > 1) {
-        problem(step_line[t], "agent " + std::to_string(a) + " jumps from " + show(before[a]) + " to " + show(now[a]));
+        problem(step_line[t], "agent " + std::to_string(a) + " jumps from " + to_string(before[a]) + " to " + to_string(now[a]));
       }
       if (now[a] == before[a]) continue;
       if (const auto it = at.find(before[a]); it != at.end() && before[it->second] == now[a]) {

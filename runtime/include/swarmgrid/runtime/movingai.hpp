@@ -80,6 +80,8 @@ struct MapfResultFile {
   std::size_t agents = 0;
 };
 MapfResultFile read_mapf_result(std::istream& in, const std::string& path);
+// "(x,y)", or "(x,y,z)" off the first layer: a cell as messages about a result file show it.
+std::string to_string(const MapfCell& c);
 // The map a result file names (`map_file=`, resolved beside the result file unless `map_path` is given).
 GridMap2D mapf_result_map(const MapfResultFile& result, const std::string& path, const std::string& map_path);
 
